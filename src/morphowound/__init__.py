@@ -1,0 +1,35 @@
+"""morphowound: a morphoelastic model of dermal wound closure.
+
+Reference implementation of L. G. Bowden, H. M. Byrne, P. K. Maini and
+D. E. Moulton, "A morphoelastic model for dermal wound closure",
+Biomech. Model. Mechanobiol. 15 (2016) 663-681, doi:10.1007/s10237-015-0716-7.
+Units: mm, MPa, day, N.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from .errors import MorphowoundError, ParameterError, SolverError
+from .parameters import (
+    Parameters,
+    available_parameter_sets,
+    load_parameters,
+    parameters,
+    save_parameters,
+)
+from .reference_state import ReferenceState, solve_reference_state
+
+__all__ = [
+    "MorphowoundError",
+    "ParameterError",
+    "Parameters",
+    "ReferenceState",
+    "SolverError",
+    "__version__",
+    "available_parameter_sets",
+    "load_parameters",
+    "parameters",
+    "save_parameters",
+    "solve_reference_state",
+]

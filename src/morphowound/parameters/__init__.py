@@ -1,0 +1,110 @@
+"""Parameters, options and named parameter sets.
+
+>>> import morphowound as mw
+>>> p = mw.parameters(mu=0.3)               # default set 'bowden2016' with mu = 0.3 MPa
+>>> p = mw.parameters("bowden2016_equal_rates", shear_modulus=0.3)
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from ..errors import ParameterError
+from ._core import OPTIONS, PARAMETERS, OptionInfo, ParameterInfo, Parameters, resolve_name
+
+__all__ = [
+    "DEFAULT_SET",
+    "OPTIONS",
+    "PARAMETERS",
+    "OptionInfo",
+    "ParameterInfo",
+    "Parameters",
+    "available_parameter_sets",
+    "load_parameters",
+    "parameters",
+    "parse_assignment",
+    "resolve_name",
+    "save_parameters",
+]
+
+DEFAULT_SET = "bowden2016"
+
+
+def available_parameter_sets() -> list[str]:
+    """Names of the parameter sets shipped with the package."""
+    files = resources.files(__package__).joinpath("sets")
+    return sorted(p.name.removesuffix(".toml") for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
+    """Load a shipped parameter set by name, or a TOML file by path.
+
+    The file has a ``[values]`` table (symbols or descriptive names) and an
+    optional ``[options]`` table; missing entries take the defaults of the
+    ``bowden2016`` set.
+    """
+    text: str
+    name: str
+    if isinstance(source, str) and source in available_parameter_sets():
+        text = resources.files(__package__).joinpath("sets", f"{source}.toml").read_text()
+        name = source
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ParameterError(
+                f"parameter set {str(source)!r} is neither a file nor a shipped set; "
+                f"shipped sets: {', '.join(available_parameter_sets())}"
+            )
+        text = path.read_text()
+        name = path.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"cannot read parameter file {str(source)!r}: {exc}") from None
+    return Parameters.from_dict(data, name=str(data.get("name", name)))
+
+
+def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: Any) -> Parameters:
+    """The parameter set ``set_name`` (default ``bowden2016``) with overrides.
+
+    Overrides use paper symbols (``mu=0.3``) or descriptive names
+    (``shear_modulus=0.3``) and options (``axial="free"``). An unknown name
+    raises :class:`ParameterError` listing every valid name.
+    """
+    return load_parameters(set_name).with_values(**overrides)
+
+
+def save_parameters(params: Parameters, path: str | os.PathLike[str]) -> None:
+    """Write ``params`` to a TOML file (atomically) that :func:`load_parameters` reads back."""
+    data = params.to_dict()
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            tomli_w.dump(data, fh)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Parse ``NAME=VALUE`` as given to ``--set``; numbers become floats."""
+    if "=" not in text:
+        raise ParameterError(f"--set expects NAME=VALUE, got {text!r}")
+    key, _, raw = text.partition("=")
+    key = resolve_name(key.strip())
+    raw = raw.strip()
+    value: Any = raw
+    try:
+        value = float(raw)
+    except ValueError:
+        pass
+    return key, value

@@ -1,0 +1,342 @@
+"""The model's parameters and options: one frozen, validated object.
+
+Every Table 1 parameter of Bowden et al. (2016) is a field named by its paper
+symbol; each also has a descriptive name (``shear_modulus`` for ``mu``), a unit,
+a valid range that is enforced and the physical range that the paper quotes.
+The model options of SPEC §11 are validated choices on the same object.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from ..errors import ParameterError
+
+__all__ = [
+    "OPTIONS",
+    "PARAMETERS",
+    "OptionInfo",
+    "ParameterInfo",
+    "Parameters",
+    "resolve_name",
+]
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    """Metadata of one numeric parameter.
+
+    ``low``/``high`` bound the values the code accepts (``*_open`` excludes the
+    bound itself); ``physical_range`` is the paper's range, for information.
+    """
+
+    symbol: str
+    name: str
+    unit: str
+    default: float
+    description: str
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = False
+    high_open: bool = False
+    physical_range: str = ""
+    source: str = "Bowden2016, Table 1"
+
+    def range_text(self) -> str:
+        lo = "(" if self.low_open else "["
+        hi = ")" if self.high_open or math.isinf(self.high) else "]"
+        high = "inf" if math.isinf(self.high) else f"{self.high:g}"
+        return f"{lo}{self.low:g}, {high}{hi}"
+
+    def check(self, value: float) -> None:
+        ok = self.low < value if self.low_open else self.low <= value
+        ok = ok and (value < self.high if self.high_open else value <= self.high)
+        if not ok:
+            raise ParameterError(
+                f"{self.symbol} ({self.name}) = {value!r} {self.unit} is outside its valid "
+                f"range {self.range_text()} {self.unit}"
+            )
+
+
+@dataclass(frozen=True)
+class OptionInfo:
+    """Metadata of one model option (SPEC §11)."""
+
+    name: str
+    default: Any
+    choices: tuple[str, ...]
+    description: str
+    allows_number: str = ""  # description of the numeric alternative, if any
+
+
+# Table 1 of the paper, with m = n = 0.1 as adopted after Sec 3.4 (the default set).
+PARAMETERS: tuple[ParameterInfo, ...] = (
+    ParameterInfo("k", "radial_growth_rate", "MPa-1 day-1", 0.2,
+                  "Radial growth sensitivity to stress (Eq 24a)", low=0.0,
+                  physical_range="k > 0"),
+    ParameterInfo("m", "circumferential_growth_rate", "MPa-1 day-1", 0.1,
+                  "Circumferential growth sensitivity to stress (Eq 24b)", low=0.0,
+                  physical_range="m > 0", source="Bowden2016, Table 1 and Sec 3.4"),
+    ParameterInfo("n", "axial_growth_rate", "MPa-1 day-1", 0.1,
+                  "Axial growth sensitivity to stress (Eq 24c)", low=0.0,
+                  physical_range="n > 0", source="Bowden2016, Table 1 and Sec 3.4"),
+    ParameterInfo("f", "contraction_coefficient", "MPa mm-1", 0.2,
+                  "Contraction coefficient: edge traction f*a*H(t) (Eq 27)", low=0.0,
+                  physical_range="0 < f < 1.325"),
+    ParameterInfo("t_c", "contraction_onset", "day", 2.0,
+                  "Time at which contraction starts (Eq 28)", low=0.0,
+                  physical_range="2-5"),
+    ParameterInfo("t_m", "contraction_maximum", "day", 14.0,
+                  "Time at which contraction reaches its maximum (Eq 28)", low=0.0,
+                  low_open=True, physical_range="5-14"),
+    ParameterInfo("q", "drag_coefficient", "MPa day mm-2", 0.002,
+                  "Friction of the dermis on the subdermis (Eq 25)", low=0.0,
+                  physical_range="O(1e-3)"),
+    ParameterInfo("mu", "shear_modulus", "MPa", 0.2,
+                  "Shear modulus of the dermis (Eq 8)", low=0.0, low_open=True,
+                  physical_range="0.02 < mu < 0.52 (literature 0.006-20)"),
+    ParameterInfo("eta", "axial_load_coefficient", "N", 10.0,
+                  "Epidermal spring constant of the axial load (Eq 29j)", low=0.0),
+    ParameterInfo("A", "initial_wound_radius", "mm", 4.0,
+                  "Radius of the wound as cut, in the intact skin S1", low=0.0, low_open=True,
+                  physical_range="A > 0"),
+    ParameterInfo("a_R", "recoiled_wound_radius", "mm", 4.4,
+                  "Radius of the wound after recoil, S2 (must exceed A)", low=0.0, low_open=True,
+                  physical_range="a_R > A"),
+    ParameterInfo("B", "domain_radius", "mm", 20.0,
+                  "Outer radius of the modelled annulus in S1 (must exceed a_R)", low=0.0,
+                  low_open=True, physical_range="B > a_R"),
+    ParameterInfo("L", "thickness", "mm", 0.1,
+                  "Dermal thickness in vivo (S1)", low=0.0, low_open=True,
+                  physical_range="L > 0"),
+    ParameterInfo("c2", "mooney_rivlin_c2", "MPa", 0.0,
+                  "Second Mooney-Rivlin constant; c1 = mu/2 - c2 (used only with "
+                  "material = mooney_rivlin)", low=0.0, source="morphowound extension"),
+)
+
+OPTIONS: tuple[OptionInfo, ...] = (
+    OptionInfo("material", "neo_hookean", ("neo_hookean", "mooney_rivlin"),
+               "Strain-energy function of the dermis"),
+    OptionInfo("growth_onset", "contraction", ("contraction",),
+               "When growth starts: at contraction onset t_c, or a time in days",
+               allows_number="a time in days >= 0"),
+    OptionInfo("axial", "spring", ("spring", "spring_intact", "free"),
+               "Axial load: eta*(1 - lambda) from S0 (Eq 29j), eta*(1 - lambda/lambda_1), or 0"),
+    OptionInfo("start", "intact", ("intact", "recoiled"),
+               "Initial state: intact skin S1 then recoil with drag, or the recoiled equilibrium"),
+    OptionInfo("residual_stress", "computed", ("computed",),
+               "Residual tension T_res: from the recoil (Eqs 16-20) or imposed in MPa",
+               allows_number="an imposed T_res in MPa > 0"),
+    OptionInfo("remodel", "paper", ("paper", "equilibrium"),
+               "Remodelling after the edge halts: whole deformation fixed (Eqs 32-33), or "
+               "edges fixed with the interior in equilibrium"),
+    OptionInfo("steady_state_threshold", 2e-4, (),
+               "Steady state of remodelling: every |d gamma/dt| below this [day-1]",
+               allows_number="a rate in day-1 > 0"),
+    OptionInfo("rewound", "remove", ("remove", "reheal"),
+               "After a rewounding cut: contraction stays off, or restarts with H(t - t_cut)"),
+)
+
+_BY_SYMBOL = {p.symbol: p for p in PARAMETERS}
+_BY_NAME = {p.name: p for p in PARAMETERS}
+_OPTIONS = {o.name: o for o in OPTIONS}
+_DEFAULTS = {p.symbol: p.default for p in PARAMETERS}
+
+
+def _valid_names() -> str:
+    syms = ", ".join(p.symbol for p in PARAMETERS)
+    names = ", ".join(p.name for p in PARAMETERS)
+    opts = ", ".join(o.name for o in OPTIONS)
+    return f"symbols: {syms}; names: {names}; options: {opts}"
+
+
+def resolve_name(name: str) -> str:
+    """Return the field name (paper symbol or option name) for a symbol or a descriptive name.
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is neither; the message lists every valid name.
+    """
+    if name in _BY_SYMBOL or name in _OPTIONS:
+        return name
+    if name in _BY_NAME:
+        return _BY_NAME[name].symbol
+    raise ParameterError(f"unknown parameter {name!r}; valid names are {_valid_names()}")
+
+
+def _as_float(symbol: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"{symbol} must be a number, got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{symbol} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"{symbol} = {value!r} is not finite; it must be a finite number")
+    return x
+
+
+def _number_or_choice(info: OptionInfo, value: Any) -> str | float:
+    if isinstance(value, str):
+        if value in info.choices:
+            return value
+        try:
+            value = float(value)
+        except ValueError:
+            choices = ", ".join(info.choices)
+            raise ParameterError(
+                f"option {info.name} = {value!r} is not valid; choose one of {choices}"
+                + (f" or {info.allows_number}" if info.allows_number else "")
+            ) from None
+    if not info.allows_number:
+        raise ParameterError(
+            f"option {info.name} = {value!r} is not valid; choose one of {', '.join(info.choices)}"
+        )
+    return _as_float(info.name, value)
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """All parameters [units as in Table 1 of the paper] and model options.
+
+    Create with :func:`morphowound.parameters` (default set plus overrides) or
+    :func:`morphowound.load_parameters`. The object is immutable; ``with_values``
+    returns a modified copy. Fields are the paper's symbols; ``p["shear_modulus"]``
+    reads a value by its descriptive name.
+    """
+
+    k: float = _DEFAULTS["k"]
+    m: float = _DEFAULTS["m"]
+    n: float = _DEFAULTS["n"]
+    f: float = _DEFAULTS["f"]
+    t_c: float = _DEFAULTS["t_c"]
+    t_m: float = _DEFAULTS["t_m"]
+    q: float = _DEFAULTS["q"]
+    mu: float = _DEFAULTS["mu"]
+    eta: float = _DEFAULTS["eta"]
+    A: float = _DEFAULTS["A"]
+    a_R: float = _DEFAULTS["a_R"]
+    B: float = _DEFAULTS["B"]
+    L: float = _DEFAULTS["L"]
+    c2: float = _DEFAULTS["c2"]
+    material: Literal["neo_hookean", "mooney_rivlin"] = "neo_hookean"
+    growth_onset: str | float = "contraction"
+    axial: Literal["spring", "spring_intact", "free"] = "spring"
+    start: Literal["intact", "recoiled"] = "intact"
+    residual_stress: str | float = "computed"
+    remodel: Literal["paper", "equilibrium"] = "paper"
+    steady_state_threshold: float = 2e-4
+    rewound: Literal["remove", "reheal"] = "remove"
+    name: str = field(default="custom", compare=False)
+
+    def __post_init__(self) -> None:
+        for info in PARAMETERS:
+            x = _as_float(info.symbol, getattr(self, info.symbol))
+            info.check(x)
+            object.__setattr__(self, info.symbol, x)
+        for opt in OPTIONS:
+            v = getattr(self, opt.name)
+            if opt.name == "steady_state_threshold":
+                v = _as_float(opt.name, v)
+                if v <= 0:
+                    raise ParameterError(
+                        f"steady_state_threshold = {v!r} day-1 must be > 0"
+                    )
+            else:
+                v = _number_or_choice(opt, v)
+            object.__setattr__(self, opt.name, v)
+        self._check_relations()
+
+    def _check_relations(self) -> None:
+        if not self.a_R > self.A:
+            raise ParameterError(
+                f"a_R (recoiled_wound_radius) = {self.a_R!r} mm must exceed "
+                f"A (initial_wound_radius) = {self.A!r} mm: valid range a_R > A"
+            )
+        if not self.B > self.a_R:
+            raise ParameterError(
+                f"B (domain_radius) = {self.B!r} mm must exceed a_R (recoiled_wound_radius) "
+                f"= {self.a_R!r} mm: valid range B > a_R"
+            )
+        if not self.t_m > self.t_c:
+            raise ParameterError(
+                f"t_m (contraction_maximum) = {self.t_m!r} day must exceed t_c "
+                f"(contraction_onset) = {self.t_c!r} day: valid range t_m > t_c"
+            )
+        if self.c2 > 0.5 * self.mu:
+            raise ParameterError(
+                f"c2 (mooney_rivlin_c2) = {self.c2!r} MPa must not exceed mu/2 = "
+                f"{0.5 * self.mu!r} MPa (c1 = mu/2 - c2 must be >= 0)"
+            )
+        if isinstance(self.growth_onset, float) and self.growth_onset < 0:
+            raise ParameterError(
+                f"option growth_onset = {self.growth_onset!r} day must be >= 0"
+            )
+        if isinstance(self.residual_stress, float) and self.residual_stress <= 0:
+            raise ParameterError(
+                f"option residual_stress = {self.residual_stress!r} MPa must be > 0"
+            )
+
+    # -- access ---------------------------------------------------------------
+    def __getitem__(self, name: str) -> Any:
+        return getattr(self, resolve_name(name))
+
+    def with_values(self, **overrides: Any) -> Parameters:
+        """Return a copy with some values replaced (symbols or descriptive names)."""
+        if not overrides:
+            return self
+        fields = {resolve_name(k): v for k, v in overrides.items()}
+        return dataclasses.replace(self, **fields, name=f"{self.name}+overrides")
+
+    @property
+    def growth_onset_time(self) -> float:
+        """Time at which growth starts [day] (option ``growth_onset``)."""
+        return self.t_c if self.growth_onset == "contraction" else float(self.growth_onset)
+
+    def values(self) -> dict[str, float]:
+        """Numeric parameters by symbol [Table 1 units]."""
+        return {p.symbol: getattr(self, p.symbol) for p in PARAMETERS}
+
+    def options(self) -> dict[str, Any]:
+        """Model options by name."""
+        return {o.name: getattr(self, o.name) for o in OPTIONS}
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything as plain Python values (for TOML/JSON/NetCDF attributes)."""
+        return {"name": self.name, "values": self.values(), "options": self.options()}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, name: str | None = None) -> Parameters:
+        """Build from ``{"values": {...}, "options": {...}}`` (unknown keys are refused)."""
+        unknown = set(data) - {"name", "description", "source", "values", "options"}
+        if unknown:
+            raise ParameterError(
+                f"unknown top-level keys {sorted(unknown)}; expected values, options, "
+                "name, description, source"
+            )
+        fields: dict[str, Any] = {}
+        for key, value in {**data.get("values", {}), **data.get("options", {})}.items():
+            fields[resolve_name(key)] = value
+        return cls(**fields, name=name or str(data.get("name", "custom")))
+
+    def __repr__(self) -> str:
+        vals = ", ".join(f"{k}={v:g}" for k, v in self.values().items())
+        opts = ", ".join(f"{k}={v!r}" for k, v in self.options().items())
+        return f"Parameters<{self.name}>({vals}; {opts})"
+
+    def table(self) -> str:
+        """A readable table: symbol, name, value, unit, physical range."""
+        rows = [f"{'symbol':<7}{'name':<30}{'value':>10}  {'unit':<14}physical range"]
+        for p in PARAMETERS:
+            rows.append(
+                f"{p.symbol:<7}{p.name:<30}{getattr(self, p.symbol):>10g}  {p.unit:<14}"
+                f"{p.physical_range}"
+            )
+        rows.append("")
+        rows.extend(f"{o.name:<37}{getattr(self, o.name)!s}" for o in OPTIONS)
+        return "\n".join(rows)
