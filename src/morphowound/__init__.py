@@ -18,18 +18,26 @@ from .parameters import (
     parameters,
     save_parameters,
 )
+from .protocols import Protocol, default_protocol
 from .reference_state import ReferenceState, solve_reference_state
+from .result import Result, Status
+from .simulation import simulate
 
 __all__ = [
     "MorphowoundError",
     "ParameterError",
     "Parameters",
+    "Protocol",
     "ReferenceState",
+    "Result",
     "SolverError",
+    "Status",
     "__version__",
     "available_parameter_sets",
+    "default_protocol",
     "load_parameters",
     "parameters",
     "save_parameters",
+    "simulate",
     "solve_reference_state",
 ]

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import brentq
 
 from .errors import ParameterError
 
@@ -535,46 +534,75 @@ def homogeneous_growth_outer_residual(
 
 
 def homogeneous_growth_inner_radius(
-    gamma_r: float, gamma_theta: float, A0: float, B0: float
-) -> float:
+    gamma_r: ArrayLike, gamma_theta: ArrayLike, A0: ArrayLike, B0: ArrayLike
+) -> Array:
     r"""The wound radius ``a`` solving Eq 23 (stress-free edges, homogeneous growth).
 
     Parameters
     ----------
-    gamma_r, gamma_theta : float
-        Constant growth factors. [-]
-    A0, B0 : float
+    gamma_r, gamma_theta : array_like
+        Constant growth factors (broadcast together). [-]
+    A0, B0 : array_like
         Reference radii. [mm]
 
     Returns
     -------
-    float
-        The unique root :math:`a > 0` of Eq 23 (the residual rises from
-        :math:`-\infty` at :math:`a \to 0` to :math:`(\gamma_r/2\gamma_\theta)\ln(B_0^2/A_0^2) > 0`). [mm]
+    ndarray
+        The unique root :math:`a > 0` of Eq 23, to about 1e-15 relative. [mm]
+
+    Notes
+    -----
+    The residual of Eq 23 increases with :math:`a` from :math:`-\infty`
+    (:math:`a \to 0`) to :math:`(\gamma_r/2\gamma_\theta)\ln(B_0^2/A_0^2) > 0`
+    (:math:`a \to \infty`), so the root is unique; it is bracketed and found by
+    bisection in :math:`\ln a`, vectorised over the inputs.
     """
-    _growth_factors(gamma_r, gamma_theta)
-    _annulus(A0, B0)
+    gr, gt = _growth_factors(gamma_r, gamma_theta)
+    A0, B0 = _annulus(A0, B0)
+    gr, gt, A0, B0 = np.broadcast_arrays(gr, gt, A0, B0)
 
-    def f(a: float) -> float:
-        return float(homogeneous_growth_residual(a, gamma_r, gamma_theta, A0, B0))
+    def f(t: Array) -> Array:
+        return homogeneous_growth_residual(A0 * np.exp(t), gr, gt, A0, B0)
 
-    lo, hi = 1e-3 * A0, 2.0 * A0
-    while f(lo) > 0.0:
-        lo *= 1e-3
-    while f(hi) < 0.0:
-        hi *= 2.0
-    return float(brentq(f, lo, hi, xtol=1e-15 * A0, rtol=4e-16, maxiter=200))
+    lo = np.full(gr.shape, -1.0)
+    hi = np.full(gr.shape, 1.0)
+    for _ in range(60):  # widen until the sign changes (e^{+-60} is far beyond any case)
+        low_bad = f(lo) >= 0.0
+        high_bad = f(hi) <= 0.0
+        if not (np.any(low_bad) or np.any(high_bad)):
+            break
+        lo = np.where(low_bad, 2.0 * lo, lo)
+        hi = np.where(high_bad, 2.0 * hi, hi)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        up = f(mid) > 0.0
+        hi = np.where(up, mid, hi)
+        lo = np.where(up, lo, mid)
+        if np.all(hi - lo <= 2e-16 * np.maximum(1.0, np.abs(mid))):
+            break
+    return A0 * np.exp(0.5 * (lo + hi))
 
 
 def homogeneous_growth_outer_radius(
-    gamma_r: float, gamma_theta: float, A0: float, B0: float
-) -> float:
-    r"""Outer radius :math:`b = \sqrt{a^2 + \gamma_r\gamma_\theta(B_0^2 - A_0^2)}` of the grown annulus. [mm]
+    gamma_r: ArrayLike, gamma_theta: ArrayLike, A0: ArrayLike, B0: ArrayLike
+) -> Array:
+    r"""Outer radius :math:`b = \sqrt{a^2 + \gamma_r\gamma_\theta(B_0^2 - A_0^2)}` of the grown annulus.
 
-    ``a`` from :func:`homogeneous_growth_inner_radius`; arguments as there.
+    Parameters
+    ----------
+    gamma_r, gamma_theta : array_like
+        Constant growth factors. [-]
+    A0, B0 : array_like
+        Reference radii. [mm]
+
+    Returns
+    -------
+    ndarray
+        ``b``, with ``a`` from :func:`homogeneous_growth_inner_radius` (Eq 22a). [mm]
     """
     a = homogeneous_growth_inner_radius(gamma_r, gamma_theta, A0, B0)
-    return float(np.sqrt(a**2 + gamma_r * gamma_theta * (B0**2 - A0**2)))
+    g2 = np.asarray(gamma_r, dtype=float) * np.asarray(gamma_theta, dtype=float)
+    return np.sqrt(a**2 + g2 * (np.asarray(B0, dtype=float) ** 2 - np.asarray(A0, dtype=float) ** 2))
 
 
 def homogeneous_growth_profiles(
@@ -613,7 +641,7 @@ def homogeneous_growth_profiles(
     """
     R0 = _positive("R0", R0)
     mu_ = _positive("mu", mu)
-    a = homogeneous_growth_inner_radius(gamma_r, gamma_theta, A0, B0)
+    a = float(homogeneous_growth_inner_radius(gamma_r, gamma_theta, A0, B0))
     gr, gt = float(gamma_r), float(gamma_theta)
     g2 = gr * gt
     r2 = a**2 + g2 * (R0**2 - A0**2)

@@ -228,8 +228,8 @@ def rates_with_drag(
     grid: Grid,
     material: StrainEnergy,
     gamma: Array,
-    a: Array,
-    lam: Array,
+    a: Array | float,
+    lam: Array | float,
     *,
     contraction: Array | float,
     q: float,
@@ -238,74 +238,77 @@ def rates_with_drag(
     growth_rates: RateFunction | None,
     affine: bool = True,
 ) -> tuple[Array, Array, Array, Stress]:
-    r"""Rates (da/dt [mm/day], dlambda/dt [1/day], dgamma/dt [1/day]) with drag q > 0.
+    r"""Rates (da/dt [mm/day], dlambda/dt [1/day], dln(gamma)/dt [1/day]) with drag q > 0.
 
     The radial stress, the edge velocity and the rate of axial stretch solve one
-    linear system: the discrete Volterra form of Eq 29b with
-    :math:`\partial_t r = (a\dot a + \dot J/\lambda - \dot\lambda J/\lambda^2)/r`
-    and :math:`\dot J = \int \dot g R\,dR`, plus the outer radial and the axial
-    conditions (Eq 29h, 29j). ``growth_rates(T_rr, T_tt, T_zz, gamma)`` returns
-    dgamma/dt (shape of gamma); it is linearised in T_rr at fixed kinematics
-    (exact for laws affine in stress, as Eq 24; otherwise iterated to 1e-13).
-    Leading (sample) axes are allowed.
+    linear problem: the Volterra form of Eq 29b with
+    :math:`\partial_t r = (a\dot a + \dot J/\lambda - \dot\lambda J/\lambda^2)/r` and
+    :math:`\dot J = \int \dot g R\,dR`, plus the outer radial and the axial
+    conditions (Eq 29h, 29j). The stress is affine in :math:`(\dot a, \dot\lambda)`:
+    :math:`T = X_0 + \dot a X_a + \dot\lambda X_\lambda`, where the three fields solve
+    :math:`(I - V) X = B` with V the drag-growth coupling; the two conditions
+    then give a 2x2 system. ``growth_rates(T_rr, T_tt, T_zz, gamma)`` returns the
+    relative rates d(ln gamma_i)/dt [1/day] (shape of gamma); it is linearised in
+    T_rr at fixed kinematics (exact for laws affine in stress, as Eq 24;
+    otherwise iterated to 1e-13). The third value returned is these relative
+    rates. Leading (sample) axes are allowed.
     """
     a = np.asarray(a, dtype=float)
     lam = np.asarray(lam, dtype=float)
     R0 = grid.R0
-    n = grid.n
-    g = gamma[..., 0, :] * gamma[..., 1, :] * gamma[..., 2, :]
-    r, J = deformation(grid, g, a, lam)
-    d_t, d_z = stress_differences(grid, material, gamma, r, lam)
-    lam_ = lam[..., None]
-    a_ = a[..., None]
-    w1 = g * R0 / (lam_ * r)
     Q = grid.Q
-    M = Q * (w1 / r)[..., None, :]  # M v = int (w1 / r) v dR
+    g = gamma[..., 0, :] * gamma[..., 1, :] * gamma[..., 2, :]
     gR = g * R0
-    rhs0 = (np.asarray(contraction) * a)[..., None] + grid.cumulative(w1 * d_t / r)
+    J = gR @ Q.T
+    lam_ = lam[..., None]
+    r2 = (a * a)[..., None] + 2.0 * J / lam_
+    if np.any(r2 <= 0.0):
+        raise SolverError("the deformation folds over (r^2 <= 0): the wound has closed")
+    r = np.sqrt(r2)
+    d_t, d_z = stress_differences(grid, material, gamma, r, lam)
+    w2 = gR / (lam_ * r2)  # (g R / (lambda r)) / r
+    # B columns: the stress without the growth-coupled drag, per unit a_dot, per unit lam_dot
+    Mq = Q * (q * w2)[..., None, :]  # Mq v = q int w2 v dR
+    b0 = (np.asarray(contraction) * a)[..., None] + (w2 * d_t) @ Q.T
+    b_a = a[..., None] * Mq.sum(axis=-1)
+    b_l = -(Mq @ J[..., None])[..., 0] / lam_**2
+    w_ax = (TWO_PI / lam_) * grid.weights * gR  # N_z = w_ax . T_zz
+
+    def solve_conditions(x0: Array, xa: Array, xl: Array) -> tuple[Array, Array, Array]:
+        # outer: x0[-1] + ad xa[-1] + ld xl[-1] = T_res; axial: w.(x0 + d_z) + ... = n0 + n1 lam
+        r1 = T_res - x0[..., -1]
+        r2_ = load[0] + load[1] * lam - np.sum(w_ax * (x0 + d_z), axis=-1)
+        a11, a12 = xa[..., -1], xl[..., -1]
+        a21, a22 = np.sum(w_ax * xa, axis=-1), np.sum(w_ax * xl, axis=-1)
+        det = a11 * a22 - a12 * a21
+        ad = (r1 * a22 - a12 * r2_) / det
+        ld = (a11 * r2_ - a21 * r1) / det
+        return ad, ld, x0 + ad[..., None] * xa + ld[..., None] * xl
+
+    if growth_rates is None:
+        a_dot, lam_dot, t_rr = solve_conditions(b0, b_a, b_l)
+        return a_dot, lam_dot, np.zeros_like(gamma), Stress(r=r, J=J, T_rr=t_rr, D_t=d_t, D_z=d_z)
 
     def phi_of(t_rr: Array) -> Array:
         """Relative volumetric growth rate gdot/g at each node for a given T_rr."""
-        rates = growth_rates(t_rr, t_rr + d_t, t_rr + d_z, gamma)  # type: ignore[misc]
-        return np.sum(rates / gamma, axis=-2)
+        return np.sum(growth_rates(t_rr, t_rr + d_t, t_rr + d_z, gamma), axis=-2)
 
-    shape = a.shape
-    sys = np.zeros((*shape, n + 2, n + 2))
-    rhs = np.zeros((*shape, n + 2))
-    w_ax = TWO_PI / lam_ * grid.weights * gR  # N_z = w_ax . T_zz
-    t_lin = rhs0
-    for _ in range(1 if affine or growth_rates is None else 20):
-        if growth_rates is None:
-            kappa = np.zeros_like(g)
-            s0 = np.zeros_like(g)
-        else:
-            p0 = phi_of(t_lin)
-            p1 = phi_of(t_lin + 1.0) if affine else phi_of(t_lin + 1e-7)
-            kappa = (p1 - p0) / (1.0 if affine else 1e-7)
-            s0 = p0 - kappa * t_lin
-        # Volterra rows
-        K = M @ (Q * (gR * kappa)[..., None, :])
-        sys[..., :n, :n] = np.eye(n) - (q / lam_[..., None]) * K
-        sys[..., :n, n] = -q * a_ * M.sum(axis=-1)
-        sys[..., :n, n + 1] = (q / lam_**2) * (M @ J[..., None])[..., 0]
-        rhs[..., :n] = rhs0 + (q / lam_) * (M @ grid.cumulative(gR * s0)[..., None])[..., 0]
-        # outer radial condition T_rr(B0) = T_res
-        sys[..., n, n - 1] = 1.0
-        rhs[..., n] = T_res
-        # axial condition
-        sys[..., n + 1, :n] = w_ax
-        rhs[..., n + 1] = load[0] + load[1] * lam - np.sum(w_ax * d_z, axis=-1)
-        sol = np.linalg.solve(sys, rhs[..., None])[..., 0]
-        t_new = sol[..., :n]
-        if affine or growth_rates is None or np.max(np.abs(t_new - t_lin)) < 1e-13:
+    t_lin = b0
+    n = grid.n
+    eye = np.eye(n)
+    for _ in range(1 if affine else 30):
+        h = 1.0 if affine else 1e-7
+        p0 = phi_of(t_lin)
+        kappa = (phi_of(t_lin + h) - p0) / h
+        s0 = p0 - kappa * t_lin
+        # T = B + (1/lambda) Mq Q (gR (kappa T + s0)):  (I - V) T = B + (1/lambda) Mq Q (gR s0)
+        V = (Mq @ (Q * (gR * kappa)[..., None, :])) / lam_[..., None]
+        extra = (Mq @ ((gR * s0) @ Q.T)[..., None])[..., 0] / lam_
+        rhs = np.stack([b0 + extra, b_a, b_l], axis=-1)
+        X = np.linalg.solve(eye - V, rhs)
+        a_dot, lam_dot, t_new = solve_conditions(X[..., 0], X[..., 1], X[..., 2])
+        if affine or np.max(np.abs(t_new - t_lin)) < 1e-13:
             break
         t_lin = t_new
-    t_rr = sol[..., :n]
-    a_dot = sol[..., n]
-    lam_dot = sol[..., n + 1]
-    stress = Stress(r=r, J=J, T_rr=t_rr, D_t=d_t, D_z=d_z)
-    if growth_rates is None:
-        g_dot = np.zeros_like(gamma)
-    else:
-        g_dot = growth_rates(t_rr, t_rr + d_t, t_rr + d_z, gamma)
-    return a_dot, lam_dot, g_dot, stress
+    du = growth_rates(t_new, t_new + d_t, t_new + d_z, gamma)
+    return a_dot, lam_dot, du, Stress(r=r, J=J, T_rr=t_new, D_t=d_t, D_z=d_z)

@@ -147,7 +147,7 @@ def solve_reference_state(params: Parameters) -> ReferenceState:
 
     # At s -> 1 the skin carries no tension but the opened hole pulls: residual > 0.
     try:
-        lo, hi = _bracket(outer, 1.0 + 1e-9, 1.0 + 1e-6, 2.0, min(B / a_R, 50.0))
+        lo, hi = _bracket(outer, 1.0 + 1e-9, 1.0 + 1e-6, 2.0, 50.0)
         s = float(brentq(outer, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200))
     except SolverError:
         raise ParameterError(

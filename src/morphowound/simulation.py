@@ -1,0 +1,335 @@
+r"""Time integration of the healing model (paper Eqs 24-30).
+
+State: :math:`u_i = \ln\gamma_i` at the grid nodes, the wound radius :math:`a`
+[mm] and the axial stretch :math:`\lambda` [-]. With drag (q > 0) all three are
+differential variables; their rates come from one linear solve per
+evaluation (:func:`morphowound.mechanics.rates_with_drag`): the drag is solved
+exactly, not lagged. Without drag (q = 0) :math:`(a, \lambda)` are algebraic
+and solved at each evaluation (:func:`morphowound.mechanics.solve_equilibrium`).
+
+The run is integrated piece by piece between the protocol's breakpoints
+(the kinks of the contraction switch, growth onset, load windows), each piece
+with an implicit BDF integrator (the drag relaxes the wound edge at up to
+tens per day while growth acts at a few hundredths per day) whose Jacobian
+is the exact dependence on the two fast variables (a, lambda), by finite
+differences; the slow growth columns are left out (their effect on the
+Newton iteration is of order h times the growth rate).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.integrate import solve_ivp
+
+from .errors import ParameterError, SolverError
+from .grid import Grid
+from .growth import GrowthLaw, MechanosensitiveGrowth
+from .materials import StrainEnergy, material_from_parameters
+from .mechanics import rates_with_drag, solve_equilibrium
+from .parameters import Parameters
+from .protocols import Protocol, default_protocol
+from .reference_state import ReferenceState, solve_reference_state
+from .result import Result, Status
+
+__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate"]
+
+Array = npt.NDArray[np.float64]
+
+DEFAULT_NODES = 24
+DEFAULT_CLUSTER = 0.05  # mm; see docs/numerics.md for the convergence study
+CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
+
+ProgressCallback = Callable[[float, float], None]
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything fixed during a run: parameters, reference state, laws, grid, protocol."""
+
+    params: Parameters
+    reference: ReferenceState
+    material: StrainEnergy
+    growth: GrowthLaw
+    grid: Grid
+    protocol: Protocol
+
+    def unpack(self, y: Array) -> tuple[Array, Array, Array]:
+        """(ln gamma (...,3,N), a [mm], lambda [-]) from a state vector."""
+        n = self.grid.n
+        return y[..., : 3 * n].reshape(*y.shape[:-1], 3, n), y[..., 3 * n], y[..., 3 * n + 1]
+
+    def evaluate(self, t: float, y: Array, t_piece: float | None = None):  # type: ignore[no-untyped-def]
+        """Rates and stress at time t [day] for state y: (dy/dt, Stress, Conditions)."""
+        u, a, lam = self.unpack(y)
+        cond = self.protocol.conditions(t, self.reference, t_piece)
+        gamma = np.exp(u)
+        a_dot, lam_dot, du, stress = rates_with_drag(
+            self.grid, self.material, gamma, a, lam,
+            contraction=cond.contraction, q=self.params.q, T_res=self.reference.T_res,
+            load=cond.load, growth_rates=self.growth.log_rates if cond.growth else None,
+            affine=self.growth.affine,
+        )
+        dy = np.concatenate([du.reshape(*y.shape[:-1], -1), a_dot[..., None], lam_dot[..., None]],
+                            axis=-1)
+        return dy, stress, cond
+
+    def equilibrium(self, t: float, u: Array, guess: tuple[float, float],
+                    t_piece: float | None = None) -> tuple[float, float]:
+        """Drag-free (a [mm], lambda [-]) for growth ln gamma = u at time t [day]."""
+        cond = self.protocol.conditions(t, self.reference, t_piece)
+        return solve_equilibrium(
+            self.grid, self.material, np.exp(u), contraction=cond.contraction,
+            T_res=self.reference.T_res, load=cond.load, guess=guess,
+        )
+
+
+def build_model(
+    params: Parameters,
+    protocol: Protocol | None = None,
+    *,
+    nodes: int = DEFAULT_NODES,
+    cluster: float | None = DEFAULT_CLUSTER,
+    growth: GrowthLaw | None = None,
+) -> Model:
+    """Assemble the model for ``params``: reference state, laws, grid and protocol."""
+    ref = solve_reference_state(params)
+    grid = Grid(nodes, ref.A0, ref.B0, cluster)
+    law = growth if growth is not None else MechanosensitiveGrowth(
+        params.k, params.m, params.n, ref.T_res
+    )
+    return Model(
+        params=params, reference=ref, material=material_from_parameters(params),
+        growth=law, grid=grid, protocol=protocol or default_protocol(params),
+    )
+
+
+def _initial_state(model: Model) -> Array:
+    n = model.grid.n
+    ref = model.reference
+    u0 = np.zeros(3 * n)
+    if model.protocol.start == "intact":
+        a0, lam0 = ref.A, ref.lambda_1
+    else:
+        a0, lam0 = model.equilibrium(0.0, u0.reshape(3, n), (ref.a_R, ref.lambda_2), 1e-9)
+    return np.concatenate([u0, [a0, lam0]])
+
+
+def _check_times(times: Sequence[float] | None, until: float) -> Array:
+    if not np.isfinite(until) or until <= 0:
+        raise ParameterError(f"until = {until!r} day must be a finite time > 0")
+    if times is None:
+        return np.linspace(0.0, until, int(round(until * 4)) + 1)
+    t = np.asarray(times, dtype=float)
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+        raise ParameterError("times must be a non-empty list of finite times [day]")
+    if np.any(np.diff(t) <= 0) or t[0] < 0 or t[-1] > until:
+        raise ParameterError(
+            f"times must increase strictly within [0, until = {until}] day; got {t.tolist()}"
+        )
+    return t
+
+
+def simulate(
+    params: Parameters,
+    protocol: Protocol | None = None,
+    *,
+    until: float = 25.0,
+    times: Sequence[float] | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    nodes: int = DEFAULT_NODES,
+    cluster: float | None = DEFAULT_CLUSTER,
+    growth: GrowthLaw | None = None,
+    progress: ProgressCallback | None = None,
+    throw: bool = True,
+) -> Result:
+    """Simulate healing from t = 0 to ``until`` [day] (Eqs 24-30).
+
+    Parameters
+    ----------
+    params : Parameters
+        From :func:`morphowound.parameters`.
+    protocol : Protocol, optional
+        What happens when; default :func:`morphowound.protocols.default_protocol`.
+    until : float
+        End time [day].
+    times : sequence of float, optional
+        Output times [day] (default: every 0.25 day).
+    rtol, atol : float
+        Error tolerances of the time integrator (atol in the units of the state:
+        ln gamma [-], a [mm], lambda [-]). The defaults keep the wound radius
+        within 1e-6 mm of the converged value (docs/numerics.md).
+    nodes, cluster : int, float
+        Number of Chebyshev nodes in R0 and the edge clustering epsilon [mm] of
+        the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0).
+    growth : GrowthLaw, optional
+        Replace the mechanosensitive law of Eq 24.
+    progress : callable(t, until), optional
+        Called with the time reached [day] after each solver step.
+    throw : bool
+        If True (default) a failure or the wound closing raises
+        :class:`SolverError` (holding the partial result); otherwise the partial
+        result is returned with its ``status`` and ``message``.
+    """
+    t_out = _check_times(times, until)
+    if not (0 < rtol < 1 and atol > 0):
+        raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
+    model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth)
+    return _run(model, t_out, until, rtol, atol, progress, throw)
+
+
+def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
+         progress: ProgressCallback | None, throw: bool) -> Result:
+    n = model.grid.n
+    quasi_static = model.params.q == 0.0
+    y = _initial_state(model)
+    t_now = 0.0
+    ts: list[float] = []
+    ys: list[Array] = []
+    stats: dict[str, float] = {"nfev": 0, "njev": 0, "nlu": 0, "npieces": 0}
+    wall = _time.perf_counter()
+    status, message = Status.SUCCESS, "the run reached the end time"
+    if t_out[0] == 0.0:
+        ts.append(0.0)
+        ys.append(y.copy())
+    edges = [0.0, *model.protocol.breakpoints(0.0, until), until]
+    a_closed = CLOSED_FRACTION * model.reference.A0
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        t_piece = 0.5 * (t0 + t1)
+        sel = t_out[(t_out > t0) & (t_out <= t1)]
+        stats["npieces"] += 1
+        try:
+            if quasi_static:
+                sol = _piece_quasi_static(model, y, t0, t1, sel, t_piece, rtol, atol, stats)
+            else:
+                sol = _piece_drag(model, y, t0, t1, sel, t_piece, rtol, atol, stats, a_closed)
+        except SolverError as exc:
+            status, message = Status.FAILED, f"{exc} (at t = {t_now:.6g} day)"
+            break
+        for t, yy in zip(sol.t_events_out, sol.y_events_out):
+            ts.append(float(t))
+            ys.append(yy)
+        if progress is not None:
+            progress(t1 if sol.status == 0 else float(sol.t_end), until)
+        y = sol.y_end
+        t_now = sol.t_end
+        if sol.status == 1:
+            status = Status.CLOSED
+            message = (f"the wound closed (a < {a_closed:.3g} mm) at t = {t_now:.6g} day")
+            break
+        if sol.status < 0:
+            u, a, lam = model.unpack(y)
+            status = Status.FAILED
+            message = (f"the time integrator failed at t = {t_now:.6g} day (a = {a:.6g} mm, "
+                       f"lambda = {lam:.6g}): {sol.message}")
+            break
+    stats["wall_time_s"] = _time.perf_counter() - wall
+    result = Result.from_states(model, np.array(ts), np.array(ys).reshape(len(ts), -1),
+                                status=status, message=message, stats=stats,
+                                rtol=rtol, atol=atol)
+    if throw and status is not Status.SUCCESS:
+        raise SolverError(message, result=result)
+    return result
+
+
+@dataclass
+class _PieceSolution:
+    t_events_out: list[float]
+    y_events_out: list[Array]
+    y_end: Array
+    t_end: float
+    status: int
+    message: str
+
+
+def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_piece: float,
+                rtol: float, atol: float, stats: dict[str, float], a_closed: float
+                ) -> _PieceSolution:
+    n = model.grid.n
+    ia, il = 3 * n, 3 * n + 1
+    fail: list[str] = []
+
+    def fun(t: float, y: Array) -> Array:
+        try:
+            return model.evaluate(t, y, t_piece)[0]
+        except SolverError as exc:  # a trial state beyond closure: let the step be rejected
+            fail.append(str(exc))
+            return np.full_like(y, np.nan)
+
+    def jac(t: float, y: Array) -> Array:
+        jm = np.zeros((y.size, y.size))
+        f0 = fun(t, y)
+        for j in (ia, il):
+            h = 1e-7 * max(1.0, abs(y[j]))
+            yy = y.copy()
+            yy[j] += h
+            jm[:, j] = (fun(t, yy) - f0) / h
+        return jm
+
+    def closed(t: float, y: Array) -> float:
+        return float(y[ia] - a_closed)
+
+    closed.terminal = True  # type: ignore[attr-defined]
+    closed.direction = -1  # type: ignore[attr-defined]
+    atol_v = np.full(y0.size, atol)
+    grid_t = np.union1d(t_eval, [t1])
+    sol = solve_ivp(fun, (t0, t1), y0, method="BDF", t_eval=grid_t, rtol=rtol, atol=atol_v,
+                    jac=jac, events=closed, first_step=min(1e-3, t1 - t0))
+    stats["nfev"] += sol.nfev
+    stats["njev"] += sol.njev
+    stats["nlu"] += sol.nlu
+    if sol.status == -1 or not np.all(np.isfinite(sol.y)):
+        return _PieceSolution([], [], y0, t0, -1, sol.message + ("; " + fail[-1] if fail else ""))
+    keep = np.isin(sol.t, t_eval)
+    out_t, out_y = list(sol.t[keep]), list(sol.y.T[keep])
+    if sol.status == 1:
+        return _PieceSolution(out_t, out_y, sol.y_events[0][0], float(sol.t_events[0][0]), 1,
+                              sol.message)
+    return _PieceSolution(out_t, out_y, sol.y[:, -1], t1, 0, sol.message)
+
+
+def _piece_quasi_static(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
+                        t_piece: float, rtol: float, atol: float, stats: dict[str, float]
+                        ) -> _PieceSolution:
+    n = model.grid.n
+    last = [float(y0[3 * n]), float(y0[3 * n + 1])]
+
+    def algebraic(t: float, u: Array) -> tuple[float, float]:
+        a, lam = model.equilibrium(t, u.reshape(3, n), (last[0], last[1]), t_piece)
+        last[0], last[1] = a, lam
+        return a, lam
+
+    def fun(t: float, u: Array) -> Array:
+        a, lam = algebraic(t, u)
+        return _qs_rates(model, t, u, a, lam, t_piece)
+
+    u0 = y0[: 3 * n]
+    grid_t = np.union1d(t_eval, [t1])
+    sol = solve_ivp(fun, (t0, t1), u0, method="LSODA", t_eval=grid_t, rtol=rtol, atol=atol)
+    stats["nfev"] += sol.nfev
+    if sol.status < 0:
+        return _PieceSolution([], [], y0, t0, -1, sol.message)
+    ys = []
+    for t, u in zip(sol.t, sol.y.T):
+        a, lam = algebraic(float(t), u)
+        ys.append(np.concatenate([u, [a, lam]]))
+    keep = np.isin(sol.t, t_eval)
+    return _PieceSolution(list(sol.t[keep]), [y for y, k in zip(ys, keep) if k], ys[-1], t1, 0,
+                          sol.message)
+
+
+def _qs_rates(model: Model, t: float, u: Array, a: float, lam: float, t_piece: float) -> Array:
+    from .mechanics import quasi_static_stress
+
+    n = model.grid.n
+    cond = model.protocol.conditions(t, model.reference, t_piece)
+    if not cond.growth:
+        return np.zeros(3 * n)
+    gamma = np.exp(u.reshape(3, n))
+    s = quasi_static_stress(model.grid, model.material, gamma, a, lam, cond.contraction)
+    return model.growth.log_rates(s.T_rr, s.T_tt, s.T_zz, gamma).ravel()
