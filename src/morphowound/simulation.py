@@ -40,8 +40,8 @@ __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate
 
 Array = npt.NDArray[np.float64]
 
-DEFAULT_NODES = 24
-DEFAULT_CLUSTER = 0.05  # mm; see docs/numerics.md for the convergence study
+DEFAULT_NODES = 40
+DEFAULT_CLUSTER = 0.003  # mm; see docs/numerics.md for the convergence study
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 
 ProgressCallback = Callable[[float, float], None]
@@ -140,8 +140,8 @@ def simulate(
     *,
     until: float = 25.0,
     times: Sequence[float] | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = 1e-7,
+    atol: float = 1e-9,
     nodes: int = DEFAULT_NODES,
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,

@@ -1,0 +1,283 @@
+"""Command-line interface: ``morphowound COMMAND --help``.
+
+A thin layer over the library: it parses options, calls one library
+function, and prints or writes the result. Bad input exits with status 2 and
+a one-line message; a solver failure exits with status 1.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import click
+
+from . import __version__
+from .errors import MorphowoundError, ParameterError, SolverError
+from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
+
+__all__ = ["main"]
+
+
+def _params(params_file: str | None, sets: Sequence[str]) -> Parameters:
+    base = load_parameters(params_file) if params_file else load_parameters()
+    overrides = dict(parse_assignment(s) for s in sets)
+    return base.with_values(**overrides)
+
+
+def _guard(fn: Callable[..., None]) -> Callable[..., None]:
+    """Turn library errors into clean messages and exit codes (no tracebacks)."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> None:
+        try:
+            fn(*args, **kwargs)
+        except ParameterError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(2)
+        except SolverError as exc:
+            click.echo(f"solver error: {exc}", err=True)
+            sys.exit(1)
+        except MorphowoundError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(1)
+        except OSError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(1)
+
+    return wrapper
+
+
+params_option = click.option(
+    "--params", "params_file", metavar="FILE|NAME", default=None,
+    help=f"Parameter set: a TOML file or a shipped set ({', '.join(available_parameter_sets())}).",
+)
+set_option = click.option(
+    "--set", "sets", multiple=True, metavar="NAME=VALUE",
+    help="Override a parameter or option by paper symbol or name, e.g. --set mu=0.3 "
+         "--set shear_modulus=0.3 --set axial=free. Repeatable.",
+)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="morphowound")
+def main() -> None:
+    """Morphoelastic model of dermal wound closure (Bowden et al. 2016).
+
+    Units: mm, MPa, day, N.
+    """
+
+
+@main.command()
+@params_option
+@set_option
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@_guard
+def reference(params_file: str | None, sets: Sequence[str], as_json: bool) -> None:
+    """Stress-free reference state and residual tension from the recoil (Secs 2.3-2.5).
+
+    Prints A0, B0, L0 [mm], lambda_1, lambda_2 [-], a_R, b_R [mm] and T_res [MPa].
+    """
+    from .reference_state import solve_reference_state
+
+    rs = solve_reference_state(_params(params_file, sets))
+    if as_json:
+        click.echo(json.dumps(rs.as_dict()))
+    else:
+        click.echo(rs.table())
+
+
+@main.command()
+@click.argument("name", required=False)
+@_guard
+def params(name: str | None) -> None:
+    """List the shipped parameter sets, or show one (NAME or a TOML file)."""
+    if name is None:
+        for s in available_parameter_sets():
+            click.echo(s)
+        return
+    click.echo(load_parameters(name).table())
+
+
+def _parse_times(text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ParameterError(f"--times expects comma-separated days, got {text!r}") from None
+
+
+@main.command()
+@params_option
+@set_option
+@click.option("--until", type=float, default=25.0, show_default=True, help="End time [day].")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="Output times [day] (default: every 0.25 day).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Write the result to this NetCDF file.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw the healing curve (Fig 9) to this PNG file.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+@click.option("--rtol", type=float, default=None, help="Relative tolerance of the integrator.")
+@_guard
+def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
+         out: str | None, plot: str | None, as_json: bool, rtol: float | None) -> None:
+    """Simulate healing: recoil, contraction and growth (Eqs 24-30)."""
+    from .simulation import simulate
+
+    p = _params(params_file, sets)
+    t_out = _parse_times(times)
+    kwargs: dict[str, Any] = {} if rtol is None else {"rtol": rtol, "atol": rtol * 1e-2}
+    show_bar = sys.stderr.isatty() and not as_json
+    if show_bar:
+        with click.progressbar(length=1000, label="healing", file=sys.stderr) as bar:
+            state = {"done": 0}
+
+            def progress(t: float, end: float) -> None:
+                new = int(1000 * t / end)
+                bar.update(new - state["done"])
+                state["done"] = new
+
+            result = simulate(p, until=until, times=t_out, progress=progress, throw=False,
+                              **kwargs)
+    else:
+        result = simulate(p, until=until, times=t_out, throw=False, **kwargs)
+    ds = result.to_xarray()
+    if out:
+        result.to_netcdf(out)
+    if plot:
+        from .figures.healing import plot_healing_curve
+
+        _save(plot_healing_curve(ds), plot)
+    if as_json:
+        click.echo(json.dumps(_summary_json(ds, result)))
+    else:
+        click.echo(_summary_table(ds, result))
+        if out:
+            click.echo(f"wrote {out}")
+        if plot:
+            click.echo(f"wrote {plot}")
+    if not result.success:
+        click.echo(f"run ended early: {result.message}", err=True)
+        sys.exit(1)
+
+
+def _save(fig: Any, path: str) -> None:
+    import os
+    import tempfile
+
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.",
+                               suffix=target.suffix or ".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
+    def col(name: str) -> list[float]:
+        return [float(v) for v in ds[name].values]
+
+    return {
+        "times": col("time"),
+        "wound_radius": col("wound_radius"),
+        "outer_radius": col("outer_radius"),
+        "axial_stretch": col("axial_stretch"),
+        "thickness": col("thickness"),
+        "tissue_volume": col("tissue_volume"),
+        "net_volume_change": col("net_volume_change"),
+        "edge_T_rr": [float(v) for v in ds["T_rr"].values[:, 0]],
+        "edge_T_tt": [float(v) for v in ds["T_tt"].values[:, 0]],
+        "edge_T_zz": [float(v) for v in ds["T_zz"].values[:, 0]],
+        "T_res": float(ds.attrs["T_res_MPa"]),
+        "status": result.status.value,
+        "message": result.message,
+    }
+
+
+def _summary_table(ds: Any, result: Any) -> str:
+    a = ds.wound_radius.values
+    t = ds.time.values
+    lines = [f"residual tension T_res = {ds.attrs['T_res_MPa']:.6g} MPa", "",
+             f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
+             f"{'l [mm]':>9}"]
+    a0 = a[0] if a.size else math.nan
+    marks = sorted({0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0})
+    for m in marks:
+        if not t.size or m < t[0] or m > t[-1]:
+            continue
+        i = int(abs(t - m).argmin())
+        closed = 100.0 * (1.0 - (a[i] / a0) ** 2)
+        lines.append(f"{t[i]:>10.3g} {a[i]:>10.5f} {closed:>11.2f} "
+                     f"{ds.net_volume_change.values[i]:>10.4f} {ds.thickness.values[i]:>9.5f}")
+    lines.append("")
+    lines.append("closed [%]: wound area closed relative to the cut (1 - (a/A)^2)")
+    stats = result.stats
+    lines.append(f"status: {result.status.value} ({result.message}); "
+                 f"{int(stats.get('nfev', 0))} evaluations in {stats.get('wall_time_s', 0):.3f} s")
+    return "\n".join(lines)
+
+
+@main.command()
+@click.argument("path", type=click.Path(exists=True, dir_okay=False))
+@click.option("--out", default=None, metavar="PREFIX",
+              help="Output prefix (default: PATH without .nc); writes PREFIX_fig9.png, "
+                   "PREFIX_fig10.png.")
+@click.option("--times", default="2,14,25", show_default=True, metavar="T1,T2,...",
+              help="Times [day] of the field profiles.")
+@_guard
+def plot(path: str, out: str | None, times: str) -> None:
+    """Draw Fig 9- and Fig 10-style figures from a saved result (NetCDF)."""
+    import xarray as xr
+
+    from .figures.healing import plot_fields, plot_healing_curve
+
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        ds.load()
+    prefix = out or str(Path(path).with_suffix(""))
+    ts = _parse_times(times) or [2.0, 14.0, 25.0]
+    _save(plot_healing_curve(ds), f"{prefix}_fig9.png")
+    _save(plot_fields(ds, ts), f"{prefix}_fig10.png")
+    click.echo(f"wrote {prefix}_fig9.png and {prefix}_fig10.png")
+
+
+@main.command()
+@click.argument("number", type=int)
+@click.option("--out", required=True, type=click.Path(dir_okay=False), help="PNG file to write.")
+@params_option
+@set_option
+@_guard
+def figure(number: int, out: str, params_file: str | None, sets: Sequence[str]) -> None:
+    """Reproduce figure NUMBER of the paper (3-8 static analyses; 9, 10 a healing run)."""
+    p = _params(params_file, sets)
+    if number in (9, 10):
+        from .figures.healing import plot_fields, plot_healing_curve
+        from .simulation import simulate
+
+        ds = simulate(p).to_xarray()
+        fig = plot_healing_curve(ds) if number == 9 else plot_fields(ds)
+    else:
+        from .figures import STATIC_FIGURES, make_figure
+
+        if number not in STATIC_FIGURES:
+            raise ParameterError(
+                f"figure {number} is not available; valid: "
+                f"{', '.join(str(k) for k in sorted([*STATIC_FIGURES, 9, 10]))}"
+            )
+        fig = make_figure(number, p)
+    _save(fig, out)
+    click.echo(f"wrote {out}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
