@@ -225,8 +225,10 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
         if sol.status < 0:
             u, a, lam = model.unpack(y)
             status = Status.FAILED
-            message = (f"the time integrator failed at t = {t_now:.6g} day (a = {a:.6g} mm, "
-                       f"lambda = {lam:.6g}): {sol.message}")
+            message = (f"the time integrator failed after t = {t_now:.6g} day (last state: "
+                       f"a = {a:.6g} mm, lambda = {lam:.6g}, max gamma_r = "
+                       f"{np.exp(u[0]).max():.4g}): {sol.message}; a finer grid (nodes, "
+                       "cluster) may resolve the growth layer at the wound edge")
             break
     stats["wall_time_s"] = _time.perf_counter() - wall
     result = Result.from_states(model, np.array(ts), np.array(ys).reshape(len(ts), -1),
@@ -283,10 +285,14 @@ def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_
     stats["nfev"] += sol.nfev
     stats["njev"] += sol.njev
     stats["nlu"] += sol.nlu
-    if sol.status == -1 or not np.all(np.isfinite(sol.y)):
-        return _PieceSolution([], [], y0, t0, -1, sol.message + ("; " + fail[-1] if fail else ""))
-    keep = np.isin(sol.t, t_eval)
+    good = np.all(np.isfinite(sol.y), axis=0)
+    keep = np.isin(sol.t, t_eval) & good
     out_t, out_y = list(sol.t[keep]), list(sol.y.T[keep])
+    if sol.status == -1 or not np.all(good):
+        reached = float(sol.t[good][-1]) if np.any(good) else t0
+        y_last = sol.y[:, good][:, -1] if np.any(good) else y0
+        why = sol.message + ("; " + fail[-1] if fail else "")
+        return _PieceSolution(out_t, out_y, y_last, reached, -1, why)
     if sol.status == 1:
         return _PieceSolution(out_t, out_y, sol.y_events[0][0], float(sol.t_events[0][0]), 1,
                               sol.message)

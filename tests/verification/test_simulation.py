@@ -1,0 +1,166 @@
+"""Verification of the healing solver: identities, limits and convergence (SPEC §3, §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.polynomial import chebyshev as C
+
+import morphowound as mw
+from morphowound.protocols import Protocol
+
+
+@pytest.fixture(scope="module")
+def default_run() -> mw.Result:
+    return mw.simulate(mw.parameters(), times=[0.5, 2.0, 5.0, 14.0, 25.0])
+
+
+def _derivative(grid, values):
+    """dv/dR0 from a Chebyshev fit in the grid's own coordinate xi (independent of Q)."""
+    xi = grid.xi_of(grid.R0)
+    coef = C.chebfit(xi, values, grid.n - 1)
+    dxi = np.gradient(xi, grid.R0, edge_order=2)  # only used as a check on the map below
+    x0, x1, eps = grid._x
+    dxi_dR = 2.0 / ((x1 - x0) * (grid.R0 - grid.A0 + eps))
+    assert np.allclose(dxi[1:-1], dxi_dR[1:-1], rtol=0.2)
+    return C.chebval(xi, C.chebder(coef)) * dxi_dR
+
+
+def test_boundary_conditions_met_at_every_output_time(default_run):
+    res = default_run
+    ref = res.model.reference
+    # Eq 29h (inner): T_rr(A0) = f a H; (outer): T_rr(B0) = T_res. Imposed through a linear
+    # solve, so met to round-off of O(1e-15 * condition number): 1e-12 MPa.
+    assert np.allclose(res.T_rr[:, 0], res.contraction_stress, atol=1e-12, rtol=0)
+    assert np.allclose(res.T_rr[:, -1], ref.T_res, atol=1e-12, rtol=0)
+    # Eq 29j with the spring eta (1 - lambda): the axial load computed from the stress.
+    eta = res.model.params.eta
+    assert np.allclose(res.axial_load, eta * (1 - res.axial_stretch), atol=1e-10, rtol=0)
+
+
+def test_incompressibility_and_volume_identities(default_run):
+    res = default_run
+    grid = res.model.grid
+    L0 = res.model.reference.L0
+    for i in range(res.times.size):
+        g = res.gamma_r[i] * res.gamma_theta[i] * res.gamma_z[i]
+        lam = res.axial_stretch[i]
+        r = res.r[i]
+        # Eq 29a (det A = 1): dr/dR0 = g R0 / (lambda r), with dr/dR0 from an independent fit.
+        drdR = _derivative(grid, r)
+        assert np.allclose(drdR, g * grid.R0 / (lam * r), rtol=1e-7)
+        # Volume: the current annulus pi (b^2 - a^2) l holds the grown volume 2 pi L0 int g R0.
+        current = np.pi * (r[-1] ** 2 - r[0] ** 2) * lam * L0
+        assert current == pytest.approx(res.tissue_volume[i], rel=1e-12)
+
+
+def test_radial_balance_with_drag_holds_in_the_interior():
+    """Eq 29b checked pointwise with dr/dt from a centred difference in time (independent)."""
+    p = mw.parameters()
+    t, dt = 6.0, 1e-3
+    res = mw.simulate(p, times=[t - dt, t, t + dt], rtol=1e-11, atol=1e-13)
+    grid = res.model.grid
+    i = 1
+    g = res.gamma_r[i] * res.gamma_theta[i] * res.gamma_z[i]
+    lam, r = res.axial_stretch[i], res.r[i]
+    drdt = (res.r[2] - res.r[0]) / (2 * dt)  # O(dt^2) ~ 1e-6 relative
+    lhs = _derivative(grid, res.T_rr[i])
+    rhs = g * grid.R0 / (lam * r) * ((res.T_tt[i] - res.T_rr[i]) / r + p.q * drdt)
+    drag = g * grid.R0 / (lam * r) * p.q * drdt
+    assert np.max(np.abs(drag)) > 1e-4  # the drag term is not negligible here
+    assert np.allclose(lhs, rhs, atol=1e-6 * np.max(np.abs(rhs)))
+
+
+def test_recoil_relaxes_exactly_to_the_recoiled_state():
+    """No contraction, no growth, no axial load: the cut relaxes to S2 (SPEC §4)."""
+    p = mw.parameters(f=0.0, k=0.0, m=0.0, n=0.0, axial="free")
+    res = mw.simulate(p, until=20.0, times=[20.0], rtol=1e-10, atol=1e-12)
+    ref = res.model.reference
+    # relaxation rate ~3 per day: e^{-60} is far below the 1e-9 tolerance
+    assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-9)
+    assert res.axial_stretch[-1] == pytest.approx(ref.lambda_2, abs=1e-9)
+    assert res.outer_radius[-1] == pytest.approx(ref.b_R, abs=1e-8)
+
+
+def test_recoiled_start_is_an_equilibrium():
+    p = mw.parameters(f=0.0, k=0.0, m=0.0, n=0.0, axial="free", start="recoiled")
+    res = mw.simulate(p, until=3.0, times=[0.0, 3.0])
+    assert res.wound_radius == pytest.approx([p.a_R, p.a_R], abs=1e-10)
+
+
+def test_spring_intact_keeps_the_intact_skin_in_equilibrium():
+    """With the spring about S1 the uncut state is exact: no drift before the cut matters."""
+    p = mw.parameters(axial="spring_intact")
+    res = mw.simulate(p, until=0.5, times=[0.0])
+    lam1 = res.model.reference.lambda_1
+    assert res.axial_load[0] == pytest.approx(0.0, abs=1e-9)
+    assert res.axial_stretch[0] == pytest.approx(lam1, rel=1e-15)
+
+
+def test_spatial_convergence_is_exponential():
+    p = mw.parameters()
+    kw = dict(times=[25.0], rtol=1e-11, atol=1e-13)
+    ref = mw.simulate(p, nodes=64, **kw).wound_radius[-1]
+    errs = [abs(mw.simulate(p, nodes=n, **kw).wound_radius[-1] - ref) for n in (8, 12, 16)]
+    # Observed (docs/numerics.md): each 4 nodes gain more than a factor 10 until round-off.
+    assert errs[0] > 10 * errs[1] > 100 * errs[2] or errs[2] < 1e-10
+    assert abs(mw.simulate(p, **kw).wound_radius[-1] - ref) < 1e-10  # default grid
+
+
+def test_time_error_is_proportional_to_tolerance_and_default_is_within_1e_6_mm():
+    p = mw.parameters()
+    ref = mw.simulate(p, times=[25.0], rtol=1e-11, atol=1e-13).wound_radius[-1]
+    e5 = abs(mw.simulate(p, times=[25.0], rtol=1e-5, atol=1e-7).wound_radius[-1] - ref)
+    e7 = abs(mw.simulate(p, times=[25.0], rtol=1e-7, atol=1e-9).wound_radius[-1] - ref)
+    order = np.log10(e5 / e7) / 2.0  # error ~ rtol^order
+    assert 0.6 < order < 1.4
+    assert mw.simulate(p, times=[25.0]).wound_radius[-1] == pytest.approx(ref, abs=1e-6)
+
+
+@pytest.mark.parametrize("case", [dict(k=0.8, f=0.3), dict(k=0.1, f=0.5)])
+def test_default_resolution_holds_for_strongly_closing_wounds(case):
+    """VALIDATION.md: growth concentrates in a micrometre layer; the default grid resolves it."""
+    p = mw.parameters(**case)
+    fine = mw.simulate(p, times=[25.0], nodes=96, cluster=1e-3, rtol=1e-10, atol=1e-12)
+    default = mw.simulate(p, times=[25.0])
+    assert default.wound_radius[-1] == pytest.approx(fine.wound_radius[-1], abs=1e-6)
+
+
+def test_quasi_static_limit_of_vanishing_drag():
+    p = mw.parameters()
+    kw = dict(times=[25.0], rtol=1e-10, atol=1e-12)
+    a0 = mw.simulate(p.with_values(q=0.0), **kw).wound_radius[-1]
+    d1 = mw.simulate(p.with_values(q=2e-4), **kw).wound_radius[-1] - a0
+    d2 = mw.simulate(p.with_values(q=1e-4), **kw).wound_radius[-1] - a0
+    # the drag correction is O(q): halving q halves the gap (to 10 %)
+    assert d1 / d2 == pytest.approx(2.0, rel=0.1)
+
+
+def test_batch_rates_equal_single_rates():
+    """A leading sample axis gives the same rates as one sample at a time."""
+    model = mw.simulation.build_model(mw.parameters())
+    n = model.grid.n
+    rng = np.random.default_rng(1)
+    ys = np.concatenate([0.05 * rng.standard_normal((3, 3 * n)),
+                         np.array([[3.0, 0.94], [2.5, 0.95], [1.8, 0.93]])], axis=1)
+    batch = model.evaluate(8.0, ys, 8.0)[0]
+    single = np.array([model.evaluate(8.0, y, 8.0)[0] for y in ys])
+    assert np.allclose(batch, single, rtol=1e-12, atol=1e-14)
+
+
+def test_failure_is_reported_with_time_and_state():
+    """An extreme case outrunning the grid ends with a message naming the time and the state."""
+    p = mw.parameters(f=1.3, k=2.0, m=0.5)
+    res = mw.simulate(p, until=25.0, throw=False, nodes=16)
+    assert res.status in (mw.Status.CLOSED, mw.Status.FAILED)
+    assert "t = " in res.message and "a = " in res.message
+    assert res.times.size > 0 and np.all(np.isfinite(res.wound_radius))
+    with pytest.raises(mw.SolverError) as info:
+        mw.simulate(p, until=25.0, nodes=16)
+    assert info.value.result is not None and str(info.value) == res.message
+
+
+def test_protocol_without_steps_stays_in_the_recoiled_state():
+    p = mw.parameters(axial="free")
+    res = mw.simulate(p, Protocol(start="recoiled"), until=2.0, times=[2.0])
+    assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-10)
