@@ -11,7 +11,8 @@ To add a law:
    shape of ``gamma`` (``(..., 3, N)``) [1/day]; stresses are [MPa];
 3. set ``affine = False`` if the rates are not affine in the stress (the drag
    coupling is then solved by iteration instead of one linear solve);
-4. register a constructor in :data:`GROWTH_LAWS`.
+4. optionally override ``volumetric_linearisation`` with a closed form;
+5. register a constructor in :data:`GROWTH_LAWS`.
 """
 
 from __future__ import annotations
@@ -41,6 +42,21 @@ class GrowthLaw(ABC):
     def log_rates(self, T_rr: Array, T_tt: Array, T_zz: Array, gamma: Array) -> Array:
         """d(ln gamma_i)/dt [1/day], shape (..., 3, N), from stresses [MPa]."""
 
+    def volumetric_linearisation(
+        self, T_rr: Array, D_t: Array, D_z: Array, gamma: Array
+    ) -> tuple[Array, Array]:
+        """(kappa, s0) with d(ln g)/dt ~ kappa*T_rr + s0 about T_rr at fixed kinematics.
+
+        g = gamma_r gamma_theta gamma_z; D_t = T_tt - T_rr and D_z = T_zz - T_rr [MPa]
+        are fixed by the deformation. kappa [MPa-1 day-1], s0 [day-1]. Exact for
+        affine laws; the default differentiates numerically.
+        """
+        h = 1.0 if self.affine else 1e-7
+        p0 = np.sum(self.log_rates(T_rr, T_rr + D_t, T_rr + D_z, gamma), axis=-2)
+        p1 = np.sum(self.log_rates(T_rr + h, T_rr + h + D_t, T_rr + h + D_z, gamma), axis=-2)
+        kappa = (p1 - p0) / h
+        return kappa, p0 - kappa * T_rr
+
 
 @dataclass(frozen=True)
 class MechanosensitiveGrowth(GrowthLaw):
@@ -62,6 +78,12 @@ class MechanosensitiveGrowth(GrowthLaw):
         return np.stack(
             [self.k * (T_rr - self.T_res), self.m * (T_tt - self.T_res), self.n * T_zz], axis=-2
         )
+
+    def volumetric_linearisation(
+        self, T_rr: Array, D_t: Array, D_z: Array, gamma: Array
+    ) -> tuple[Array, Array]:
+        kappa = np.full_like(T_rr, self.k + self.m + self.n)
+        return kappa, self.m * D_t + self.n * D_z - (self.k + self.m) * self.T_res
 
 
 GROWTH_LAWS: dict[str, Callable[[Parameters, float], GrowthLaw]] = {

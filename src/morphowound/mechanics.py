@@ -222,6 +222,19 @@ def material_scale(material: StrainEnergy) -> float:
 
 
 RateFunction = Callable[[Array, Array, Array, Array], Array]
+LinearisationFunction = Callable[[Array, Array, Array, Array], tuple[Array, Array]]
+
+
+def _numerical_linearisation(rates: RateFunction, affine: bool) -> LinearisationFunction:
+    def linearise(t_rr: Array, d_t: Array, d_z: Array, gamma: Array) -> tuple[Array, Array]:
+        h = 1.0 if affine else 1e-7
+        p0 = np.sum(rates(t_rr, t_rr + d_t, t_rr + d_z, gamma), axis=-2)
+        kappa = (np.sum(rates(t_rr + h, t_rr + h + d_t, t_rr + h + d_z, gamma), axis=-2) - p0) / h
+        return kappa, p0 - kappa * t_rr
+
+    return linearise
+
+
 
 
 def rates_with_drag(
@@ -237,6 +250,7 @@ def rates_with_drag(
     load: tuple[float, float],
     growth_rates: RateFunction | None,
     affine: bool = True,
+    linearise: LinearisationFunction | None = None,
 ) -> tuple[Array, Array, Array, Stress]:
     r"""Rates (da/dt [mm/day], dlambda/dt [1/day], dln(gamma)/dt [1/day]) with drag q > 0.
 
@@ -251,8 +265,13 @@ def rates_with_drag(
     relative rates d(ln gamma_i)/dt [1/day] (shape of gamma); it is linearised in
     T_rr at fixed kinematics (exact for laws affine in stress, as Eq 24;
     otherwise iterated to 1e-13). The third value returned is these relative
-    rates. Leading (sample) axes are allowed.
+    rates. ``linearise(T_rr, D_t, D_z, gamma)`` may give that linearisation
+    (kappa, s0) of d(ln g)/dt in closed form
+    (:meth:`morphowound.growth.GrowthLaw.volumetric_linearisation`). Leading
+    (sample) axes are allowed.
     """
+    if growth_rates is not None and linearise is None:
+        linearise = _numerical_linearisation(growth_rates, affine)
     a = np.asarray(a, dtype=float)
     lam = np.asarray(lam, dtype=float)
     R0 = grid.R0
@@ -289,18 +308,10 @@ def rates_with_drag(
         a_dot, lam_dot, t_rr = solve_conditions(b0, b_a, b_l)
         return a_dot, lam_dot, np.zeros_like(gamma), Stress(r=r, J=J, T_rr=t_rr, D_t=d_t, D_z=d_z)
 
-    def phi_of(t_rr: Array) -> Array:
-        """Relative volumetric growth rate gdot/g at each node for a given T_rr."""
-        return np.sum(growth_rates(t_rr, t_rr + d_t, t_rr + d_z, gamma), axis=-2)
-
     t_lin = b0
-    n = grid.n
-    eye = np.eye(n)
+    eye = np.eye(grid.n)
     for _ in range(1 if affine else 30):
-        h = 1.0 if affine else 1e-7
-        p0 = phi_of(t_lin)
-        kappa = (phi_of(t_lin + h) - p0) / h
-        s0 = p0 - kappa * t_lin
+        kappa, s0 = linearise(t_lin, d_t, d_z, gamma)  # type: ignore[misc]
         # T = B + (1/lambda) Mq Q (gR (kappa T + s0)):  (I - V) T = B + (1/lambda) Mq Q (gR s0)
         V = (Mq @ (Q * (gR * kappa)[..., None, :])) / lam_[..., None]
         extra = (Mq @ ((gR * s0) @ Q.T)[..., None])[..., 0] / lam_

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, NamedTuple
 
 from .errors import ParameterError
 
@@ -40,8 +40,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Conditions:
+class Conditions(NamedTuple):
     """Boundary and growth conditions in force at one instant."""
 
     contraction: float = 0.0
@@ -106,7 +105,7 @@ class Contraction(Step):
     def apply(
         self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
     ) -> Conditions:
-        return replace(cond, contraction=self.f * contraction_switch(t, self.t_c, self.t_m))
+        return cond._replace(contraction=self.f * contraction_switch(t, self.t_c, self.t_m))
 
 
 @dataclass(frozen=True)
@@ -121,7 +120,7 @@ class GrowthOnset(Step):
     def apply(
         self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
     ) -> Conditions:
-        return replace(cond, growth=True) if t_piece >= self.time else cond
+        return cond._replace(growth=True) if t_piece >= self.time else cond
 
 
 @dataclass(frozen=True)
@@ -156,7 +155,7 @@ class AxialCondition(Step):
             load = (0.0, 0.0)
         else:
             load = (self.value, 0.0)
-        return replace(cond, load=load)
+        return cond._replace(load=load)
 
 
 @dataclass(frozen=True)

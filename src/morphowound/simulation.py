@@ -72,7 +72,7 @@ class Model:
             self.grid, self.material, gamma, a, lam,
             contraction=cond.contraction, q=self.params.q, T_res=self.reference.T_res,
             load=cond.load, growth_rates=self.growth.log_rates if cond.growth else None,
-            affine=self.growth.affine,
+            affine=self.growth.affine, linearise=self.growth.volumetric_linearisation,
         )
         dy = np.concatenate([du.reshape(*y.shape[:-1], -1), a_dot[..., None], lam_dot[..., None]],
                             axis=-1)
