@@ -343,7 +343,7 @@ def contraction_alone_inner_stress(
     mu: ArrayLike,
     T_res: ArrayLike,
 ) -> Array:
-    r"""Radial stress at the wound edge that holds an ungrown annulus at radius ``a_c`` (Eq 21, corrected).
+    r"""Edge stress holding an ungrown annulus at wound radius ``a_c`` (Eq 21, corrected).
 
     Parameters
     ----------
@@ -586,7 +586,7 @@ def homogeneous_growth_inner_radius(
 def homogeneous_growth_outer_radius(
     gamma_r: ArrayLike, gamma_theta: ArrayLike, A0: ArrayLike, B0: ArrayLike
 ) -> Array:
-    r"""Outer radius :math:`b = \sqrt{a^2 + \gamma_r\gamma_\theta(B_0^2 - A_0^2)}` of the grown annulus.
+    r"""Outer radius of the annulus under homogeneous growth (Eqs 22a, 23).
 
     Parameters
     ----------
@@ -602,7 +602,8 @@ def homogeneous_growth_outer_radius(
     """
     a = homogeneous_growth_inner_radius(gamma_r, gamma_theta, A0, B0)
     g2 = np.asarray(gamma_r, dtype=float) * np.asarray(gamma_theta, dtype=float)
-    return np.sqrt(a**2 + g2 * (np.asarray(B0, dtype=float) ** 2 - np.asarray(A0, dtype=float) ** 2))
+    A0_, B0_ = np.asarray(A0, dtype=float), np.asarray(B0, dtype=float)
+    return np.sqrt(a**2 + g2 * (B0_**2 - A0_**2))
 
 
 def homogeneous_growth_profiles(
@@ -634,9 +635,11 @@ def homogeneous_growth_profiles(
         Stresses with :math:`T_{rr}(A_0) = T_{rr}(B_0) = 0`:
         :math:`T_{rr} = \frac{\mu}{2}[\frac{\gamma_r}{\gamma_\theta}\ln\frac{R_0^2}{A_0^2}
         - \frac{\gamma_\theta}{\gamma_r}\ln\frac{r^2}{a^2}
-        + \frac{\gamma_\theta}{\gamma_r}(\gamma_r\gamma_\theta A_0^2 - a^2)(\frac{1}{r^2} - \frac{1}{a^2})]`
+        + \frac{\gamma_\theta}{\gamma_r}(\gamma_r\gamma_\theta A_0^2 - a^2)
+        (\frac{1}{r^2} - \frac{1}{a^2})]`
         (Eq 22b integrated), :math:`T_{\theta\theta} = T_{rr} + \mu(\alpha_\theta^2 - \alpha_r^2)`,
-        :math:`T_{zz} = T_{rr} + \mu(1 - \alpha_r^2)`, :math:`\alpha_\theta = r/(\gamma_\theta R_0)`,
+        :math:`T_{zz} = T_{rr} + \mu(1 - \alpha_r^2)`,
+        :math:`\alpha_\theta = r/(\gamma_\theta R_0)`,
         :math:`\alpha_r = 1/\alpha_\theta`. [MPa]
     """
     R0 = _positive("R0", R0)
@@ -656,7 +659,7 @@ def homogeneous_growth_profiles(
     return np.sqrt(r2), t_rr, t_tt, t_zz
 
 
-# --------------------------------------------------------------------------- remodelled steady state
+# ------------------------------------------------------------------ remodelled steady state
 
 
 def _cubic_limit(T_res: Array, mu: Array) -> None:
@@ -722,8 +725,10 @@ def remodelled_axial_growth_cardano(T_res: ArrayLike, mu: ArrayLike, lam: ArrayL
     Returns
     -------
     ndarray
-        :math:`\gamma_z = (\frac{C}{6\mu} + \frac{2T_{res}^2}{3\mu C} + \frac{T_{res}}{3\mu})\lambda`,
-        :math:`C = [12\mu^2\sqrt{(12T_{res}^3 + 81\mu^3)/\mu} + 8T_{res}^3 + 108\mu^3]^{1/3}` (Eq 37). [-]
+        :math:`\gamma_z = (\frac{C}{6\mu} + \frac{2T_{res}^2}{3\mu C}
+        + \frac{T_{res}}{3\mu})\lambda`, with
+        :math:`C = [12\mu^2\sqrt{(12T_{res}^3 + 81\mu^3)/\mu}
+        + 8T_{res}^3 + 108\mu^3]^{1/3}` (Eq 37). [-]
 
     Raises
     ------
@@ -735,7 +740,8 @@ def remodelled_axial_growth_cardano(T_res: ArrayLike, mu: ArrayLike, lam: ArrayL
     mu = _positive("mu", mu)
     lam = _positive("lam", lam)
     _cubic_limit(T, mu)
-    C = np.cbrt(12.0 * mu**2 * np.sqrt((12.0 * T**3 + 81.0 * mu**3) / mu) + 8.0 * T**3 + 108.0 * mu**3)
+    root = np.sqrt((12.0 * T**3 + 81.0 * mu**3) / mu)
+    C = np.cbrt(12.0 * mu**2 * root + 8.0 * T**3 + 108.0 * mu**3)
     return (C / (6.0 * mu) + 2.0 * T**2 / (3.0 * mu * C) + T / (3.0 * mu)) * lam
 
 

@@ -1,4 +1,4 @@
-"""Static figures (Figs 3-8): every dataset is labelled, every figure builds, bad input is refused."""
+"""Static figures (Figs 3-8): datasets labelled, figures build, bad input refused."""
 
 from __future__ import annotations
 

@@ -135,7 +135,7 @@ def test_fig7_values_at_gamma_r_1p6(fig7):
 
 
 def test_fig7_anisotropy_is_needed_to_close_without_moving_the_skin(fig7):
-    """Sec 2.7: close to b = B0, gamma_theta falls as gamma_r rises; isotropic growth is region 4."""
+    """Sec 2.7: near b = B0, gamma_theta falls as gamma_r rises; isotropic growth is region 4."""
     outer = fig7.gamma_theta_outer.values
     assert np.all(np.diff(outer) < 0)
     region = fig7.region_number

@@ -40,7 +40,7 @@ def _ungrown_ivp(A0: float, a: float, lam: float, mu: float, edge: float, r_end:
     return sol.y[0]
 
 
-def _growth_ivp(a: float, gr: float, gt: float, A0: float, B0: float, mu: float, R_eval, printed=False):
+def _growth_ivp(a, gr, gt, A0, B0, mu, R_eval, printed=False):
     """T_rr(R0) from Eq 22b (corrected, or as printed with gamma_r^2) with T_rr(A0) = 0."""
 
     def rhs(R0, t):
@@ -57,7 +57,7 @@ def _growth_ivp(a: float, gr: float, gt: float, A0: float, B0: float, mu: float,
 
 
 def test_eq16_intact_state_is_an_equilibrium_of_the_spectral_kernel(ref):
-    """S1 = homogeneous stretch s with edge traction T_res: T_rr = T_tt = T_res, T_zz = 0, N_z = 0."""
+    """S1 = homogeneous stretch s, edge traction T_res: T_rr = T_tt = T_res, T_zz = 0, N_z = 0."""
     t_res = cf.intact_residual_stress(ref.stretch, 0.2)
     grid = Grid(32, ref.A0, ref.B0)
     gamma = np.ones((3, grid.n))
@@ -189,7 +189,7 @@ def test_homogeneous_growth_profiles_match_the_spectral_kernel():
         np.testing.assert_allclose(closed, numeric, rtol=0, atol=TOL)
 
 
-# ---------------------------------------------------------------- Eqs 36-37 (remodelled steady state)
+# ---------------------------------------------------------------- Eqs 36-37 (remodelling)
 
 
 @pytest.mark.parametrize("T_res", [-0.3, -0.05, 0.0, 0.0365615, 0.2, 2.0])

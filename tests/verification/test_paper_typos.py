@@ -68,7 +68,7 @@ def test_eq21_bracket_misplaced(fig5_state):
 
 
 def _outer_stress_eq22b(a, gr, gt, A0, B0, mu, *, printed):
-    """T_rr(B0) from Eq 22b with T_rr(A0) = 0: second term gamma_theta^2 (corrected) or gamma_r^2."""
+    """T_rr(B0) from Eq 22b, T_rr(A0) = 0: second term gamma_theta^2 (corrected) or gamma_r^2."""
 
     def rhs(R0, t):
         r2 = a**2 + gr * gt * (R0**2 - A0**2)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -136,7 +136,9 @@ def _var(dims: str | tuple[str, ...], data: object, units: str, long_name: str) 
 
 
 def _neo_hookean(params: Parameters) -> bool:
-    return params.material == "neo_hookean" or (params.material == "mooney_rivlin" and params.c2 == 0)
+    if params.material == "neo_hookean":
+        return True
+    return params.material == "mooney_rivlin" and params.c2 == 0
 
 
 def _ungrown(grid: Grid) -> Array:
@@ -157,7 +159,7 @@ def _edge_held_stress(
     return quasi_static_stress(grid, material, gamma, a, lam, c)
 
 
-def _bracket_up(fun, lo: float, hi: float) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+def _bracket_up(fun: Callable[[float], float], lo: float, hi: float) -> tuple[float, float]:
     """Widen [lo, hi] (geometrically, both ways, within (1e-3, 1e3)) until fun changes sign."""
     f_lo, f_hi = fun(lo), fun(hi)
     while np.sign(f_lo) == np.sign(f_hi):
@@ -221,7 +223,9 @@ def residual_stress_vs_domain(
     B_ = _as_positive_array("B", np.arange(5.0, 60.5, 1.0) if B is None else B)
     mu_ = _as_positive_array("mu", mu)
     if np.any(B_ <= p.a_R):
-        raise ParameterError(f"B = {B_.min()!r} mm must exceed a_R = {p.a_R} mm (valid range B > a_R)")
+        raise ParameterError(
+            f"B = {B_.min()!r} mm must exceed a_R = {p.a_R} mm (valid range B > a_R)"
+        )
     out = {k: np.empty((mu_.size, B_.size)) for k in ("T_res", "B0", "A0", "lambda_2")}
     for i, m in enumerate(mu_):
         for j, b in enumerate(B_):
@@ -485,10 +489,11 @@ def contraction_alone_profiles(
     fields = {k: grid.interpolate(getattr(s, k), R0) for k in ("r", "T_rr", "T_tt", "T_zz")}
     diff = float("nan")
     if _neo_hookean(p):
-        _, t_rr, t_tt, t_zz = cf.contraction_alone_profiles(R0, rs.A0, rs.B0, a_c, lam, p.mu, rs.T_res)
-        diff = float(
-            max(np.max(np.abs(t - fields[k])) for k, t in (("T_rr", t_rr), ("T_tt", t_tt), ("T_zz", t_zz)))
+        _, t_rr, t_tt, t_zz = cf.contraction_alone_profiles(
+            R0, rs.A0, rs.B0, a_c, lam, p.mu, rs.T_res
         )
+        pairs = (("T_rr", t_rr), ("T_tt", t_tt), ("T_zz", t_zz))
+        diff = float(max(np.max(np.abs(t - fields[k])) for k, t in pairs))
     return xr.Dataset(
         {
             "r": _var("R0", fields["r"], "mm", "current radius r"),
@@ -527,7 +532,13 @@ def _inner_curve_residual(gr: Array, gt: Array, A0: float, B0: float) -> Array:
     return cf.homogeneous_growth_residual(A0, gr, gt, A0, B0)
 
 
-def _curve(fun, gamma_r: Array, gamma_theta: Array, A0: float, B0: float) -> Array:  # type: ignore[no-untyped-def]
+def _curve(
+    fun: Callable[[Array, Array, float, float], Array],
+    gamma_r: Array,
+    gamma_theta: Array,
+    A0: float,
+    B0: float,
+) -> Array:
     """For each gamma_r, the gamma_theta in the window where fun changes sign (NaN if none)."""
     out = np.full(gamma_r.size, np.nan)
     for i, gr in enumerate(gamma_r):
@@ -609,7 +620,7 @@ def homogeneous_growth_map(
             "gamma_theta_inner": _var("gamma_r", inner, "1", "gamma_theta on the curve a = A0"),
             "gamma_theta_outer": _var("gamma_r", outer, "1", "gamma_theta on the curve b = B0"),
             "gamma_theta_no_growth": _var(
-                "gamma_r", no_growth, "1", "gamma_theta on the no-growth line gamma_r gamma_theta = 1"
+                "gamma_r", no_growth, "1", "gamma_theta on the line gamma_r gamma_theta = 1"
             ),
             "a": _var(("gamma_theta", "gamma_r"), a, "mm", "grown wound radius a (Eq 23)"),
             "b": _var(("gamma_theta", "gamma_r"), b, "mm", "grown outer radius b (Eq 22a)"),
@@ -683,7 +694,7 @@ def homogeneous_growth_profiles(
     B0: float = 5.0,
     mu: float | None = None,
     n_points: int = 201,
-    n_nodes: int = 48,
+    n_nodes: int = 64,
 ) -> xr.Dataset:
     r"""Stresses across the annulus under homogeneous planar growth (Fig 8, Eq 22).
 
@@ -704,7 +715,7 @@ def homogeneous_growth_profiles(
     n_points : int, optional
         Output points, uniform in R0. [-]
     n_nodes : int, optional
-        Spectral grid nodes. [-]
+        Spectral grid nodes (64 reach 1e-14 MPa for B0/A0 up to 5). [-]
 
     Returns
     -------
@@ -755,7 +766,9 @@ def homogeneous_growth_profiles(
     diff = float("nan")
     if _neo_hookean(p):
         _, t_rr, t_tt, _ = cf.homogeneous_growth_profiles(R0, gr, gt, A0f, B0f, p.mu)
-        diff = float(max(np.max(np.abs(t_rr - fields["T_rr"])), np.max(np.abs(t_tt - fields["T_tt"]))))
+        diff = float(
+            max(np.max(np.abs(t_rr - fields["T_rr"])), np.max(np.abs(t_tt - fields["T_tt"])))
+        )
     b = float(s.r[-1])
     region = int(_classify(np.array(a - A0f), np.array(b - B0f), np.array(gr * gt - 1.0)))
     return xr.Dataset(
