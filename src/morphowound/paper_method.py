@@ -44,6 +44,13 @@ Between mesh nodes the growth fields are interpolated by cubic splines so that
 the BVP right-hand side is smooth; ``solve_bvp`` starts every step from the
 uniform mesh (previous solution as initial guess) and inserts nodes until its
 collocation residual is below ``bvp_tol``, far below the O(dt) error.
+
+Accuracy at the defaults (k = 0.2, m = n = 0.1), a(25) [mm]: 1.51052 / 1.51020 /
+1.51004 for dt = 0.1 / 0.05 / 0.025 (first order, ~1.6e-4 mm at dt = 0.05);
+1.50781 / 1.51020 / 1.51052 for dx = 0.2 / 0.1 / 0.05 (the spline representation
+of the growth between nodes, ~3e-4 mm at dx = 0.1); ``bvp_tol = 1e-10`` changes
+it by < 1e-8. At the intact start the state S1 is not in axial equilibrium when
+``axial = "spring"`` (SPEC §13); the first step relaxes it with the drag.
 """
 
 from __future__ import annotations
@@ -265,13 +272,14 @@ def _solve(
             p=np.array([guess.a, guess.lam]), tol=tol, bc_tol=tol, max_nodes=_MAX_NODES,
         )
     a, lam = (float(v) for v in sol.p)
-    if not sol.success or not a > 0 or not np.all(np.isfinite(sol.y)):
+    y = sol.sol(R0)
+    if not (sol.success and a > 0 and np.all(np.isfinite(y)) and np.all(y[0] > 0)):
         raise SolverError(
             f"paper method: solve_bvp failed at t = {t:g} day ({sol.message}); "
             f"a = {a:.6g} mm, lambda = {lam:.6g}, previous a = {guess.a:.6g} mm, "
             f"max gamma = {float(gamma.max()):.4g}"
         )
-    state = _State(t, gamma, a, lam, sol.sol(R0), lambda x: sol.sol(x)[0])
+    state = _State(t, gamma, a, lam, y, lambda x: sol.sol(x)[0])
     return state, int(sol.x.size)
 
 
@@ -287,7 +295,8 @@ def _recoiled_state(model: _Model, R0: Array, tol: float) -> tuple[_State, int]:
     a, lam = model.a_R, model.lambda_2
     r = np.sqrt(a * a + (R0 * R0 - model.A0**2) / lam)
     t_rr = model.T_res * (R0 - model.A0) / (model.B0 - model.A0)
-    guess = _State(0.0, np.ones((3, R0.size)), a, lam, np.vstack([r, t_rr, 0 * R0]), np.sqrt)
+    y = np.vstack([r, t_rr, np.zeros_like(R0)])
+    guess = _State(0.0, np.ones((3, R0.size)), a, lam, y, lambda x: x)  # radius unused: no drag
     # At t = 0, H = 0 (t_c >= 0): the edge is traction free; no drag in an equilibrium.
     return _solve(model, R0, guess.gamma, 0.0, guess, None, tol)
 
@@ -303,7 +312,9 @@ def _step_count(value: float, dt: float, what: str) -> int:
     """value / dt as an integer, or ParameterError if value is not a multiple of dt."""
     n = round(value / dt)
     if n < 0 or abs(n * dt - value) > 1e-9 * max(1.0, abs(value)):
-        raise ParameterError(f"{what} = {value!r} day must be a non-negative multiple of dt = {dt!r}")
+        raise ParameterError(
+            f"{what} = {value!r} day must be a non-negative multiple of dt = {dt!r} day"
+        )
     return int(n)
 
 
