@@ -93,13 +93,17 @@ def intact_tension(material: StrainEnergy, s: float) -> float:
 
 
 def _s2_residuals(
-    material: StrainEnergy, A: float, B: float, a_R: float, s: float, lam: float
+    material: StrainEnergy, grid: Grid, a_R: float, lam: float
 ) -> tuple[float, float, float]:
-    """(T_rr(B0) [MPa], N_z [N], b_R [mm]) of the recoiled state for trial s and lambda_2."""
-    grid = Grid(_N_NODES, A / s, B / s)
+    """(T_rr(B0) [MPa], N_z [N], b_R [mm]) of the recoiled state on a trial grid and lambda_2."""
     gamma = np.ones((3, grid.n))
     st = quasi_static_stress(grid, material, gamma, a_R, lam)
     return float(st.T_rr[-1]), float(axial_load(grid, gamma, st, lam)), float(st.r[-1])
+
+
+def _trial_grid(A: float, B: float, s: float) -> Grid:
+    """The grid on [A0, B0] = [A/s, B/s] for a trial in-plane stretch s."""
+    return Grid(_N_NODES, A / s, B / s)
 
 
 def _bracket(fun, lo: float, hi: float, grow: float, limit: float) -> tuple[float, float]:  # type: ignore[no-untyped-def]
@@ -113,11 +117,11 @@ def _bracket(fun, lo: float, hi: float, grow: float, limit: float) -> tuple[floa
     raise SolverError("no sign change found while bracketing the reference state")
 
 
-def _lambda_2(material: StrainEnergy, A: float, B: float, a_R: float, s: float) -> float:
-    """The axial stretch of S2 that makes the axial load vanish (Eq 19) for trial s."""
+def _lambda_2(material: StrainEnergy, grid: Grid, a_R: float) -> float:
+    """The axial stretch of S2 that makes the axial load vanish (Eq 19) on a trial grid."""
 
     def nz(lam: float) -> float:
-        return _s2_residuals(material, A, B, a_R, s, lam)[1]
+        return _s2_residuals(material, grid, a_R, lam)[1]
 
     lo, hi = _bracket(nz, 0.05, 0.1, 1.5, 50.0)
     return float(brentq(nz, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200))
@@ -142,8 +146,9 @@ def solve_reference_state(params: Parameters) -> ReferenceState:
     a_R = params.a_R
 
     def outer(s: float) -> float:
-        lam = _lambda_2(material, A, B, a_R, s)
-        return _s2_residuals(material, A, B, a_R, s, lam)[0] - intact_tension(material, s)
+        grid = _trial_grid(A, B, s)
+        lam = _lambda_2(material, grid, a_R)
+        return _s2_residuals(material, grid, a_R, lam)[0] - intact_tension(material, s)
 
     # At s -> 1 the skin carries no tension but the opened hole pulls: residual > 0.
     try:
@@ -154,8 +159,9 @@ def solve_reference_state(params: Parameters) -> ReferenceState:
             f"no recoiled equilibrium exists for A = {A} mm, a_R = {a_R} mm, B = {B} mm; "
             "tested range: 1.001 <= a_R/A <= 1.5 and 2 <= B/a_R <= 100"
         ) from None
-    lam2 = _lambda_2(material, A, B, a_R, s)
-    _, _, b_R = _s2_residuals(material, A, B, a_R, s, lam2)
+    grid = _trial_grid(A, B, s)
+    lam2 = _lambda_2(material, grid, a_R)
+    _, _, b_R = _s2_residuals(material, grid, a_R, lam2)
     return _make(params, material, s, lam2, b_R, a_R)
 
 

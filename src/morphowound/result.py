@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from .mechanics import axial_load, quasi_static_stress
+from .mechanics import axial_load
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -98,36 +98,37 @@ class Result:
 
     @classmethod
     def from_states(cls, model: Model, times: Array, states: Array, *, status: Status,
-                    message: str, stats: dict[str, float], rtol: float, atol: float) -> Result:
-        """Evaluate every output variable from the solver states at the output times."""
+                    message: str, stats: dict[str, float], rtol: float, atol: float,
+                    until: float, method: str) -> Result:
+        """Evaluate every output variable from the solver states at the output times.
+
+        Stresses at a protocol switch are the left limits (the piece before it).
+        """
         grid = model.grid
         n = grid.n
         nt = times.size
         keys = ("r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
         flds = {k: np.empty((nt, n)) for k in keys}
         ser = {k: np.empty(nt) for k in ("contraction_stress", "axial_load")}
-        for i, (t, y) in enumerate(zip(times, states)):
-            t_piece = t - 1e-9 if t > 0 else 1e-9  # left limit at a switch
-            u, a, lam = model.unpack(y)
-            if model.params.q > 0:
-                _, stress, cond = model.evaluate(float(t), y, t_piece)
-            else:
-                cond = model.protocol.conditions(float(t), model.reference, t_piece)
-                stress = quasi_static_stress(grid, model.material, np.exp(u), a, lam,
-                                             cond.contraction)
+        pieces = model.piece_of(times, until) if nt else np.zeros(0)
+        for tp in np.unique(pieces):
+            sel = np.flatnonzero(pieces == tp)
+            _, stress, contraction, _ = model.stress_batch(times[sel], states[sel], float(tp))
+            u, a, lam = model.unpack(states[sel])
             gamma = np.exp(u)
-            flds["r"][i] = stress.r
-            flds["gamma_r"][i], flds["gamma_theta"][i], flds["gamma_z"][i] = gamma
-            flds["T_rr"][i], flds["T_tt"][i], flds["T_zz"][i] = (stress.T_rr, stress.T_tt,
-                                                                 stress.T_zz)
-            ser["contraction_stress"][i] = cond.contraction * a
-            ser["axial_load"][i] = axial_load(grid, gamma, stress, lam)
-        u = states[:, : 3 * n].reshape(nt, 3, n) if nt else np.zeros((0, 3, n))
-        g = np.exp(u.sum(axis=1))
+            flds["r"][sel] = stress.r
+            flds["gamma_r"][sel] = gamma[:, 0]
+            flds["gamma_theta"][sel] = gamma[:, 1]
+            flds["gamma_z"][sel] = gamma[:, 2]
+            flds["T_rr"][sel], flds["T_tt"][sel], flds["T_zz"][sel] = (
+                stress.T_rr, stress.T_tt, stress.T_zz)
+            ser["contraction_stress"][sel] = contraction * a
+            ser["axial_load"][sel] = axial_load(grid, gamma, stress, lam)
+        g = flds["gamma_r"] * flds["gamma_theta"] * flds["gamma_z"]
         L0 = model.reference.L0
         volume = 2 * np.pi * L0 * grid.integral(g * grid.R0)
-        v0 = 2 * np.pi * L0 * grid.integral(grid.R0)  # G = I at t = 0
         area = grid.integral(grid.R0)
+        v0 = 2 * np.pi * L0 * area  # G = I at t = 0
         lam_t = states[:, 3 * n + 1] if nt else np.zeros(0)
         ser.update(
             wound_radius=states[:, 3 * n] if nt else np.zeros(0),
@@ -140,7 +141,7 @@ class Result:
             mean_gamma_theta=grid.integral(flds["gamma_theta"] * grid.R0) / area,
             mean_gamma_z=grid.integral(flds["gamma_z"] * grid.R0) / area,
         )
-        solver = {"method": "BDF" if model.params.q > 0 else "LSODA (quasi-static)",
+        solver = {"method": method if model.params.q > 0 else "lsoda (quasi-static, q = 0)",
                   "rtol": rtol, "atol": atol, "nodes": n,
                   "cluster_mm": grid.cluster if grid.cluster is not None else grid.A0}
         return cls(model=model, times=times, series=ser, fields=flds, status=status,

@@ -30,10 +30,11 @@ from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
 from .materials import StrainEnergy, material_from_parameters
-from .mechanics import rates_with_drag, solve_equilibrium
+from .mechanics import Stress, quasi_static_stress, rates_with_drag, solve_equilibrium
 from .parameters import Parameters
-from .protocols import Protocol, default_protocol
+from .protocols import Conditions, Protocol, default_protocol
 from .reference_state import ReferenceState, solve_reference_state
+from .integrators import radau_fast_columns
 from .result import Result, Status
 
 __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate"]
@@ -77,6 +78,49 @@ class Model:
         dy = np.concatenate([du.reshape(*y.shape[:-1], -1), a_dot[..., None], lam_dot[..., None]],
                             axis=-1)
         return dy, stress, cond
+
+    def evaluate_batch(self, ts: Array, ys: Array, t_piece: float) -> Array:
+        """dy/dt for states ys (B, n_state) at times ts (B,) inside one protocol piece.
+
+        A state beyond closure (the deformation folds) gives a row of NaN.
+        """
+        try:
+            return self.stress_batch(ts, ys, t_piece)[0]
+        except SolverError:
+            return np.full_like(ys, np.nan)
+
+    def stress_batch(self, ts: Array, ys: Array, t_piece: float
+                     ) -> tuple[Array, Stress, Array, Conditions]:
+        """(dy/dt, Stress, edge traction coefficient c(t) [MPa mm-1], conditions) for a batch."""
+        u, a, lam = self.unpack(ys)
+        conds = [self.protocol.conditions(float(t), self.reference, t_piece) for t in ts]
+        cond = conds[0]
+        contraction = np.array([c.contraction for c in conds])
+        gamma = np.exp(u)
+        out = np.zeros_like(ys)
+        n3 = 3 * self.grid.n
+        law = self.growth
+        if self.params.q > 0:
+            a_dot, lam_dot, du, stress = rates_with_drag(
+                self.grid, self.material, gamma, a, lam,
+                contraction=contraction, q=self.params.q, T_res=self.reference.T_res,
+                load=cond.load, growth_rates=law.log_rates if cond.growth else None,
+                affine=law.affine, linearise=law.volumetric_linearisation,
+            )
+            out[:, n3] = a_dot
+            out[:, n3 + 1] = lam_dot
+        else:  # (a, lambda) algebraic: quasi-static stress, growth only
+            stress = quasi_static_stress(self.grid, self.material, gamma, a, lam, contraction)
+            du = (law.log_rates(stress.T_rr, stress.T_tt, stress.T_zz, gamma) if cond.growth
+                  else np.zeros_like(gamma))
+        out[:, :n3] = du.reshape(len(ys), n3)
+        return out, stress, contraction, cond
+
+    def piece_of(self, t: Array, until: float) -> Array:
+        """A time inside the protocol piece that holds each t [day] (left limit at a switch)."""
+        edges = np.array([0.0, *self.protocol.breakpoints(0.0, until), until])
+        k = np.clip(np.searchsorted(edges, t, side="left") - 1, 0, edges.size - 2)
+        return 0.5 * (edges[k] + edges[k + 1])
 
     def equilibrium(self, t: float, u: Array, guess: tuple[float, float],
                     t_piece: float | None = None) -> tuple[float, float]:
@@ -147,6 +191,7 @@ def simulate(
     growth: GrowthLaw | None = None,
     progress: ProgressCallback | None = None,
     throw: bool = True,
+    method: str = "radau",
 ) -> Result:
     """Simulate healing from t = 0 to ``until`` [day] (Eqs 24-30).
 
@@ -175,23 +220,31 @@ def simulate(
         If True (default) a failure or the wound closing raises
         :class:`SolverError` (holding the partial result); otherwise the partial
         result is returned with its ``status`` and ``message``.
+    method : {"radau", "bdf"}
+        Time integrator with drag: the batched Radau IIA of
+        :mod:`morphowound.integrators` (default), or SciPy's BDF with the same
+        fast-column Jacobian (a second integrator, for cross-checks). Without
+        drag (q = 0) LSODA integrates the growth with (a, lambda) algebraic.
     """
+    if method not in ("radau", "bdf"):
+        raise ParameterError(f"method = {method!r} is not valid; choose 'radau' or 'bdf'")
     t_out = _check_times(times, until)
     if not (0 < rtol < 1 and atol > 0):
         raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
     model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth)
-    return _run(model, t_out, until, rtol, atol, progress, throw)
+    return _run(model, t_out, until, rtol, atol, progress, throw, method)
 
 
 def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
-         progress: ProgressCallback | None, throw: bool) -> Result:
+         progress: ProgressCallback | None, throw: bool, method: str) -> Result:
     n = model.grid.n
     quasi_static = model.params.q == 0.0
     y = _initial_state(model)
     t_now = 0.0
     ts: list[float] = []
     ys: list[Array] = []
-    stats: dict[str, float] = {"nfev": 0, "njev": 0, "nlu": 0, "npieces": 0}
+    stats: dict[str, float] = {"nfev": 0, "ncalls": 0, "njev": 0, "nsteps": 0, "nrejected": 0,
+                              "npieces": 0}
     wall = _time.perf_counter()
     status, message = Status.SUCCESS, "the run reached the end time"
     if t_out[0] == 0.0:
@@ -199,6 +252,7 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
         ys.append(y.copy())
     edges = [0.0, *model.protocol.breakpoints(0.0, until), until]
     a_closed = CLOSED_FRACTION * model.reference.A0
+    on_step = None if progress is None else (lambda t: progress(t, until))
     for t0, t1 in zip(edges[:-1], edges[1:]):
         t_piece = 0.5 * (t0 + t1)
         sel = t_out[(t_out > t0) & (t_out <= t1)]
@@ -207,15 +261,14 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
             if quasi_static:
                 sol = _piece_quasi_static(model, y, t0, t1, sel, t_piece, rtol, atol, stats)
             else:
-                sol = _piece_drag(model, y, t0, t1, sel, t_piece, rtol, atol, stats, a_closed)
+                sol = _piece_drag(model, y, t0, t1, sel, t_piece, rtol, atol, stats, a_closed,
+                                  method, on_step)
         except SolverError as exc:
             status, message = Status.FAILED, f"{exc} (at t = {t_now:.6g} day)"
             break
         for t, yy in zip(sol.t_events_out, sol.y_events_out):
             ts.append(float(t))
             ys.append(yy)
-        if progress is not None:
-            progress(t1 if sol.status == 0 else float(sol.t_end), until)
         y = sol.y_end
         t_now = sol.t_end
         if sol.status == 1:
@@ -233,7 +286,7 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
     stats["wall_time_s"] = _time.perf_counter() - wall
     result = Result.from_states(model, np.array(ts), np.array(ys).reshape(len(ts), -1),
                                 status=status, message=message, stats=stats,
-                                rtol=rtol, atol=atol)
+                                rtol=rtol, atol=atol, until=until, method=method)
     if throw and status is not Status.SUCCESS:
         raise SolverError(message, result=result)
     return result
@@ -250,27 +303,44 @@ class _PieceSolution:
 
 
 def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_piece: float,
-                rtol: float, atol: float, stats: dict[str, float], a_closed: float
-                ) -> _PieceSolution:
+                rtol: float, atol: float, stats: dict[str, float], a_closed: float,
+                method: str, on_step: Callable[[float], None] | None) -> _PieceSolution:
     n = model.grid.n
     ia, il = 3 * n, 3 * n + 1
-    fail: list[str] = []
+    h0 = min(1e-3, t1 - t0)
+    if method == "radau":
+        res = radau_fast_columns(
+            lambda ts, ys: model.evaluate_batch(ts, ys, t_piece), t0, t1, y0,
+            fast=(ia, il), rtol=rtol, atol=atol, t_eval=t_eval, h0=h0,
+            event=lambda y: float(y[ia] - a_closed), on_step=on_step,
+        )
+        stats["nfev"] += res.nfev
+        stats["ncalls"] += res.ncalls
+        stats["njev"] += res.njev
+        stats["nsteps"] += res.nsteps
+        stats["nrejected"] += res.nrejected
+        return _PieceSolution(res.t, res.y, res.y_end if res.y_end is not None else y0,
+                              res.t_end, res.status, res.message)
+    return _piece_drag_bdf(model, y0, t0, t1, t_eval, t_piece, rtol, atol, stats, a_closed)
+
+
+def _piece_drag_bdf(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
+                    t_piece: float, rtol: float, atol: float, stats: dict[str, float],
+                    a_closed: float) -> _PieceSolution:
+    """The same piece with SciPy's BDF (a second integrator, for cross-checks)."""
+    n = model.grid.n
+    ia, il = 3 * n, 3 * n + 1
 
     def fun(t: float, y: Array) -> Array:
-        try:
-            return model.evaluate(t, y, t_piece)[0]
-        except SolverError as exc:  # a trial state beyond closure: let the step be rejected
-            fail.append(str(exc))
-            return np.full_like(y, np.nan)
+        return model.evaluate_batch(np.array([t]), y[None], t_piece)[0]
 
     def jac(t: float, y: Array) -> Array:
         jm = np.zeros((y.size, y.size))
-        f0 = fun(t, y)
-        for j in (ia, il):
-            h = 1e-7 * max(1.0, abs(y[j]))
-            yy = y.copy()
-            yy[j] += h
-            jm[:, j] = (fun(t, yy) - f0) / h
+        dz = 1e-7 * np.maximum(1.0, np.abs(y[[ia, il]]))
+        probe = np.repeat(y[None], 3, axis=0)
+        probe[[1, 2], [ia, il]] += dz
+        fp = model.evaluate_batch(np.full(3, t), probe, t_piece)
+        jm[:, [ia, il]] = ((fp[1:] - fp[0]) / dz[:, None]).T
         return jm
 
     def closed(t: float, y: Array) -> float:
@@ -278,21 +348,19 @@ def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_
 
     closed.terminal = True  # type: ignore[attr-defined]
     closed.direction = -1  # type: ignore[attr-defined]
-    atol_v = np.full(y0.size, atol)
     grid_t = np.union1d(t_eval, [t1])
-    sol = solve_ivp(fun, (t0, t1), y0, method="BDF", t_eval=grid_t, rtol=rtol, atol=atol_v,
-                    jac=jac, events=closed, first_step=min(1e-3, t1 - t0))
+    sol = solve_ivp(fun, (t0, t1), y0, method="BDF", t_eval=grid_t, rtol=rtol,
+                    atol=np.full(y0.size, atol), jac=jac, events=closed,
+                    first_step=min(1e-3, t1 - t0))
     stats["nfev"] += sol.nfev
     stats["njev"] += sol.njev
-    stats["nlu"] += sol.nlu
     good = np.all(np.isfinite(sol.y), axis=0)
     keep = np.isin(sol.t, t_eval) & good
     out_t, out_y = list(sol.t[keep]), list(sol.y.T[keep])
     if sol.status == -1 or not np.all(good):
         reached = float(sol.t[good][-1]) if np.any(good) else t0
         y_last = sol.y[:, good][:, -1] if np.any(good) else y0
-        why = sol.message + ("; " + fail[-1] if fail else "")
-        return _PieceSolution(out_t, out_y, y_last, reached, -1, why)
+        return _PieceSolution(out_t, out_y, y_last, reached, -1, sol.message)
     if sol.status == 1:
         return _PieceSolution(out_t, out_y, sol.y_events[0][0], float(sol.t_events[0][0]), 1,
                               sol.message)
@@ -312,7 +380,8 @@ def _piece_quasi_static(model: Model, y0: Array, t0: float, t1: float, t_eval: A
 
     def fun(t: float, u: Array) -> Array:
         a, lam = algebraic(t, u)
-        return _qs_rates(model, t, u, a, lam, t_piece)
+        y = np.concatenate([u, [a, lam]])[None]
+        return model.stress_batch(np.array([t]), y, t_piece)[0][0, : 3 * n]
 
     u0 = y0[: 3 * n]
     grid_t = np.union1d(t_eval, [t1])
@@ -327,15 +396,3 @@ def _piece_quasi_static(model: Model, y0: Array, t0: float, t1: float, t_eval: A
     keep = np.isin(sol.t, t_eval)
     return _PieceSolution(list(sol.t[keep]), [y for y, k in zip(ys, keep) if k], ys[-1], t1, 0,
                           sol.message)
-
-
-def _qs_rates(model: Model, t: float, u: Array, a: float, lam: float, t_piece: float) -> Array:
-    from .mechanics import quasi_static_stress
-
-    n = model.grid.n
-    cond = model.protocol.conditions(t, model.reference, t_piece)
-    if not cond.growth:
-        return np.zeros(3 * n)
-    gamma = np.exp(u.reshape(3, n))
-    s = quasi_static_stress(model.grid, model.material, gamma, a, lam, cond.contraction)
-    return model.growth.log_rates(s.T_rr, s.T_tt, s.T_zz, gamma).ravel()
