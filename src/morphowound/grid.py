@@ -68,8 +68,14 @@ class Grid:
     weights: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.n < 4:
-            raise ParameterError(f"grid size n = {self.n} must be >= 4")
+        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 4:
+            raise ParameterError(f"grid size n = {self.n!r} must be an integer >= 4")
+        finite = np.isfinite([self.A0, self.B0, self.A0 if self.cluster is None else self.cluster])
+        if not np.all(finite):
+            raise ParameterError(
+                f"grid needs finite A0, B0 and cluster; got A0 = {self.A0}, B0 = {self.B0} mm, "
+                f"cluster = {self.cluster}"
+            )
         if not (0 < self.A0 < self.B0):
             raise ParameterError(f"grid needs 0 < A0 < B0, got A0 = {self.A0}, B0 = {self.B0} mm")
         eps = self.A0 if self.cluster is None else float(self.cluster)
@@ -95,6 +101,18 @@ class Grid:
     def integral(self, values: Array) -> Array:
         """int_{A0}^{B0} values dR0 [unit of values * mm]."""
         return values @ self.weights
+
+    def coefficient_tail(self, values: Array) -> float:
+        """Size of the last three Chebyshev coefficients of nodal ``values`` (last axis).
+
+        Relative to max(1, max |values|): a resolution indicator (small when the
+        interpolant has converged).
+        """
+        xi: Array = self._xi  # type: ignore[attr-defined]
+        v = np.atleast_2d(values)
+        coef = C.chebfit(xi, v.reshape(-1, self.n).T, self.n - 1)  # (n, rows)
+        size = np.maximum(1.0, np.max(np.abs(v.reshape(-1, self.n)), axis=1))
+        return float(np.max(np.abs(coef[-3:]) / size[None, :]))
 
     def xi_of(self, R0: Array) -> Array:
         """The computational coordinate xi in [-1, 1] of reference radii R0 [mm]."""

@@ -88,8 +88,12 @@ class _FastColumnSolver:
         self.J = J_fast  # (n, m)
         self.fast = fast
         self.c = c
-        m = len(fast)
-        self.inv = np.linalg.inv(c * np.eye(m) - J_fast[fast, :])
+        A = c * np.eye(len(fast)) - J_fast[fast, :]
+        if A.shape == (2, 2):  # the usual case (a, lambda): explicit inverse
+            det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+            self.inv = np.array([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) / det
+        else:
+            self.inv = np.linalg.inv(A)
 
     def __call__(self, b: Array) -> Array:
         xf = self.inv @ b[self.fast]

@@ -105,7 +105,7 @@ class Contraction(Step):
     def apply(
         self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
     ) -> Conditions:
-        return cond._replace(contraction=self.f * contraction_switch(t, self.t_c, self.t_m))
+        return Conditions(self.f * contraction_switch(t, self.t_c, self.t_m), cond.growth, cond.load)
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ class GrowthOnset(Step):
     def apply(
         self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
     ) -> Conditions:
-        return cond._replace(growth=True) if t_piece >= self.time else cond
+        return Conditions(cond.contraction, True, cond.load) if t_piece >= self.time else cond
 
 
 @dataclass(frozen=True)
@@ -155,7 +155,7 @@ class AxialCondition(Step):
             load = (0.0, 0.0)
         else:
             load = (self.value, 0.0)
-        return cond._replace(load=load)
+        return Conditions(cond.contraction, cond.growth, load)
 
 
 @dataclass(frozen=True)

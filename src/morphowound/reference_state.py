@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -133,12 +134,29 @@ def solve_reference_state(params: Parameters) -> ReferenceState:
     With the option ``residual_stress`` set to a number, s follows from Eq 16
     and the recoiled radius a_R is computed instead (the equilibrium S2 for
     that tension, with no axial load); the input a_R is then not used.
+    Results are cached on the inputs they depend on (A, a_R, B, L, the material
+    and the residual-stress option), so parameter studies of the growth and
+    contraction parameters solve it once.
 
     Raises
     ------
     ParameterError
         For a geometry with no recoiled equilibrium.
     """
+    return _cached(params.A, params.a_R, params.B, params.L, params.mu, params.c2,
+                   params.material, params.residual_stress)
+
+
+@lru_cache(maxsize=256)
+def _cached(A: float, a_R: float, B: float, L: float, mu: float, c2: float, material: str,
+            residual_stress: str | float) -> ReferenceState:
+    geometry = Parameters(A=A, a_R=a_R, B=B, L=L, mu=mu, c2=c2, material=material,  # type: ignore[arg-type]
+                          residual_stress=residual_stress)
+    return _solve_reference_state(geometry)
+
+
+def _solve_reference_state(params: Parameters) -> ReferenceState:
+    """The uncached solve of :func:`solve_reference_state`."""
     material = material_from_parameters(params)
     A, B = params.A, params.B
     if isinstance(params.residual_stress, float):

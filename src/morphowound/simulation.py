@@ -29,7 +29,8 @@ from scipy.integrate import solve_ivp
 from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
-from .materials import StrainEnergy, material_from_parameters
+from . import _kernels
+from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
 from .mechanics import Stress, quasi_static_stress, rates_with_drag, solve_equilibrium
 from .parameters import Parameters
 from .protocols import Conditions, Protocol, default_protocol
@@ -43,6 +44,8 @@ Array = npt.NDArray[np.float64]
 
 DEFAULT_NODES = 40
 DEFAULT_CLUSTER = 0.003  # mm; see docs/numerics.md for the convergence study
+TAIL_TOLERANCE = 1e-9  # adaptive resolution: refine while the Chebyshev tail exceeds this
+MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 
 ProgressCallback = Callable[[float, float], None]
@@ -58,6 +61,7 @@ class Model:
     growth: GrowthLaw
     grid: Grid
     protocol: Protocol
+    backend: str = "numpy"
 
     def unpack(self, y: Array) -> tuple[Array, Array, Array]:
         """(ln gamma (...,3,N), a [mm], lambda [-]) from a state vector."""
@@ -84,10 +88,28 @@ class Model:
 
         A state beyond closure (the deformation folds) gives a row of NaN.
         """
+        if self.backend == "numba":
+            return self._compiled_rates(ts, ys, t_piece)
         try:
             return self.stress_batch(ts, ys, t_piece)[0]
         except SolverError:
             return np.full_like(ys, np.nan)
+
+    def _compiled_rates(self, ts: Array, ys: Array, t_piece: float) -> Array:
+        conds = [self.protocol.conditions(float(t), self.reference, t_piece) for t in ts]
+        cond = conds[0]
+        u, a, lam = self.unpack(ys)
+        mat = self.material
+        c2 = float(getattr(mat, "c2", 0.0))
+        c1 = 0.5 * float(mat.mu) - c2  # type: ignore[attr-defined]
+        law = self.growth
+        return _kernels.drag_rates(
+            self.grid.Q, self.grid.weights, self.grid.R0, np.exp(u), np.ascontiguousarray(a),
+            np.ascontiguousarray(lam), np.array([c.contraction for c in conds]),
+            float(self.params.q), float(self.reference.T_res), float(cond.load[0]),
+            float(cond.load[1]), c1, c2, bool(cond.growth), float(law.k),  # type: ignore[attr-defined]
+            float(law.m), float(law.n), np.empty_like(ys),  # type: ignore[attr-defined]
+        )
 
     def stress_batch(self, ts: Array, ys: Array, t_piece: float
                      ) -> tuple[Array, Stress, Array, Conditions]:
@@ -139,16 +161,34 @@ def build_model(
     nodes: int = DEFAULT_NODES,
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,
+    backend: str = "auto",
 ) -> Model:
-    """Assemble the model for ``params``: reference state, laws, grid and protocol."""
+    """Assemble the model for ``params``: reference state, laws, grid and protocol.
+
+    ``backend``: ``"numpy"`` (any law), ``"numba"`` (the compiled right-hand side
+    of :mod:`morphowound._kernels`, for neo-Hookean/Mooney-Rivlin with the growth
+    law of Eq 24, q > 0), or ``"auto"``: numba when it is installed and applies.
+    """
     ref = solve_reference_state(params)
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
     law = growth if growth is not None else MechanosensitiveGrowth(
         params.k, params.m, params.n, ref.T_res
     )
+    material = material_from_parameters(params)
+    compiled_ok = (_kernels.AVAILABLE and params.q > 0
+                   and type(law) is MechanosensitiveGrowth
+                   and type(material) in (NeoHookean, MooneyRivlin))
+    if backend not in ("auto", "numpy", "numba"):
+        raise ParameterError(f"backend = {backend!r}; choose 'auto', 'numpy' or 'numba'")
+    if backend == "numba" and not compiled_ok:
+        raise ParameterError(
+            "backend = 'numba' needs numba installed (pip install 'morphowound[fast]'), q > 0, "
+            "a neo-Hookean or Mooney-Rivlin material and the growth law of Eq 24"
+        )
+    chosen = "numba" if (backend == "numba" or (backend == "auto" and compiled_ok)) else "numpy"
     return Model(
-        params=params, reference=ref, material=material_from_parameters(params),
-        growth=law, grid=grid, protocol=protocol or default_protocol(params),
+        params=params, reference=ref, material=material,
+        growth=law, grid=grid, protocol=protocol or default_protocol(params), backend=chosen,
     )
 
 
@@ -184,14 +224,16 @@ def simulate(
     *,
     until: float = 25.0,
     times: Sequence[float] | None = None,
-    rtol: float = 1e-7,
-    atol: float = 1e-9,
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
     nodes: int = DEFAULT_NODES,
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,
     progress: ProgressCallback | None = None,
     throw: bool = True,
     method: str = "radau",
+    backend: str = "auto",
+    resolution: str = "adaptive",
 ) -> Result:
     """Simulate healing from t = 0 to ``until`` [day] (Eqs 24-30).
 
@@ -211,7 +253,13 @@ def simulate(
         within 1e-6 mm of the converged value (docs/numerics.md).
     nodes, cluster : int, float
         Number of Chebyshev nodes in R0 and the edge clustering epsilon [mm] of
-        the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0).
+        the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0): the starting
+        grid with ``resolution="adaptive"``, the grid itself with ``"fixed"``.
+    resolution : {"adaptive", "fixed"}
+        With ``"adaptive"`` (default) the run is repeated on a finer grid (1.5x
+        the nodes, epsilon below a third of the edge-layer thickness) while the
+        Chebyshev tail of the solution exceeds 1e-9 or the run failed, up to 160
+        nodes; the grids tried are in ``result.solver["resolution"]``.
     growth : GrowthLaw, optional
         Replace the mechanosensitive law of Eq 24.
     progress : callable(t, until), optional
@@ -225,18 +273,67 @@ def simulate(
         :mod:`morphowound.integrators` (default), or SciPy's BDF with the same
         fast-column Jacobian (a second integrator, for cross-checks). Without
         drag (q = 0) LSODA integrates the growth with (a, lambda) algebraic.
+    backend : {"auto", "numpy", "numba"}
+        How the right-hand side is evaluated (see :func:`build_model`); both give
+        the same numbers to round-off.
     """
     if method not in ("radau", "bdf"):
         raise ParameterError(f"method = {method!r} is not valid; choose 'radau' or 'bdf'")
     t_out = _check_times(times, until)
     if not (0 < rtol < 1 and atol > 0):
         raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
-    model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth)
-    return _run(model, t_out, until, rtol, atol, progress, throw, method)
+    if resolution not in ("adaptive", "fixed"):
+        raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
+    history: list[dict[str, float]] = []
+    while True:
+        model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth,
+                            backend=backend)
+        result = _run(model, t_out, until, rtol, atol, progress, method)
+        tail = resolution_tail(result)
+        history.append({"nodes": nodes, "cluster_mm": model.grid.cluster or model.grid.A0,
+                        "tail": tail, "status": result.status.value})
+        resolved = tail <= TAIL_TOLERANCE and result.status is not Status.FAILED
+        if resolution == "fixed" or resolved or nodes >= MAX_NODES:
+            break
+        # growth concentrates at the edge: cluster below the layer thickness, add nodes
+        nodes = min(MAX_NODES, 2 * int(np.ceil(0.75 * nodes)))
+        layer = edge_layer_thickness(result)
+        eps = model.grid.cluster if model.grid.cluster is not None else model.grid.A0
+        cluster = min(eps, layer / 3.0) if np.isfinite(layer) else eps / 3.0
+    result.solver["resolution"] = history
+    if resolution == "adaptive" and history[-1]["tail"] > TAIL_TOLERANCE:
+        result.solver["warning"] = (f"Chebyshev tail {history[-1]['tail']:.1e} above "
+                                    f"{TAIL_TOLERANCE:g} at the finest grid ({nodes} nodes)")
+    if throw and result.status is not Status.SUCCESS:
+        raise SolverError(result.message, result=result)
+    return result
+
+
+def resolution_tail(result: Result) -> float:
+    """Largest relative tail of the Chebyshev coefficients of ln gamma_r, ln gamma_theta, r."""
+    if result.times.size == 0:
+        return float("inf")
+    grid = result.model.grid
+    return max(grid.coefficient_tail(np.log(result.fields["gamma_r"])),
+               grid.coefficient_tail(np.log(result.fields["gamma_theta"])),
+               grid.coefficient_tail(result.fields["r"]))
+
+
+def edge_layer_thickness(result: Result) -> float:
+    """Distance in R0 of the fields' nearest singularity from the edge [mm] (VALIDATION.md).
+
+    delta = a^2 lambda / (2 A0 det G(A0)), minimised over the output times.
+    """
+    if result.times.size == 0:
+        return float("nan")
+    f = result.fields
+    det_g = f["gamma_r"][:, 0] * f["gamma_theta"][:, 0] * f["gamma_z"][:, 0]
+    a, lam = result.series["wound_radius"], result.series["axial_stretch"]
+    return float(np.min(a**2 * lam / (2.0 * result.model.reference.A0 * det_g)))
 
 
 def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
-         progress: ProgressCallback | None, throw: bool, method: str) -> Result:
+         progress: ProgressCallback | None, method: str) -> Result:
     n = model.grid.n
     quasi_static = model.params.q == 0.0
     y = _initial_state(model)
@@ -284,12 +381,10 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
                        "cluster) may resolve the growth layer at the wound edge")
             break
     stats["wall_time_s"] = _time.perf_counter() - wall
-    result = Result.from_states(model, np.array(ts), np.array(ys).reshape(len(ts), -1),
-                                status=status, message=message, stats=stats,
-                                rtol=rtol, atol=atol, until=until, method=method)
-    if throw and status is not Status.SUCCESS:
-        raise SolverError(message, result=result)
-    return result
+    states = np.array(ys, dtype=float).reshape(len(ts), y.size)
+    return Result.from_states(model, np.array(ts, dtype=float), states, status=status,
+                              message=message, stats=stats, rtol=rtol, atol=atol, until=until,
+                              method=method)
 
 
 @dataclass

@@ -222,15 +222,10 @@ def test_grid_refuses_bad_input(kwargs, fragment: str) -> None:
 
 
 def test_grid_refuses_non_integer_size() -> None:
-    with pytest.raises((TypeError, ParameterError)):
+    with pytest.raises(ParameterError, match="integer"):
         Grid(4.5, 1.0, 2.0)  # type: ignore[arg-type]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="src bug: Grid accepts B0 = inf and cluster = inf and builds a grid of inf/NaN nodes "
-    "(grid.py __post_init__ checks 0 < A0 < B0 and cluster > 0 but not finiteness)",
-)
 @pytest.mark.parametrize(
     "kwargs", [{"B0": math.inf}, {"cluster": math.inf}], ids=["B0=inf", "cluster=inf"]
 )

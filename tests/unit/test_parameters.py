@@ -225,11 +225,12 @@ def test_non_finite_values_refused(info, bad: float) -> None:
     _assert_message(exc, info.symbol, repr(bad))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="src bug: the non-finite message (parameters/_core.py::_as_float) names the "
-    "parameter and its value but not its valid range",
-)
+def test_conflicting_synonyms_are_refused() -> None:
+    with pytest.raises(ParameterError, match="shear_modulus"):
+        parameters(mu=0.3, shear_modulus=0.4)
+    assert parameters(mu=0.3, shear_modulus=0.3).mu == 0.3
+
+
 def test_non_finite_message_states_valid_range() -> None:
     missing = []
     for info in PARAMETERS:

@@ -149,15 +149,30 @@ def test_batch_rates_equal_single_rates():
 
 
 def test_failure_is_reported_with_time_and_state():
-    """An extreme case outrunning the grid ends with a message naming the time and the state."""
+    """An extreme case outrunning a fixed coarse grid ends with a message naming time and state."""
     p = mw.parameters(f=1.3, k=2.0, m=0.5)
-    res = mw.simulate(p, until=25.0, throw=False, nodes=16)
+    kw = dict(until=25.0, nodes=16, resolution="fixed")
+    res = mw.simulate(p, throw=False, **kw)
     assert res.status in (mw.Status.CLOSED, mw.Status.FAILED)
     assert "t = " in res.message and "a = " in res.message
     assert res.times.size > 0 and np.all(np.isfinite(res.wound_radius))
     with pytest.raises(mw.SolverError) as info:
-        mw.simulate(p, until=25.0, nodes=16)
+        mw.simulate(p, **kw)
     assert info.value.result is not None and str(info.value) == res.message
+
+
+def test_adaptive_resolution_refines_until_the_tail_is_small():
+    """The same extreme case: the adaptive grid clusters below the edge layer and succeeds."""
+    p = mw.parameters(f=1.3, k=2.0, m=0.5)
+    res = mw.simulate(p, times=[25.0], nodes=16)
+    history = res.solver["resolution"]
+    assert len(history) > 1 and history[-1]["tail"] <= 1e-9
+    assert history[-1]["cluster_mm"] < history[0]["cluster_mm"]
+    assert res.success
+    # an independent, much finer fixed grid agrees to the tolerance of the time integration
+    fine = mw.simulate(p, times=[25.0], nodes=160, cluster=history[-1]["cluster_mm"] / 3,
+                       resolution="fixed", rtol=1e-8, atol=1e-10)
+    assert res.wound_radius[-1] == pytest.approx(fine.wound_radius[-1], abs=1e-6)
 
 
 def test_protocol_without_steps_stays_in_the_recoiled_state():

@@ -169,15 +169,15 @@ def resolve_name(name: str) -> str:
     raise ParameterError(f"unknown parameter {name!r}; valid names are {_valid_names()}")
 
 
-def _as_float(symbol: str, value: Any) -> float:
+def _as_float(symbol: str, value: Any, valid: str = "a finite number") -> float:
     if isinstance(value, bool):
-        raise ParameterError(f"{symbol} must be a number, got {value!r}")
+        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ParameterError(f"{symbol} must be a number, got {value!r}") from None
+        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}") from None
     if not math.isfinite(x):
-        raise ParameterError(f"{symbol} = {value!r} is not finite; it must be a finite number")
+        raise ParameterError(f"{symbol} = {value!r} is not finite; valid range {valid}")
     return x
 
 
@@ -236,13 +236,16 @@ class Parameters:
 
     def __post_init__(self) -> None:
         for info in PARAMETERS:
-            x = _as_float(info.symbol, getattr(self, info.symbol))
+            x = _as_float(
+                f"{info.symbol} ({info.name})", getattr(self, info.symbol),
+                f"{info.range_text()} {info.unit}",
+            )
             info.check(x)
             object.__setattr__(self, info.symbol, x)
         for opt in OPTIONS:
             v = getattr(self, opt.name)
             if opt.name == "steady_state_threshold":
-                v = _as_float(opt.name, v)
+                v = _as_float(opt.name, v, "(0, inf) day-1")
                 if v <= 0:
                     raise ParameterError(
                         f"steady_state_threshold = {v!r} day-1 must be > 0"
@@ -290,7 +293,15 @@ class Parameters:
         """Return a copy with some values replaced (symbols or descriptive names)."""
         if not overrides:
             return self
-        fields = {resolve_name(k): v for k, v in overrides.items()}
+        fields: dict[str, Any] = {}
+        for key, value in overrides.items():
+            field_name = resolve_name(key)
+            if field_name in fields and fields[field_name] != value:
+                raise ParameterError(
+                    f"{key} and another name for {field_name} were both given, with different "
+                    f"values ({fields[field_name]!r} and {value!r})"
+                )
+            fields[field_name] = value
         return dataclasses.replace(self, **fields, name=f"{self.name}+overrides")
 
     @property
