@@ -3,7 +3,7 @@
 #   make venv       create .venv (if missing) and install the package with its test extra
 #   make test       fast suite (everything not marked slow)
 #   make test-slow  the whole suite, slow verification included
-#   make demo       placeholder: show the CLI help
+#   make demo       the main job: a default healing run -> out/heal.nc, out/heal.png, summary
 #   make clean      remove caches and build outputs (keeps .venv); distclean also removes .venv
 
 PYTHON ?= python3
@@ -23,7 +23,9 @@ $(BIN)/python:
 # Re-installed only when pyproject.toml is newer than the stamp (editable install:
 # source changes need no re-install).
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,fast]'
+	@echo "compiling the right-hand side once (numba caches it on disk)..."
+	$(BIN)/python -c "import morphowound as mw; mw.simulate(mw.parameters(), until=3, times=[3])"
 	touch $@
 
 test: venv
@@ -33,7 +35,8 @@ test-slow: venv
 	$(PYTEST) -q
 
 demo: venv
-	$(BIN)/morphowound --help
+	mkdir -p out
+	$(BIN)/morphowound heal --out out/heal.nc --plot out/heal.png
 
 clean:
 	rm -rf build dist out .pytest_cache .hypothesis .benchmarks
