@@ -17,8 +17,10 @@ from typing import Any
 import click
 
 from . import __version__
+from ._io import atomic_write
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
+from .result import Status
 
 __all__ = ["main"]
 
@@ -124,16 +126,29 @@ def _parse_times(text: str | None) -> list[float] | None:
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Draw the healing curve (Fig 9) to this PNG file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-@click.option("--rtol", type=float, default=None, help="Relative tolerance of the integrator.")
+@click.option("--rtol", type=float, default=None,
+              help="Relative tolerance of the integrator (default 1e-6; atol = rtol/100).")
+@click.option("--nodes", type=int, default=None,
+              help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
+@click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
+              show_default=True, help="Refine the grid until the solution is resolved, or not.")
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
-         out: str | None, plot: str | None, as_json: bool, rtol: float | None) -> None:
-    """Simulate healing: recoil, contraction and growth (Eqs 24-30)."""
+         out: str | None, plot: str | None, as_json: bool, rtol: float | None,
+         nodes: int | None, resolution: str) -> None:
+    """Simulate healing: recoil, contraction and growth (Eqs 24-30).
+
+    A run that fails writes no output file and says how far it got (exit status 1).
+    """
     from .simulation import simulate
 
     p = _params(params_file, sets)
     t_out = _parse_times(times)
-    kwargs: dict[str, Any] = {} if rtol is None else {"rtol": rtol, "atol": rtol * 1e-2}
+    kwargs: dict[str, Any] = {"resolution": resolution}
+    if rtol is not None:
+        kwargs.update(rtol=rtol, atol=rtol * 1e-2)
+    if nodes is not None:
+        kwargs["nodes"] = nodes
     show_bar = sys.stderr.isatty() and not as_json
     if show_bar:
         with click.progressbar(length=1000, label="healing", file=sys.stderr) as bar:
@@ -148,6 +163,11 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
                               **kwargs)
     else:
         result = simulate(p, until=until, times=t_out, throw=False, **kwargs)
+    if result.status is Status.FAILED:
+        reached = float(result.times[-1]) if result.times.size else 0.0
+        click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
+                   "no output file written", err=True)
+        sys.exit(1)
     ds = result.to_xarray()
     if out:
         result.to_netcdf(out)
@@ -169,19 +189,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
 
 def _save(fig: Any, path: str) -> None:
-    import os
-    import tempfile
-
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.",
-                               suffix=target.suffix or ".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=Path(path).suffix[1:] or "png"))
 
 
 def _summary_json(ds: Any, result: Any) -> dict[str, Any]:

@@ -84,3 +84,27 @@ def test_console_script_and_module_entry_points():
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "B (domain_radius)" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_a_failed_run_writes_nothing_and_says_how_far_it_got(runner, tmp_path):
+    nc = tmp_path / "fail.nc"
+    out = runner.invoke(main, ["heal", "--set", "f=1.3", "--set", "k=2", "--set", "m=0.5",
+                               "--nodes", "16", "--resolution", "fixed", "--out", str(nc)])
+    assert out.exit_code == 1
+    assert "run failed" in out.output and "last output at t =" in out.output
+    assert not nc.exists() and not list(tmp_path.iterdir())
+
+
+def test_atomic_write_leaves_nothing_on_error(tmp_path):
+    from morphowound._io import atomic_write
+
+    target = tmp_path / "x.nc"
+
+    def broken(tmp: str) -> None:
+        with open(tmp, "w") as fh:
+            fh.write("half")
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        atomic_write(target, broken)
+    assert not list(tmp_path.iterdir())

@@ -98,13 +98,17 @@ def test_spring_intact_keeps_the_intact_skin_in_equilibrium():
 
 
 def test_spatial_convergence_is_exponential():
+    """Fixed grids of 12, 16, 20 nodes: the error falls geometrically (docs/numerics.md)."""
     p = mw.parameters()
-    kw = dict(times=[25.0], rtol=1e-11, atol=1e-13)
+    kw = dict(times=[25.0], rtol=1e-11, atol=1e-13, resolution="fixed")
     ref = mw.simulate(p, nodes=64, **kw).wound_radius[-1]
-    errs = [abs(mw.simulate(p, nodes=n, **kw).wound_radius[-1] - ref) for n in (8, 12, 16)]
-    # Observed (docs/numerics.md): each 4 nodes gain more than a factor 10 until round-off.
-    assert errs[0] > 10 * errs[1] > 100 * errs[2] or errs[2] < 1e-10
-    assert abs(mw.simulate(p, **kw).wound_radius[-1] - ref) < 1e-10  # default grid
+    errs = [abs(mw.simulate(p, nodes=n, **kw).wound_radius[-1] - ref) for n in (12, 16, 20)]
+    # measured 3.4e-5, 1.5e-7, 8.2e-10: a factor > 100 per 4 nodes, i.e. rate > 3 per node
+    assert errs[0] > 30 * errs[1] > 900 * errs[2]
+    rate = (np.log(errs[0]) - np.log(errs[2])) / 8.0
+    assert rate > np.log(3.0)
+    # the default (adaptive) resolution is converged to round-off of the time integration
+    assert abs(mw.simulate(p, times=[25.0], rtol=1e-11, atol=1e-13).wound_radius[-1] - ref) < 1e-10
 
 
 def test_time_error_is_proportional_to_tolerance_and_default_is_within_1e_6_mm():

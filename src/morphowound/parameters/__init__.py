@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import Any
 
 import tomli_w
 
+from .._io import atomic_write
 from ..errors import ParameterError
 from ._core import OPTIONS, PARAMETERS, OptionInfo, ParameterInfo, Parameters, resolve_name
 
@@ -84,15 +84,12 @@ def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: A
 def save_parameters(params: Parameters, path: str | os.PathLike[str]) -> None:
     """Write ``params`` to a TOML file (atomically) that :func:`load_parameters` reads back."""
     data = params.to_dict()
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as fh:
             tomli_w.dump(data, fh)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    atomic_write(path, write)
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
