@@ -98,7 +98,8 @@ def main() -> None:
     print(f"paper method (dx 0.1, dt 0.05)   {1e3 * paper_t:8.1f} ms   "
           f"error {report['paper_error_mm']:.1e} mm")
     print(f"speed ratio paper / fast         {report['speed_ratio_paper_over_fast']:8.0f} x")
-    print(f"speed ratio paper / numpy path   {report['speed_ratio_paper_over_numpy_backend']:8.0f} x")
+    ratio_numpy = report["speed_ratio_paper_over_numpy_backend"]
+    print(f"speed ratio paper / numpy path   {ratio_numpy:8.0f} x")
     print(f"peak RSS of `morphowound heal`   {peak:8.0f} MB")
     print(f"fast solver statistics           {fast.stats}")  # type: ignore[attr-defined]
 

@@ -11,8 +11,8 @@ import os
 # Must run before anything imports matplotlib (figure tests run headless in CI).
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
 SEED = 20160419  # fixed, so that a failure can be reproduced exactly
 

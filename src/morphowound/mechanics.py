@@ -4,7 +4,8 @@ For given growth fields :math:`\gamma_r, \gamma_\theta, \gamma_z` on the materia
 grid and given wound radius :math:`a` and axial stretch :math:`\lambda`:
 
 * the deformation is a cumulative quadrature (Eq 4),
-  :math:`r^2 = a^2 + (2/\lambda)\int_{A_0}^{R_0} g R\,dR`, :math:`g = \gamma_r\gamma_\theta\gamma_z`;
+  :math:`r^2 = a^2 + (2/\lambda)\int_{A_0}^{R_0} g R\,dR`,
+  :math:`g = \gamma_r\gamma_\theta\gamma_z`;
 * the elastic stretches follow (Eq 5) and the constitutive stress differences
   from the strain energy;
 * the radial stress is a second cumulative quadrature of the balance law

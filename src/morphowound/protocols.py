@@ -105,7 +105,8 @@ class Contraction(Step):
     def apply(
         self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
     ) -> Conditions:
-        return Conditions(self.f * contraction_switch(t, self.t_c, self.t_m), cond.growth, cond.load)
+        c = self.f * contraction_switch(t, self.t_c, self.t_m)
+        return Conditions(c, cond.growth, cond.load)
 
 
 @dataclass(frozen=True)

@@ -89,7 +89,7 @@ def intact_tension(material: StrainEnergy, s: float) -> float:
 
     With alpha = (s, s, s^-2) and T_zz = 0: T_res = alpha_r W_r - alpha_z W_z (Eq 16).
     """
-    d_t, d_z = material.stress_differences(np.array(s), np.array(s), np.array(s**-2))
+    _d_t, d_z = material.stress_differences(np.array(s), np.array(s), np.array(s**-2))
     return float(-d_z)
 
 

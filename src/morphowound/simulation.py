@@ -18,6 +18,7 @@ Newton iteration is of order h times the growth rate).
 
 from __future__ import annotations
 
+import itertools
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -26,16 +27,16 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
 
+from . import _kernels
 from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
-from . import _kernels
+from .integrators import radau_fast_columns
 from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
 from .mechanics import Stress, quasi_static_stress, rates_with_drag, solve_equilibrium
 from .parameters import Parameters
 from .protocols import Conditions, Protocol, default_protocol
 from .reference_state import ReferenceState, solve_reference_state
-from .integrators import radau_fast_columns
 from .result import Result, Status
 
 __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate"]
@@ -67,21 +68,6 @@ class Model:
         """(ln gamma (...,3,N), a [mm], lambda [-]) from a state vector."""
         n = self.grid.n
         return y[..., : 3 * n].reshape(*y.shape[:-1], 3, n), y[..., 3 * n], y[..., 3 * n + 1]
-
-    def evaluate(self, t: float, y: Array, t_piece: float | None = None):  # type: ignore[no-untyped-def]
-        """Rates and stress at time t [day] for state y: (dy/dt, Stress, Conditions)."""
-        u, a, lam = self.unpack(y)
-        cond = self.protocol.conditions(t, self.reference, t_piece)
-        gamma = np.exp(u)
-        a_dot, lam_dot, du, stress = rates_with_drag(
-            self.grid, self.material, gamma, a, lam,
-            contraction=cond.contraction, q=self.params.q, T_res=self.reference.T_res,
-            load=cond.load, growth_rates=self.growth.log_rates if cond.growth else None,
-            affine=self.growth.affine, linearise=self.growth.volumetric_linearisation,
-        )
-        dy = np.concatenate([du.reshape(*y.shape[:-1], -1), a_dot[..., None], lam_dot[..., None]],
-                            axis=-1)
-        return dy, stress, cond
 
     def evaluate_batch(self, ts: Array, ys: Array, t_piece: float) -> Array:
         """dy/dt for states ys (B, n_state) at times ts (B,) inside one protocol piece.
@@ -207,7 +193,7 @@ def _check_times(times: Sequence[float] | None, until: float) -> Array:
     if not np.isfinite(until) or until <= 0:
         raise ParameterError(f"until = {until!r} day must be a finite time > 0")
     if times is None:
-        return np.linspace(0.0, until, int(round(until * 4)) + 1)
+        return np.linspace(0.0, until, round(until * 4) + 1)
     t = np.asarray(times, dtype=float)
     if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
         raise ParameterError("times must be a non-empty list of finite times [day]")
@@ -334,7 +320,6 @@ def edge_layer_thickness(result: Result) -> float:
 
 def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
          progress: ProgressCallback | None, method: str) -> Result:
-    n = model.grid.n
     quasi_static = model.params.q == 0.0
     y = _initial_state(model)
     t_now = 0.0
@@ -350,7 +335,7 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
     edges = [0.0, *model.protocol.breakpoints(0.0, until), until]
     a_closed = CLOSED_FRACTION * model.reference.A0
     on_step = None if progress is None else (lambda t: progress(t, until))
-    for t0, t1 in zip(edges[:-1], edges[1:]):
+    for t0, t1 in itertools.pairwise(edges):
         t_piece = 0.5 * (t0 + t1)
         sel = t_out[(t_out > t0) & (t_out <= t1)]
         stats["npieces"] += 1
@@ -363,7 +348,7 @@ def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
         except SolverError as exc:
             status, message = Status.FAILED, f"{exc} (at t = {t_now:.6g} day)"
             break
-        for t, yy in zip(sol.t_events_out, sol.y_events_out):
+        for t, yy in zip(sol.t_events_out, sol.y_events_out, strict=True):
             ts.append(float(t))
             ys.append(yy)
         y = sol.y_end
@@ -485,9 +470,9 @@ def _piece_quasi_static(model: Model, y0: Array, t0: float, t1: float, t_eval: A
     if sol.status < 0:
         return _PieceSolution([], [], y0, t0, -1, sol.message)
     ys = []
-    for t, u in zip(sol.t, sol.y.T):
+    for t, u in zip(sol.t, sol.y.T, strict=True):
         a, lam = algebraic(float(t), u)
         ys.append(np.concatenate([u, [a, lam]]))
     keep = np.isin(sol.t, t_eval)
-    return _PieceSolution(list(sol.t[keep]), [y for y, k in zip(ys, keep) if k], ys[-1], t1, 0,
-                          sol.message)
+    kept = [y for y, k in zip(ys, keep, strict=True) if k]
+    return _PieceSolution(list(sol.t[keep]), kept, ys[-1], t1, 0, sol.message)

@@ -34,7 +34,7 @@ IDS = ["nh", "mr-c2=0", "mr-c2=0.03", "mr-c1=0", "nh-mu=20", "mr-mu=0.006"]
 
 
 def _stretches(rng: np.random.Generator, n: int = 200) -> tuple[np.ndarray, ...]:
-    """Random elastic stretches in [0.4, 2.5]; both incompressible and not (W is defined for any)."""
+    """Random elastic stretches in [0.4, 2.5], incompressible or not (W is defined for any)."""
     ar, at, az = rng.uniform(0.4, 2.5, size=(3, n))
     return ar, at, az
 
@@ -87,7 +87,8 @@ def test_neo_hookean_closed_form(rng) -> None:
     ar, at, az = _incompressible(rng)
     law = NeoHookean(MU)
     d_t, d_z = law.stress_differences(ar, at, az)
-    # SPEC §2: T_thth - T_rr = mu (alpha_th^2 - alpha_r^2), T_zz - T_rr = mu (alpha_z^2 - alpha_r^2).
+    # SPEC §2: T_thth - T_rr = mu (alpha_th^2 - alpha_r^2),
+    #          T_zz - T_rr = mu (alpha_z^2 - alpha_r^2).
     np.testing.assert_allclose(d_t, MU * (at**2 - ar**2), rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(d_z, MU * (az**2 - ar**2), rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(
@@ -102,9 +103,12 @@ def test_mooney_rivlin_with_c2_zero_is_neo_hookean(rng) -> None:
         # for c1 = mu/2), so a few ulps of quantities of size mu * alpha^2 <= 7 mu.
         tol = dict(rtol=1e-14, atol=1e-15)
         np.testing.assert_allclose(mr.energy(*stretches), nh.energy(*stretches), **tol)
-        for a, b in zip(mr.principal_terms(*stretches), nh.principal_terms(*stretches)):
+        terms = zip(mr.principal_terms(*stretches), nh.principal_terms(*stretches), strict=True)
+        for a, b in terms:
             np.testing.assert_allclose(a, b, **tol)
-        for a, b in zip(mr.stress_differences(*stretches), nh.stress_differences(*stretches)):
+        pairs = zip(mr.stress_differences(*stretches), nh.stress_differences(*stretches),
+                    strict=True)
+        for a, b in pairs:
             np.testing.assert_allclose(a, b, **tol)
 
 

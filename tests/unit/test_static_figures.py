@@ -6,14 +6,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import xarray as xr  # noqa: E402
+import numpy as np
+import pytest
+import xarray as xr
 
-import morphowound as mw  # noqa: E402
-from morphowound import closed_forms as cf  # noqa: E402
-from morphowound.analyses import static as an  # noqa: E402
-from morphowound.figures import STATIC_FIGURES, make_figure  # noqa: E402
+import morphowound as mw
+from morphowound import closed_forms as cf
+from morphowound.analyses import static as an
+from morphowound.figures import STATIC_FIGURES, make_figure
 
 #: Small resolutions so that the whole set builds in about a second.
 SMALL = {

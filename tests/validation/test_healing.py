@@ -15,7 +15,7 @@ def fig9() -> mw.Result:
 
 def test_fig9_three_phases(fig9):
     t, a = fig9.times, fig9.wound_radius
-    at = dict(zip(np.round(t, 2), a))
+    at = dict(zip(np.round(t, 2), a, strict=True))
     assert at[0.0] == 4.0
     # recoil to about 4.4 mm within about a day (VALIDATION.md, relaxation ~3 per day)
     assert 4.35 < at[1.0] < 4.45 and 4.37 < at[2.0] < 4.45

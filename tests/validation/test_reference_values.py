@@ -23,7 +23,7 @@ def ref() -> mw.ReferenceState:
 
 def test_stress_free_outer_radius(ref) -> None:
     # "19.38189": 5 decimals quoted -> half a unit in the last digit = 5e-6 mm.
-    assert ref.B0 == pytest.approx(19.38189, abs=5e-6)
+    assert pytest.approx(19.38189, abs=5e-6) == ref.B0
 
 
 def test_recoiled_axial_stretch(ref) -> None:
@@ -46,7 +46,7 @@ def test_residual_tension(ref) -> None:
 def test_spec_check_values(ref) -> None:
     # SPEC §4 "check value": B0 ~ 19.382, lambda_2 ~ 0.9364, T_res ~ 0.0366 (half a unit in
     # the last quoted digit each).
-    assert ref.B0 == pytest.approx(19.382, abs=5e-4)
+    assert pytest.approx(19.382, abs=5e-4) == ref.B0
     assert ref.lambda_2 == pytest.approx(0.9364, abs=5e-5)
     assert ref.T_res == pytest.approx(0.0366, abs=5e-5)
 

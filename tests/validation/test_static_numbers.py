@@ -18,7 +18,6 @@ from morphowound.analyses import (
     residual_stress_vs_modulus,
 )
 
-
 # ---------------------------------------------------------------- Fig 3
 
 

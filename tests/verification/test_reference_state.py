@@ -105,9 +105,9 @@ def test_intact_state_eq16(ref) -> None:
     # Eq 16 is algebra on s: agreement to a few ulps (1e-13 relative).
     assert ref.T_res == pytest.approx(p.mu * (s**2 - s**-4), rel=1e-13)
     assert ref.stretch == pytest.approx(s, rel=1e-14)
-    assert ref.A0 == pytest.approx(p.A / s, rel=1e-14)
+    assert pytest.approx(p.A / s, rel=1e-14) == ref.A0
     assert ref.lambda_1 == pytest.approx(s**-2, rel=1e-14)
-    assert ref.L0 == pytest.approx(p.L * s**2, rel=1e-14)  # L0 = L / lambda_1
+    assert pytest.approx(p.L * s**2, rel=1e-14) == ref.L0  # L0 = L / lambda_1
     assert (ref.A, ref.B, ref.a_R) == (p.A, p.B, p.a_R)
 
 
@@ -188,7 +188,7 @@ def test_residual_stress_linear_in_mu(ref) -> None:
         other = mw.solve_reference_state(mw.parameters(mu=mu))
         assert other.T_res / mu == pytest.approx(ref.T_res / 0.2, rel=1e-11), mu
         assert other.lambda_2 == pytest.approx(ref.lambda_2, rel=1e-11), mu
-        assert other.B0 == pytest.approx(ref.B0, rel=1e-11), mu
+        assert pytest.approx(ref.B0, rel=1e-11) == other.B0, mu
 
 
 def test_mooney_rivlin_with_c2_zero_gives_same_state(ref) -> None:
@@ -251,4 +251,4 @@ def test_imposed_residual_stress_round_trips(ref) -> None:
     # Newton on the two conditions to 1e-13: 1e-10 relative.
     assert got.a_R == pytest.approx(4.4, rel=1e-10)
     assert got.lambda_2 == pytest.approx(ref.lambda_2, rel=1e-10)
-    assert got.B0 == pytest.approx(ref.B0, rel=1e-10)
+    assert pytest.approx(ref.B0, rel=1e-10) == got.B0

@@ -142,13 +142,14 @@ def test_quasi_static_limit_of_vanishing_drag():
 
 def test_batch_rates_equal_single_rates():
     """A leading sample axis gives the same rates as one sample at a time."""
-    model = mw.simulation.build_model(mw.parameters())
+    model = mw.simulation.build_model(mw.parameters(), backend="numpy")
     n = model.grid.n
     rng = np.random.default_rng(1)
     ys = np.concatenate([0.05 * rng.standard_normal((3, 3 * n)),
                          np.array([[3.0, 0.94], [2.5, 0.95], [1.8, 0.93]])], axis=1)
-    batch = model.evaluate(8.0, ys, 8.0)[0]
-    single = np.array([model.evaluate(8.0, y, 8.0)[0] for y in ys])
+    ts = np.array([8.0, 8.5, 9.0])
+    batch = model.evaluate_batch(ts, ys, 8.0)
+    single = np.array([model.evaluate_batch(ts[i:i + 1], ys[i:i + 1], 8.0)[0] for i in range(3)])
     assert np.allclose(batch, single, rtol=1e-12, atol=1e-14)
 
 

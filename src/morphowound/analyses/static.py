@@ -222,7 +222,7 @@ def residual_stress_vs_domain(
     p = _params(params)
     B_ = _as_positive_array("B", np.arange(5.0, 60.5, 1.0) if B is None else B)
     mu_ = _as_positive_array("mu", mu)
-    if np.any(B_ <= p.a_R):
+    if np.any(p.a_R >= B_):
         raise ParameterError(
             f"B = {B_.min()!r} mm must exceed a_R = {p.a_R} mm (valid range B > a_R)"
         )

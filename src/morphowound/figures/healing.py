@@ -42,8 +42,8 @@ def plot_fields(ds: xr.Dataset, times: Sequence[float] = (2.0, 14.0, 25.0)) -> F
               r"$\gamma_r$", r"$\gamma_\theta$", r"$\gamma_z$"]
     styles = ["-", "--", "-."]
     avail = [t for t in times if float(ds.time[0]) <= t <= float(ds.time[-1])]
-    for ax, name, label in zip(axes.ravel(), names, labels):
-        for t, ls in zip(avail, styles * 3):
+    for ax, name, label in zip(axes.ravel(), names, labels, strict=True):
+        for t, ls in zip(avail, styles * 3, strict=False):
             row = ds[name].sel(time=t, method="nearest")
             ax.plot(ds.R0, row, ls=ls, color="k", label=f"day {float(row.time):g}")
         ax.set_ylabel(label)

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tomllib
 from importlib import resources
@@ -100,8 +101,6 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     key = resolve_name(key.strip())
     raw = raw.strip()
     value: Any = raw
-    try:
+    with contextlib.suppress(ValueError):
         value = float(raw)
-    except ValueError:
-        pass
     return key, value

@@ -261,7 +261,7 @@ class Parameters:
                 f"a_R (recoiled_wound_radius) = {self.a_R!r} mm must exceed "
                 f"A (initial_wound_radius) = {self.A!r} mm: valid range a_R > A"
             )
-        if not self.B > self.a_R:
+        if not self.a_R < self.B:
             raise ParameterError(
                 f"B (domain_radius) = {self.B!r} mm must exceed a_R (recoiled_wound_radius) "
                 f"= {self.a_R!r} mm: valid range B > a_R"
