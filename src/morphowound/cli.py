@@ -39,18 +39,11 @@ def _guard(fn: Callable[..., None]) -> Callable[..., None]:
     def wrapper(*args: Any, **kwargs: Any) -> None:
         try:
             fn(*args, **kwargs)
-        except ParameterError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(2)
-        except SolverError as exc:
-            click.echo(f"solver error: {exc}", err=True)
-            sys.exit(1)
-        except MorphowoundError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(1)
-        except OSError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(1)
+        except (MorphowoundError, OSError) as exc:
+            bad_input = isinstance(exc, ParameterError)
+            prefix = "solver error" if isinstance(exc, SolverError) else "error"
+            click.echo(f"{prefix}: {exc}", err=True)
+            sys.exit(2 if bad_input else 1)
 
     return wrapper
 
