@@ -149,8 +149,9 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
             def progress(t: float, end: float) -> None:
                 new = int(1000 * t / end)
-                bar.update(new - state["done"])
-                state["done"] = new
+                if new > state["done"]:  # a re-run on a finer grid does not move the bar back
+                    bar.update(new - state["done"])
+                    state["done"] = new
 
             result = simulate(p, until=until, times=t_out, progress=progress, throw=False,
                               **kwargs)

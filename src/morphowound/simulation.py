@@ -9,11 +9,10 @@ and solved at each evaluation (:func:`morphowound.mechanics.solve_equilibrium`).
 
 The run is integrated piece by piece between the protocol's breakpoints
 (the kinks of the contraction switch, growth onset, load windows), each piece
-with an implicit BDF integrator (the drag relaxes the wound edge at up to
-tens per day while growth acts at a few hundredths per day) whose Jacobian
-is the exact dependence on the two fast variables (a, lambda), by finite
-differences; the slow growth columns are left out (their effect on the
-Newton iteration is of order h times the growth rate).
+with the batched Radau IIA of :mod:`morphowound.integrators`: the drag relaxes
+the wound edge at up to tens per day while growth acts at a few hundredths
+per day, and only the two fast variables (a, lambda) enter its Newton matrix.
+The spatial resolution is adaptive (:func:`simulate`, docs/numerics.md).
 """
 
 from __future__ import annotations
