@@ -1,0 +1,42 @@
+"""Property tests of the healing solver across the physical parameter ranges of Table 1."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import morphowound as mw
+
+
+@st.composite
+def table1_parameters(draw):
+    t_c = draw(st.floats(2.0, 5.0))
+    return mw.parameters(
+        k=draw(st.floats(0.0, 0.4)),
+        m=draw(st.floats(0.0, 0.2)),
+        n=draw(st.floats(0.0, 0.2)),
+        f=draw(st.floats(0.0, 0.6)),
+        mu=draw(st.floats(0.02, 0.52)),
+        q=draw(st.floats(5e-4, 5e-3)),
+        t_c=t_c,
+        t_m=draw(st.floats(max(5.0, t_c + 0.5), 14.0)),
+        a_R=4.0 * draw(st.floats(1.02, 1.3)),
+        axial=draw(st.sampled_from(["spring", "spring_intact", "free"])),
+    )
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(table1_parameters())
+def test_runs_succeed_and_meet_their_conditions(p):
+    res = mw.simulate(p, times=[0.0, 1.0, 5.0, 14.0, 25.0])
+    assert res.success
+    ref = res.model.reference
+    assert np.all(res.wound_radius > 0) and np.all(np.isfinite(res.T_rr))
+    assert np.allclose(res.T_rr[:, 0], res.contraction_stress, atol=1e-11, rtol=0)
+    assert np.allclose(res.T_rr[:, -1], ref.T_res, atol=1e-11, rtol=0)
+    g = res.gamma_r * res.gamma_theta * res.gamma_z
+    current = np.pi * (res.r[:, -1] ** 2 - res.r[:, 0] ** 2) * res.axial_stretch * ref.L0
+    assert np.allclose(current, res.tissue_volume, rtol=1e-11)
+    assert np.all(g > 0)
+    assert res.solver["resolution"][-1]["tail"] <= 1e-9
