@@ -34,7 +34,14 @@ from .integrators import radau_fast_columns
 from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
 from .mechanics import Stress, quasi_static_stress, rates_with_drag, solve_equilibrium
 from .parameters import Parameters
-from .protocols import Conditions, Protocol, default_protocol
+from .protocols import (
+    AxialCondition,
+    Conditions,
+    Contraction,
+    GrowthOnset,
+    Protocol,
+    default_protocol,
+)
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 
@@ -42,7 +49,7 @@ __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate
 
 Array = npt.NDArray[np.float64]
 
-DEFAULT_NODES = 40
+DEFAULT_NODES = 32
 DEFAULT_CLUSTER = 0.003  # mm; see docs/numerics.md for the convergence study
 TAIL_TOLERANCE = 1e-9  # adaptive resolution: refine while the Chebyshev tail exceeds this
 MAX_NODES = 160
@@ -387,6 +394,9 @@ def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_
     n = model.grid.n
     ia, il = 3 * n, 3 * n + 1
     h0 = min(1e-3, t1 - t0)
+    if method == "radau" and model.backend == "numba" and _compiled_protocol(model.protocol):
+        return _piece_compiled(model, y0, t0, t1, t_eval, t_piece, rtol, atol, stats, a_closed,
+                               h0, on_step)
     if method == "radau":
         res = radau_fast_columns(
             lambda ts, ys: model.evaluate_batch(ts, ys, t_piece), t0, t1, y0,
@@ -401,6 +411,42 @@ def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_
         return _PieceSolution(res.t, res.y, res.y_end if res.y_end is not None else y0,
                               res.t_end, res.status, res.message)
     return _piece_drag_bdf(model, y0, t0, t1, t_eval, t_piece, rtol, atol, stats, a_closed)
+
+
+def _compiled_protocol(protocol: Protocol) -> bool:
+    """Whether every step is one whose edge traction is affine in t inside a piece."""
+    return all(type(step) in (Contraction, GrowthOnset, AxialCondition) for step in protocol.steps)
+
+
+def _piece_compiled(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
+                    t_piece: float, rtol: float, atol: float, stats: dict[str, float],
+                    a_closed: float, h0: float, on_step: Callable[[float], None] | None
+                    ) -> _PieceSolution:
+    """One piece with the compiled Radau of :mod:`morphowound._kernels` (same algorithm)."""
+    ref = model.reference
+    c0 = model.protocol.conditions(t0, ref, t_piece)
+    c1 = model.protocol.conditions(t1, ref, t_piece).contraction
+    slope = (c1 - c0.contraction) / (t1 - t0)
+    cond = np.array([c0.contraction - slope * t0, slope, c0.load[0], c0.load[1]])
+    mat, law = model.material, model.growth
+    c2 = float(getattr(mat, "c2", 0.0))
+    consts = np.array([model.params.q, ref.T_res, 0.5 * float(mat.mu) - c2, c2,  # type: ignore[attr-defined]
+                       law.k, law.m, law.n])  # type: ignore[attr-defined]
+    mdl = (model.grid.Q, model.grid.weights, model.grid.R0, consts)
+    wanted = np.ascontiguousarray(t_eval[(t_eval > t0) & (t_eval <= t1)], dtype=float)
+    outs, t_end, y_end, status, counters = _kernels.radau_piece(
+        y0.astype(float), float(t0), float(t1), float(h0), float(rtol), float(atol), wanted,
+        float(a_closed), mdl, cond, bool(c0.growth), 50000)
+    for key, value in zip(("nfev", "ncalls", "njev", "nsteps", "nrejected"), counters,
+                          strict=True):
+        stats[key] += int(value)
+    if on_step is not None:
+        on_step(float(t_end))
+    messages = {0: "reached the end of the piece", 1: f"event at t = {t_end:.6g}",
+                -1: f"the right-hand side is not finite or no convergence at t = {t_end:.6g}",
+                -2: f"step size underflow at t = {t_end:.6g}"}
+    return _PieceSolution(list(wanted[: len(outs)]), list(outs), y_end, float(t_end),
+                          int(status) if status >= 0 else -1, messages[int(status)])
 
 
 def _piece_drag_bdf(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,

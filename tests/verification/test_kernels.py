@@ -39,9 +39,23 @@ def test_a_folded_state_gives_nan_rows_in_both():
         assert np.all(np.isnan(out))
 
 
-def test_whole_runs_agree():
+def test_compiled_and_python_integrators_take_the_same_steps():
+    """backend='numba' runs the compiled Radau, 'numpy' the Python one: same algorithm."""
     p = mw.parameters()
-    kw = dict(times=[2.0, 14.0, 25.0])
-    a = mw.simulate(p, backend="numba", **kw).wound_radius
-    b = mw.simulate(p, backend="numpy", **kw).wound_radius
-    assert np.allclose(a, b, rtol=0, atol=1e-10)
+    kw = dict(times=[0.5, 2.0, 14.0, 25.0])
+    a = mw.simulate(p, backend="numba", **kw)
+    b = mw.simulate(p, backend="numpy", **kw)
+    assert np.allclose(a.wound_radius, b.wound_radius, rtol=0, atol=1e-10)
+    assert np.allclose(a.T_rr, b.T_rr, rtol=0, atol=1e-9)
+    for key in ("nsteps", "nrejected", "ncalls", "njev"):
+        assert a.stats[key] == b.stats[key]
+
+
+def test_compiled_integrator_reports_failure_like_the_python_one():
+    p = mw.parameters(f=1.3, k=2.0, m=0.5)
+    kw = dict(nodes=16, resolution="fixed", throw=False, times=np.arange(0.0, 25.1, 1.0))
+    a = mw.simulate(p, backend="numba", **kw)
+    b = mw.simulate(p, backend="numpy", **kw)
+    assert a.status is b.status is mw.Status.FAILED
+    assert a.times.size == b.times.size
+    assert np.allclose(a.wound_radius, b.wound_radius, rtol=0, atol=1e-8)
