@@ -118,13 +118,27 @@ def _bracket(fun, lo: float, hi: float, grow: float, limit: float) -> tuple[floa
     raise SolverError("no sign change found while bracketing the reference state")
 
 
-def _lambda_2(material: StrainEnergy, grid: Grid, a_R: float) -> float:
-    """The axial stretch of S2 that makes the axial load vanish (Eq 19) on a trial grid."""
+def _bracket_around(fun, x0: float, factor: float) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    """A bracket [x0/f, x0*f] of a sign change of fun, widening f until one is found."""
+    while factor < 1e3:
+        lo, hi = x0 / factor, x0 * factor
+        if np.sign(fun(lo)) != np.sign(fun(hi)):
+            return lo, hi
+        factor *= factor
+    raise SolverError("no sign change found while bracketing the reference state")
+
+
+def _lambda_2(material: StrainEnergy, grid: Grid, a_R: float, s: float) -> float:
+    """The axial stretch of S2 that makes the axial load vanish (Eq 19) on a trial grid.
+
+    The recoil changes the axial stretch little: the search starts around the
+    intact value lambda_1 = s^-2.
+    """
 
     def nz(lam: float) -> float:
         return _s2_residuals(material, grid, a_R, lam)[1]
 
-    lo, hi = _bracket(nz, 0.05, 0.1, 1.5, 50.0)
+    lo, hi = _bracket_around(nz, s**-2, 1.05)
     return float(brentq(nz, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200))
 
 
@@ -165,7 +179,7 @@ def _solve_reference_state(params: Parameters) -> ReferenceState:
 
     def outer(s: float) -> float:
         grid = _trial_grid(A, B, s)
-        lam = _lambda_2(material, grid, a_R)
+        lam = _lambda_2(material, grid, a_R, s)
         return _s2_residuals(material, grid, a_R, lam)[0] - intact_tension(material, s)
 
     # At s -> 1 the skin carries no tension but the opened hole pulls: residual > 0.
@@ -178,7 +192,7 @@ def _solve_reference_state(params: Parameters) -> ReferenceState:
             "tested range: 1.001 <= a_R/A <= 1.5 and 2 <= B/a_R <= 100"
         ) from None
     grid = _trial_grid(A, B, s)
-    lam2 = _lambda_2(material, grid, a_R)
+    lam2 = _lambda_2(material, grid, a_R, s)
     _, _, b_R = _s2_residuals(material, grid, a_R, lam2)
     return _make(params, material, s, lam2, b_R, a_R)
 
