@@ -8,7 +8,6 @@ a one-line message; a solver failure exits with status 1.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -213,7 +212,7 @@ def _summary_table(ds: Any, result: Any) -> str:
     lines = [f"residual tension T_res = {ds.attrs['T_res_MPa']:.6g} MPa", "",
              f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
              f"{'l [mm]':>9}"]
-    a0 = a[0] if a.size else math.nan
+    a0 = json.loads(ds.attrs["reference_state"])["A"]  # the wound as cut [mm]
     marks = sorted({0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0})
     for m in marks:
         if not t.size or m < t[0] or m > t[-1]:

@@ -199,7 +199,7 @@ def _check_times(times: Sequence[float] | None, until: float) -> Array:
     if not np.isfinite(until) or until <= 0:
         raise ParameterError(f"until = {until!r} day must be a finite time > 0")
     if times is None:
-        return np.linspace(0.0, until, round(until * 4) + 1)
+        return np.linspace(0.0, until, max(round(until * 4), 1) + 1)
     t = np.asarray(times, dtype=float)
     if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
         raise ParameterError("times must be a non-empty list of finite times [day]")
