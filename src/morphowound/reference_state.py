@@ -142,7 +142,9 @@ def _lambda_2(material: StrainEnergy, grid: Grid, a_R: float, s: float) -> float
     return float(brentq(nz, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200))
 
 
-def solve_reference_state(params: Parameters) -> ReferenceState:
+def solve_reference_state(
+    params: Parameters, material: StrainEnergy | None = None
+) -> ReferenceState:
     """Solve Eqs 16, 19 and 20 for B0 and lambda_2; return the reference state.
 
     With the option ``residual_stress`` set to a number, s follows from Eq 16
@@ -152,11 +154,16 @@ def solve_reference_state(params: Parameters) -> ReferenceState:
     and the residual-stress option), so parameter studies of the growth and
     contraction parameters solve it once.
 
+    ``material`` replaces the strain energy chosen by the option ``material``
+    (a user-defined :class:`~morphowound.materials.StrainEnergy`; not cached).
+
     Raises
     ------
     ParameterError
         For a geometry with no recoiled equilibrium.
     """
+    if material is not None:
+        return _solve_reference_state(params, material)
     return _cached(params.A, params.a_R, params.B, params.L, params.mu, params.c2,
                    params.material, params.residual_stress)
 
@@ -169,9 +176,11 @@ def _cached(A: float, a_R: float, B: float, L: float, mu: float, c2: float, mate
     return _solve_reference_state(geometry)
 
 
-def _solve_reference_state(params: Parameters) -> ReferenceState:
+def _solve_reference_state(
+    params: Parameters, material: StrainEnergy | None = None
+) -> ReferenceState:
     """The uncached solve of :func:`solve_reference_state`."""
-    material = material_from_parameters(params)
+    material = material or material_from_parameters(params)
     A, B = params.A, params.B
     if isinstance(params.residual_stress, float):
         return _imposed(params, material)

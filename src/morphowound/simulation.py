@@ -154,6 +154,7 @@ def build_model(
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,
     backend: str = "auto",
+    material: StrainEnergy | None = None,
 ) -> Model:
     """Assemble the model for ``params``: reference state, laws, grid and protocol.
 
@@ -161,12 +162,12 @@ def build_model(
     of :mod:`morphowound._kernels`, for neo-Hookean/Mooney-Rivlin with the growth
     law of Eq 24, q > 0), or ``"auto"``: numba when it is installed and applies.
     """
-    ref = solve_reference_state(params)
+    ref = solve_reference_state(params, material)
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
     law = growth if growth is not None else MechanosensitiveGrowth(
         params.k, params.m, params.n, ref.T_res
     )
-    material = material_from_parameters(params)
+    material = material or material_from_parameters(params)
     compiled_ok = (_kernels.AVAILABLE and params.q > 0
                    and type(law) is MechanosensitiveGrowth
                    and type(material) in (NeoHookean, MooneyRivlin))
@@ -221,6 +222,7 @@ def simulate(
     nodes: int = DEFAULT_NODES,
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,
+    material: StrainEnergy | None = None,
     progress: ProgressCallback | None = None,
     throw: bool = True,
     method: str = "radau",
@@ -254,6 +256,9 @@ def simulate(
         nodes; the grids tried are in ``result.solver["resolution"]``.
     growth : GrowthLaw, optional
         Replace the mechanosensitive law of Eq 24.
+    material : StrainEnergy, optional
+        Replace the strain energy chosen by the option ``material``; the
+        reference state is then solved with it too.
     progress : callable(t, until), optional
         Called with the time reached [day] after each solver step.
     throw : bool
@@ -279,7 +284,7 @@ def simulate(
     history: list[dict[str, float]] = []
     while True:
         model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth,
-                            backend=backend)
+                            backend=backend, material=material)
         result = _run(model, t_out, until, rtol, atol, progress, method)
         tail = resolution_tail(result)
         history.append({"nodes": nodes, "cluster_mm": model.grid.cluster or model.grid.A0,
