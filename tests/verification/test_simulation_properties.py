@@ -40,3 +40,14 @@ def test_runs_succeed_and_meet_their_conditions(p):
     assert np.allclose(current, res.tissue_volume, rtol=1e-11)
     assert np.all(g > 0)
     assert res.solver["resolution"][-1]["tail"] <= 1e-9
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(table1_parameters())
+def test_default_tolerances_are_within_1e_6_mm_across_the_range(p):
+    """The issue's accuracy goal, checked against a much finer run for random parameters."""
+    default = mw.simulate(p, times=[25.0])
+    eps = default.solver["resolution"][-1]["cluster_mm"]
+    fine = mw.simulate(p, times=[25.0], rtol=1e-10, atol=1e-12, nodes=80, cluster=eps / 2,
+                       resolution="fixed")
+    assert abs(default.wound_radius[-1] - fine.wound_radius[-1]) < 1e-6
