@@ -279,12 +279,9 @@ def rates_with_drag(
     Q = grid.Q
     g = gamma[..., 0, :] * gamma[..., 1, :] * gamma[..., 2, :]
     gR = g * R0
-    J = gR @ Q.T
+    r, J = deformation(grid, g, a, lam)
+    r2 = r * r
     lam_ = lam[..., None]
-    r2 = (a * a)[..., None] + 2.0 * J / lam_
-    if np.any(r2 <= 0.0):
-        raise SolverError("the deformation folds over (r^2 <= 0): the wound has closed")
-    r = np.sqrt(r2)
     d_t, d_z = stress_differences(grid, material, gamma, r, lam)
     w2 = gR / (lam_ * r2)  # (g R / (lambda r)) / r
     # B columns: the stress without the growth-coupled drag, per unit a_dot, per unit lam_dot
