@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from . import integrators as _radau
+
 __all__ = ["AVAILABLE", "drag_rates"]
 
 Array = npt.NDArray[np.float64]
@@ -109,27 +111,9 @@ def drag_rates(  # type: ignore[no-untyped-def]
 # tests/verification/test_kernels.py checks that both integrators give the same solution.
 # ---------------------------------------------------------------------------------------------
 
-_S6 = 6**0.5
-_C = np.array([(4 - _S6) / 10, (4 + _S6) / 10, 1.0])
-_E = np.array([-13 - 7 * _S6, -13 + 7 * _S6, -1.0]) / 3
-_MU_REAL = 3 + 3 ** (2 / 3) - 3 ** (1 / 3)
-_MU_COMPLEX = 3 + 0.5 * (3 ** (1 / 3) - 3 ** (2 / 3)) - 0.5j * (3 ** (5 / 6) + 3 ** (7 / 6))
-_T = np.array([
-    [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
-    [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
-    [1.0, 1.0, 0.0],
-])
-_TI = np.array([
-    [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
-    [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
-    [0.50287263494578682, -2.57192694985560522, 0.59603920482822492],
-])
-_TI_COMPLEX = _TI[1] + 1j * _TI[2]
-_P = np.array([
-    [13 / 3 + 7 * _S6 / 3, -23 / 3 - 22 * _S6 / 3, 10 / 3 + 5 * _S6],
-    [13 / 3 - 7 * _S6 / 3, -23 / 3 + 22 * _S6 / 3, 10 / 3 - 5 * _S6],
-    [1 / 3, -8 / 3, 10 / 3],
-])
+# Radau IIA constants, shared with the Python integrator (numba freezes them at compile time).
+_C, _E, _P, _T, _TI = _radau.C, _radau.E, _radau.P, _radau.T, _radau.TI
+_MU_REAL, _MU_COMPLEX, _TI_COMPLEX = _radau.MU_REAL, _radau.MU_COMPLEX, _radau.TI_COMPLEX
 
 
 @njit(cache=True)
