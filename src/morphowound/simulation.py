@@ -17,16 +17,17 @@ The spatial resolution is adaptive (:func:`simulate`, docs/numerics.md).
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
 
-from . import _kernels
 from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
@@ -56,6 +57,15 @@ MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 
 ProgressCallback = Callable[[float, float], None]
+
+NUMBA_AVAILABLE = importlib.util.find_spec("numba") is not None
+
+
+def _compiled() -> ModuleType:
+    """The compiled kernels, imported on first use (numba adds about 0.5 s to an import)."""
+    from . import _kernels
+
+    return _kernels
 
 
 @dataclass(frozen=True)
@@ -95,7 +105,7 @@ class Model:
         c2 = float(getattr(mat, "c2", 0.0))
         c1 = 0.5 * float(mat.mu) - c2  # type: ignore[attr-defined]
         law = self.growth
-        return _kernels.drag_rates(
+        return _compiled().drag_rates(
             self.grid.Q, self.grid.weights, self.grid.R0, np.exp(u), np.ascontiguousarray(a),
             np.ascontiguousarray(lam), np.array([c.contraction for c in conds]),
             float(self.params.q), float(self.reference.T_res), float(cond.load[0]),
@@ -168,7 +178,7 @@ def build_model(
         params.k, params.m, params.n, ref.T_res
     )
     material = material or material_from_parameters(params)
-    compiled_ok = (_kernels.AVAILABLE and params.q > 0
+    compiled_ok = (NUMBA_AVAILABLE and params.q > 0
                    and type(law) is MechanosensitiveGrowth
                    and type(material) in (NeoHookean, MooneyRivlin))
     if backend not in ("auto", "numpy", "numba"):
@@ -439,7 +449,7 @@ def _piece_compiled(model: Model, y0: Array, t0: float, t1: float, t_eval: Array
                        law.k, law.m, law.n])  # type: ignore[attr-defined]
     mdl = (model.grid.Q, model.grid.weights, model.grid.R0, consts)
     wanted = np.ascontiguousarray(t_eval[(t_eval > t0) & (t_eval <= t1)], dtype=float)
-    outs, t_end, y_end, status, counters = _kernels.radau_piece(
+    outs, t_end, y_end, status, counters = _compiled().radau_piece(
         y0.astype(float), float(t0), float(t1), float(h0), float(rtol), float(atol), wanted,
         float(a_closed), mdl, cond, bool(c0.growth), 50000)
     for key, value in zip(("nfev", "ncalls", "njev", "nsteps", "nrejected"), counters,
