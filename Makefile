@@ -1,7 +1,7 @@
 # morphowound developer tasks. `make test` is the one command CI runs (.ci/run).
 #
 #   make venv       create .venv (if missing) and install the package with its test extra
-#   make test       lint (ruff) and the fast suite (everything not marked slow)
+#   make test       lint (ruff), types (mypy) and the fast suite (everything not marked slow)
 #   make test-slow  the whole suite, slow verification included
 #   make demo       the main job: a default healing run -> out/heal.nc, out/heal.png, summary
 #   make clean      remove caches and build outputs (keeps .venv); distclean also removes .venv
@@ -30,6 +30,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 test: venv
 	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/mypy
 	$(PYTEST) -q -m "not slow"
 
 test-slow: venv

@@ -216,6 +216,7 @@ def radau_fast_columns(
                 lu_r = lu_c = None
                 out.nrejected += 1
                 continue
+            assert lu_r is not None  # set by the Newton loop above
             y_new = y + Z[-1]
             ZE = Z.T @ E / h
             error = lu_r(f + ZE)

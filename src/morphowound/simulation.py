@@ -291,7 +291,7 @@ def simulate(
         raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
     if resolution not in ("adaptive", "fixed"):
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
-    history: list[dict[str, float]] = []
+    history: list[dict[str, float | str]] = []
     while True:
         model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth,
                             backend=backend, material=material)
@@ -308,8 +308,8 @@ def simulate(
         eps = model.grid.cluster if model.grid.cluster is not None else model.grid.A0
         cluster = min(eps, layer / 3.0) if np.isfinite(layer) else eps / 3.0
     result.solver["resolution"] = history
-    if resolution == "adaptive" and history[-1]["tail"] > TAIL_TOLERANCE:
-        result.solver["warning"] = (f"Chebyshev tail {history[-1]['tail']:.1e} above "
+    if resolution == "adaptive" and tail > TAIL_TOLERANCE:
+        result.solver["warning"] = (f"Chebyshev tail {tail:.1e} above "
                                     f"{TAIL_TOLERANCE:g} at the finest grid ({nodes} nodes)")
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)

@@ -644,7 +644,7 @@ def homogeneous_growth_map(
     )
 
 
-def _classify(da: Array, db: Array, dg: Array) -> Array:
+def _classify(da: Array, db: Array, dg: Array) -> npt.NDArray[np.int64]:
     """Region number (1-6) of each point from the signs of a - A0, b - B0, g - 1 (0 on a curve)."""
     out = np.zeros(da.shape, dtype=np.int64)
     for number, (sa, sb, sg) in GROWTH_REGIONS.items():
@@ -652,7 +652,9 @@ def _classify(da: Array, db: Array, dg: Array) -> Array:
     return out
 
 
-def _label_points(region: Array, GR: Array, GT: Array) -> tuple[Array, Array]:
+def _label_points(
+    region: npt.NDArray[np.int64], GR: Array, GT: Array
+) -> tuple[Array, Array]:
     """A point well inside each region: farthest from other regions and from the window edge.
 
     Distances are measured in the window scaled to the unit square.
