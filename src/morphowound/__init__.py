@@ -18,12 +18,15 @@ from .parameters import (
     parameters,
     save_parameters,
 )
-from .protocols import Protocol, default_protocol
+from .protocols import AxialCondition, Cut, Halt, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
 
 __all__ = [
+    "AxialCondition",
+    "Cut",
+    "Halt",
     "MorphowoundError",
     "ParameterError",
     "Parameters",
@@ -34,7 +37,6 @@ __all__ = [
     "Status",
     "__version__",
     "available_parameter_sets",
-    "default_protocol",
     "load_parameters",
     "parameters",
     "save_parameters",

@@ -44,6 +44,15 @@ def _cumulative_matrix(n: int) -> tuple[Array, Array]:
     return xi, q
 
 
+@lru_cache(maxsize=32)
+def _tail_matrix(n: int) -> Array:
+    """Rows of the nodal-to-Chebyshev map for the last three coefficients (3, n)."""
+    xi = -np.cos(np.pi * np.arange(n) / (n - 1))
+    rows = np.linalg.inv(C.chebvander(xi, n - 1))[-3:].copy()
+    rows.setflags(write=False)
+    return rows
+
+
 @dataclass(frozen=True)
 class Grid:
     """Chebyshev grid on [A0, B0] clustered at A0.
@@ -108,11 +117,10 @@ class Grid:
         Relative to max(1, max |values|): a resolution indicator (small when the
         interpolant has converged).
         """
-        xi: Array = self._xi  # type: ignore[attr-defined]
-        v = np.atleast_2d(values)
-        coef = C.chebfit(xi, v.reshape(-1, self.n).T, self.n - 1)  # (n, rows)
-        size = np.maximum(1.0, np.max(np.abs(v.reshape(-1, self.n)), axis=1))
-        return float(np.max(np.abs(coef[-3:]) / size[None, :]))
+        v = np.atleast_2d(values).reshape(-1, self.n)
+        tail = _tail_matrix(self.n) @ v.T  # (3, rows): a precomputed interpolation map
+        size = np.maximum(1.0, np.max(np.abs(v), axis=1))
+        return float(np.max(np.abs(tail) / size[None, :]))
 
     def xi_of(self, R0: Array) -> Array:
         """The computational coordinate xi in [-1, 1] of reference radii R0 [mm]."""

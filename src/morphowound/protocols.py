@@ -1,75 +1,57 @@
-r"""Protocols: what happens when during a healing run.
+r"""Protocols: what happens when during a run (the experiments of Secs 3.5-3.6).
 
-A :class:`Protocol` is a start state and a tuple of steps. Each step declares
-the times at which it switches (``breakpoints``) and how it changes the
-boundary and growth conditions in force at a time (``apply``). The solver
-integrates piecewise between breakpoints, so every kink of the contraction
-switch (Eq 28) and every protocol switch is resolved exactly; inside one
-piece the conditions vary smoothly. Later experiments (halting and
-remodelling, prescribed load windows, rewounding cuts) are new step types.
+The healing itself is fixed by the parameters: contraction f*a*H(t; t_c, t_m) at
+the wound edge (Eqs 27-28), growth from the option ``growth_onset`` on (Eq 29e-g),
+the axial condition of the option ``axial`` (Eq 29j, SPEC §8). A
+:class:`Protocol` adds the experiments, each a step:
 
-Conditions at an instant (:class:`Conditions`):
+* :class:`AxialCondition` - a window [start, end) [day] with another axial condition,
+  e.g. a prescribed load N_z (pressure therapy, Sec 3.6.2); after the window the
+  condition in force before it returns;
+* :class:`Halt` - from ``time`` [day] on the wound edge, the outer edge and lambda
+  are held (Eq 31) and the tissue remodels (Sec 3.5), in the mode of the option
+  ``remodel`` or of the step;
+* :class:`Cut` - at ``time`` [day] the material whose current radius is below
+  ``radius`` [mm] is removed and the new edge is traction free (rewounding,
+  Sec 3.6.1).
 
-* ``contraction`` c(t) [MPa mm-1]: the wound-edge traction is c*a (Eq 27);
-* ``growth``: whether the growth law acts (Eq 29e-29g);
-* ``load`` (n0 [N], n1 [N]): the axial condition N_z = n0 + n1*lambda (Eq 29j).
+:func:`compile_protocol` turns the parameters and a protocol into
+:class:`Segment` s: intervals on which the boundary kinds, growth and mechanics do
+not change and every coefficient is affine in time. Parameters appear in one place
+only: steps never copy f, t_c, t_m or eta.
 """
 
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Literal, NamedTuple
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
+import numpy as np
+import numpy.typing as npt
+
+from . import _io
 from .errors import ParameterError
 
 if TYPE_CHECKING:
     from .parameters import Parameters
-    from .reference_state import ReferenceState
 
 __all__ = [
     "AxialCondition",
-    "Conditions",
-    "Contraction",
-    "GrowthOnset",
+    "Cut",
+    "Halt",
     "Protocol",
+    "Segment",
     "Step",
+    "compile_protocol",
     "contraction_switch",
-    "default_protocol",
 ]
 
-
-class Conditions(NamedTuple):
-    """Boundary and growth conditions in force at one instant."""
-
-    contraction: float = 0.0
-    growth: bool = False
-    load: tuple[float, float] = (0.0, 0.0)
-
-
-class Step(ABC):
-    """One element of a protocol.
-
-    To add a step: subclass (frozen dataclass), implement ``breakpoints`` (the
-    times [day] at which it switches) and ``apply(conditions, t, reference)``
-    returning the conditions with this step's effect at time t [day].
-    """
-
-    @abstractmethod
-    def breakpoints(self) -> tuple[float, ...]:
-        """Times at which this step switches [day]."""
-
-    @abstractmethod
-    def apply(
-        self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
-    ) -> Conditions:
-        """Conditions at time t [day] with this step applied.
-
-        ``t_piece`` is a time strictly inside the current piece between
-        breakpoints: switches decide on it, so that a piece's end points see
-        the piece's own conditions; continuous laws use ``t``.
-        """
+AXIAL_KINDS = ("spring", "spring_intact", "free", "load", "stretch")
+REMODEL_MODES = ("paper", "equilibrium")
 
 
 def contraction_switch(t: float, t_c: float, t_m: float) -> float:
@@ -81,122 +63,378 @@ def contraction_switch(t: float, t_c: float, t_m: float) -> float:
     return (t - t_c) / (t_m - t_c)
 
 
-@dataclass(frozen=True)
-class Contraction(Step):
-    """Wound-edge traction f*a*H(t; t_c, t_m) (Eqs 27-28); f [MPa mm-1], times [day].
-
-    H is continuous, so it is evaluated at t itself.
-    """
-
-    f: float
-    t_c: float
-    t_m: float
-
-    def __post_init__(self) -> None:
-        if not (self.f >= 0 and 0 <= self.t_c < self.t_m):
-            raise ParameterError(
-                f"Contraction needs f >= 0 and 0 <= t_c < t_m; got f = {self.f}, "
-                f"t_c = {self.t_c}, t_m = {self.t_m}"
-            )
-
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.t_c, self.t_m)
-
-    def apply(
-        self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
-    ) -> Conditions:
-        c = self.f * contraction_switch(t, self.t_c, self.t_m)
-        return Conditions(c, cond.growth, cond.load)
+def _finite(name: str, value: Any, low: float, *, open_low: bool = False,
+            infinite_ok: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} must be a number") from None
+    if math.isnan(v) or (math.isinf(v) and not (infinite_ok and v > 0)):
+        raise ParameterError(f"{name} = {value!r} must be a finite number")
+    if v < low or (open_low and v == low):
+        op = ">" if open_low else ">="
+        raise ParameterError(f"{name} = {value!r} must be {op} {low:g}")
+    return v
 
 
-@dataclass(frozen=True)
-class GrowthOnset(Step):
-    """Growth acts from ``time`` [day] on (option ``growth_onset``)."""
+class Step:
+    """One experiment of a protocol (a frozen dataclass with a ``type`` name)."""
 
-    time: float
+    type: ClassVar[str] = ""
 
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.time,)
+    def times(self) -> tuple[float, ...]:
+        """The times [day] at which this step switches something."""
+        raise NotImplementedError
 
-    def apply(
-        self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
-    ) -> Conditions:
-        return Conditions(cond.contraction, True, cond.load) if t_piece >= self.time else cond
+    def as_dict(self) -> dict[str, Any]:
+        d = {"type": self.type}
+        for k, v in asdict(self).items():  # type: ignore[call-overload]
+            if v is not None and not (isinstance(v, float) and math.isinf(v)):
+                d[k] = v
+        return d
 
 
 @dataclass(frozen=True)
 class AxialCondition(Step):
-    """Axial condition from ``start`` to ``end`` [day] (SPEC §8).
+    """Another axial condition on [start, end) [day] (SPEC §8).
 
-    kind ``spring``: N_z = eta (1 - lambda), lambda measured from S0 (Eq 29j);
-    ``spring_intact``: N_z = eta (1 - lambda/lambda_1), so the intact skin is an
-    exact equilibrium; ``free``: N_z = 0; ``load``: N_z = ``value`` [N]. Later
-    steps override earlier ones inside their window.
+    ``kind``: ``load`` (N_z = ``value`` [N], pressure therapy: +10 N negative-pressure
+    therapy, -10 N a pressure bandage), ``free`` (N_z = 0), ``spring``
+    (eta (1 - lambda), Eq 29j), ``spring_intact`` (eta (1 - lambda/lambda_1)) or
+    ``stretch`` (lambda held at its value at ``start``). eta comes from the parameters.
+    A later step overrides an earlier one where their windows overlap.
     """
 
-    kind: Literal["spring", "spring_intact", "free", "load"]
-    eta: float = 0.0
+    type: ClassVar[str] = "load"
+    kind: Literal["spring", "spring_intact", "free", "load", "stretch"] = "load"
     value: float = 0.0
     start: float = 0.0
     end: float = math.inf
 
-    def breakpoints(self) -> tuple[float, ...]:
+    def __post_init__(self) -> None:
+        if self.kind not in AXIAL_KINDS:
+            raise ParameterError(
+                f"AxialCondition kind = {self.kind!r} is not valid; choose one of "
+                f"{', '.join(AXIAL_KINDS)}")
+        object.__setattr__(self, "value", _finite("AxialCondition value [N]", self.value,
+                                                  -math.inf))
+        start = _finite("AxialCondition start [day]", self.start, 0.0)
+        end = _finite("AxialCondition end [day]", self.end, 0.0, infinite_ok=True)
+        if not end > start:
+            raise ParameterError(
+                f"AxialCondition window [{start:g}, {end:g}) day is empty: end must exceed start")
+        if self.kind != "load" and self.value != 0.0:
+            raise ParameterError(
+                f"AxialCondition value = {self.value:g} N acts only with kind 'load', "
+                f"not {self.kind!r}")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "end", end)
+
+    def times(self) -> tuple[float, ...]:
         return tuple(t for t in (self.start, self.end) if math.isfinite(t))
 
-    def apply(
-        self, cond: Conditions, t: float, t_piece: float, reference: ReferenceState
-    ) -> Conditions:
-        if not (self.start <= t_piece < self.end):
-            return cond
-        if self.kind == "spring":
-            load = (self.eta, -self.eta)
-        elif self.kind == "spring_intact":
-            load = (self.eta, -self.eta / reference.lambda_1)
-        elif self.kind == "free":
-            load = (0.0, 0.0)
-        else:
-            load = (self.value, 0.0)
-        return Conditions(cond.contraction, cond.growth, load)
+
+@dataclass(frozen=True)
+class Halt(Step):
+    """Remodelling from ``time`` [day] on (Sec 3.5, Eq 31; SPEC §9).
+
+    ``mode``: ``paper`` (the whole deformation fixed, stress from Eq 33) or
+    ``equilibrium`` (edges and lambda fixed, interior in radial balance, edge tractions
+    and N_z as reactions); ``None`` takes the option ``remodel``. Steady state is an
+    event (every |d gamma_i/dt| below the option ``steady_state_threshold``); with
+    ``stop_at_steady_state`` the run ends there.
+    """
+
+    type: ClassVar[str] = "halt"
+    time: float = 25.0
+    mode: Literal["paper", "equilibrium"] | None = None
+    stop_at_steady_state: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "time", _finite("Halt time [day]", self.time, 0.0,
+                                                 open_low=True))
+        if self.mode is not None and self.mode not in REMODEL_MODES:
+            raise ParameterError(
+                f"Halt mode = {self.mode!r} is not valid; choose 'paper' or 'equilibrium'")
+        if not isinstance(self.stop_at_steady_state, bool):
+            raise ParameterError(
+                f"Halt stop_at_steady_state = {self.stop_at_steady_state!r} must be true/false")
+
+    def times(self) -> tuple[float, ...]:
+        return (self.time,)
+
+
+@dataclass(frozen=True)
+class Cut(Step):
+    """Rewounding (Sec 3.6.1; SPEC §11): at ``time`` [day] cut a wound of current
+    radius ``radius`` [mm].
+
+    Material with current radius below ``radius`` is removed (if a >= radius the cut
+    only frees the edge); the new edge is traction free and recoils with drag. After
+    it contraction is off, or with ``reheal`` restarts as f a H(t - time); ``None``
+    takes the option ``rewound``. Growth and the axial condition in force go on.
+    """
+
+    type: ClassVar[str] = "cut"
+    radius: float = 1.0
+    time: float = 25.0
+    reheal: bool | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", _finite("Cut radius [mm]", self.radius, 0.0,
+                                                   open_low=True))
+        object.__setattr__(self, "time", _finite("Cut time [day]", self.time, 0.0,
+                                                 open_low=True))
+        if self.reheal is not None and not isinstance(self.reheal, bool):
+            raise ParameterError(f"Cut reheal = {self.reheal!r} must be true/false")
+
+    def times(self) -> tuple[float, ...]:
+        return (self.time,)
+
+
+STEP_TYPES: dict[str, type[Step]] = {"load": AxialCondition, "halt": Halt, "cut": Cut}
 
 
 @dataclass(frozen=True)
 class Protocol:
-    """A start state and the steps that act during the run.
+    """The experiments of a run: a tuple of steps (see the module docstring)."""
 
-    ``start``: ``intact`` (S1 at t = 0, then the cut recoils with drag) or
-    ``recoiled`` (the drag-free equilibrium with no growth or contraction).
-    """
-
-    start: Literal["intact", "recoiled"] = "intact"
     steps: tuple[Step, ...] = ()
 
-    def breakpoints(self, t0: float, t1: float) -> list[float]:
-        """Sorted switch times strictly inside (t0, t1) [day]."""
-        ts = {t for s in self.steps for t in s.breakpoints() if t0 < t < t1}
-        return sorted(ts)
-
-    def conditions(
-        self, t: float, reference: ReferenceState, t_piece: float | None = None
-    ) -> Conditions:
-        """Conditions in force at time t [day] (``t_piece``: a time inside the current piece)."""
-        cond = Conditions()
-        tp = t if t_piece is None else t_piece
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "steps", tuple(self.steps))
         for s in self.steps:
-            cond = s.apply(cond, t, tp, reference)
-        return cond
+            if not isinstance(s, Step) or type(s) not in STEP_TYPES.values():
+                raise ParameterError(
+                    f"protocol step {s!r} is not a step; use AxialCondition, Halt or Cut")
+        if sum(isinstance(s, Halt) for s in self.steps) > 1:
+            raise ParameterError("a protocol may halt the wound edge once (one Halt step)")
 
     def with_steps(self, *steps: Step) -> Protocol:
-        """A copy with more steps appended (they act after, so override, earlier ones)."""
-        return replace(self, steps=self.steps + tuple(steps))
+        """A copy with more steps appended (later steps override earlier ones)."""
+        return Protocol(self.steps + tuple(steps))
+
+    def resolved(self, params: Parameters) -> Protocol:
+        """The protocol with every option a step leaves open taken from ``params``."""
+        out: list[Step] = []
+        for s in self.steps:
+            if isinstance(s, Halt) and s.mode is None:
+                s = replace(s, mode=params.remodel)
+            if isinstance(s, Cut) and s.reheal is None:
+                s = replace(s, reheal=params.rewound == "reheal")
+            out.append(s)
+        return Protocol(tuple(out))
+
+    # -- files --------------------------------------------------------------------------------
+    def as_dict(self) -> dict[str, Any]:
+        return {"step": [s.as_dict() for s in self.steps]}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Protocol:
+        """Build from ``{"step": [{"type": "halt", "time": 25}, ...]}`` (see docs/protocols.md)."""
+        unknown = set(data) - {"step"}
+        if unknown:
+            raise ParameterError(f"protocol: unknown keys {sorted(unknown)}; expected 'step'")
+        steps = []
+        for i, entry in enumerate(data.get("step", [])):
+            entry = dict(entry)
+            kind = entry.pop("type", None)
+            if kind not in STEP_TYPES:
+                raise ParameterError(
+                    f"protocol step {i + 1}: type = {kind!r}; choose one of "
+                    f"{', '.join(STEP_TYPES)}")
+            cls_ = STEP_TYPES[kind]
+            names = {f.name for f in fields(cls_)}  # type: ignore[arg-type]
+            bad = set(entry) - names
+            if bad:
+                raise ParameterError(
+                    f"protocol step {i + 1} ({kind}): unknown keys {sorted(bad)}; valid: "
+                    f"{', '.join(sorted(names))}")
+            steps.append(cls_(**entry))
+        return cls(tuple(steps))
+
+    def to_toml(self) -> str:
+        import tomli_w
+
+        return tomli_w.dumps(self.as_dict())
+
+    def save(self, path: str | Path) -> Path:
+        """Write the protocol as TOML, atomically."""
+        text = self.to_toml()
+        return _io.atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Protocol:
+        """Read a protocol TOML file (schema: docs/protocols.md)."""
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ParameterError(f"protocol file {path}: {exc}") from None
+        return cls.from_dict(data)
 
 
-def default_protocol(params: Parameters) -> Protocol:
-    """The healing protocol of the paper from the parameters and their options."""
-    return Protocol(
-        start=params.start,
-        steps=(
-            Contraction(params.f, params.t_c, params.t_m),
-            GrowthOnset(params.growth_onset_time),
-            AxialCondition(params.axial, eta=params.eta),
-        ),
-    )
+@dataclass(frozen=True)
+class Segment:
+    """An interval [t0, t1] [day] of constant boundary kinds (SPEC §3, §9, §11).
+
+    ``inner``: ``traction`` (f a H(t), H = h0 + h1 t inside the segment) or ``fixed``;
+    ``outer``: ``traction`` (T_res) or ``fixed``; ``axial``: one of the axial kinds
+    (``load`` with ``load`` [N]); ``mechanics``: ``balance`` (Eq 29b) or ``pointwise``
+    (Eq 33); ``steady_state``: the event is watched; ``cut``: the radius [mm] of a cut
+    made at t0 before the segment starts (a transition of the state).
+    """
+
+    t0: float
+    t1: float
+    inner: Literal["traction", "fixed"] = "traction"
+    contraction: tuple[float, float] = (0.0, 0.0)
+    outer: Literal["traction", "fixed"] = "traction"
+    axial: str = "spring"
+    load: float = 0.0
+    growth: bool = False
+    mechanics: Literal["balance", "pointwise"] = "balance"
+    steady_state: bool = False
+    stop_at_steady_state: bool = False
+    cut: float | None = None
+
+    def vector(self) -> npt.NDArray[np.float64]:
+        """The segment as the kernel's ``seg`` vector (:mod:`morphowound.kernels`)."""
+        from . import kernels as K
+
+        v = np.zeros(K.N_SEG)
+        v[K.S_INNER] = K.INNER_FIXED if self.inner == "fixed" else K.INNER_TRACTION
+        v[K.S_H0], v[K.S_H1] = self.contraction
+        v[K.S_OUTER] = K.OUTER_FIXED if self.outer == "fixed" else K.OUTER_TRACTION
+        v[K.S_AXIAL] = AXIAL_KINDS_CODE[self.axial]
+        v[K.S_LOAD] = self.load
+        v[K.S_GROWTH] = float(self.growth)
+        v[K.S_MECH] = K.MECH_POINTWISE if self.mechanics == "pointwise" else K.MECH_BALANCE
+        v[K.S_SS_ON] = float(self.steady_state)
+        v[K.S_SS_STOP] = float(self.stop_at_steady_state)
+        return v
+
+    def mass(self, q: float) -> npt.NDArray[np.float64]:
+        """Mass of (a, lambda): 1 differential, 0 algebraic (q = 0 and free)."""
+        balance = self.mechanics == "balance"
+        alg_a = q == 0.0 and balance and self.inner == "traction"
+        alg_l = q == 0.0 and balance and self.axial != "stretch"
+        return np.array([0.0 if alg_a else 1.0, 0.0 if alg_l else 1.0])
+
+    def describe(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["contraction"] = list(self.contraction)
+        return d
+
+
+AXIAL_KINDS_CODE = {"free": 0, "spring": 1, "spring_intact": 2, "load": 3, "stretch": 4}
+
+
+def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
+                     ) -> list[Segment]:
+    """The segments of a run of ``params`` with ``protocol`` from t = 0 to ``until`` [day].
+
+    Refuses steps that could not act: at or after the end time, a cut after the halt
+    (the held edge cannot also be traction free), a load window across the halt.
+    """
+    until = float(until)
+    proto = (protocol or Protocol()).resolved(params)
+    steps = proto.steps
+    for s in steps:
+        first = s.start if isinstance(s, AxialCondition) else s.time  # type: ignore[attr-defined]
+        if first >= until:
+            raise ParameterError(
+                f"{type(s).__name__} at t = {first:g} day would not act: the run ends at "
+                f"until = {until:g} day")
+    halts = [s for s in steps if isinstance(s, Halt)]
+    cuts = sorted((s for s in steps if isinstance(s, Cut)), key=lambda s: s.time)
+    windows = [s for s in steps if isinstance(s, AxialCondition)]
+    halt = halts[0] if halts else None
+    if halt is not None:
+        for c in cuts:
+            if c.time >= halt.time:
+                raise ParameterError(
+                    f"Cut at t = {c.time:g} day comes after the Halt at {halt.time:g} day: a held "
+                    "edge cannot be cut free; cut first, or halt later")
+        for w in windows:
+            if w.end > halt.time:
+                raise ParameterError(
+                    f"AxialCondition window [{w.start:g}, {w.end:g}) day reaches past the Halt at "
+                    f"{halt.time:g} day, when lambda is held (Eq 31)")
+    if len({c.time for c in cuts}) != len(cuts):
+        raise ParameterError("two cuts at the same time")
+    t_c, t_m = params.t_c, params.t_m
+
+    def switch_times() -> set[float]:
+        ts = {t_c, t_m}
+        for c in cuts:
+            if c.reheal:
+                ts |= {c.time + t_c, c.time + t_m}
+        return ts
+
+    edges = {0.0, until, params.growth_onset_time, *switch_times()}
+    for s in steps:
+        edges |= set(s.times())
+    ts = sorted(float(t) for t in edges if 0.0 <= t <= until
+                and (halt is None or t <= halt.time or t == until))
+
+    def contraction_at(t: float, t_mid: float) -> float:
+        last = [c for c in cuts if c.time < t_mid]
+        if not last:
+            return contraction_switch(t, t_c, t_m)
+        if last[-1].reheal:
+            return contraction_switch(t - last[-1].time, t_c, t_m)
+        return 0.0
+
+    segments = []
+    for t0, t1 in zip(ts[:-1], ts[1:], strict=True):
+        mid = 0.5 * (t0 + t1)
+        cut = next((c.radius for c in cuts if c.time == t0), None)
+        if halt is not None and mid > halt.time:
+            pointwise = halt.mode == "paper"
+            segments.append(Segment(
+                t0, t1, inner="fixed", outer="fixed", axial="stretch", growth=True,
+                mechanics="pointwise" if pointwise else "balance", steady_state=True,
+                stop_at_steady_state=halt.stop_at_steady_state, cut=cut))
+            continue
+        h0_, h1_ = contraction_at(t0, mid), contraction_at(t1, mid)
+        slope = (h1_ - h0_) / (t1 - t0)
+        axial, load = params.axial, 0.0
+        for w in windows:
+            if w.start <= mid < w.end:
+                axial, load = w.kind, w.value
+        segments.append(Segment(
+            t0, t1, contraction=(h0_ - slope * t0, slope), axial=axial, load=load,
+            growth=mid > params.growth_onset_time, cut=cut))
+    return segments
+
+
+def parse_load(text: str) -> AxialCondition:
+    """``N@T1:T2`` -> a load window of N [N] on [T1, T2) [day] (the CLI's ``--load``)."""
+    try:
+        value, window = text.split("@")
+        start, end = window.split(":")
+        return AxialCondition("load", value=float(value), start=float(start), end=float(end))
+    except ValueError:
+        raise ParameterError(
+            f"--load expects N@T1:T2 (newtons on [T1, T2) days), got {text!r}") from None
+
+
+def parse_cut(text: str, reheal: bool | None = None) -> Cut:
+    """``R@T`` -> a cut of current radius R [mm] at day T (the CLI's ``--cut``)."""
+    try:
+        radius, time = text.split("@")
+        return Cut(radius=float(radius), time=float(time), reheal=reheal)
+    except ValueError:
+        raise ParameterError(f"--cut expects R@T (mm at day T), got {text!r}") from None
+
+
+def protocol_from_options(loads: Sequence[str] = (), cuts: Sequence[str] = (),
+                          halt_at: float | None = None, reheal: bool | None = None,
+                          base: Protocol | None = None) -> Protocol:
+    """The protocol of the CLI options, appended to ``base`` (a protocol file)."""
+    steps: list[Step] = list(base.steps) if base else []
+    steps += [parse_load(s) for s in loads]
+    steps += [parse_cut(s, reheal) for s in cuts]
+    if halt_at is not None:
+        steps.append(Halt(time=halt_at))
+    return Protocol(tuple(steps))

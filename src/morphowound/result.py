@@ -1,9 +1,17 @@
-"""The result of a healing run, and its conversion to xarray / NetCDF."""
+"""The result of a run: arrays and provenance, and their conversion to xarray / NetCDF.
+
+A :class:`Result` holds no model: :func:`morphowound.simulate` evaluates every
+field before it builds one. The grid may change during a run (a cut moves the
+inner edge; a segment may be refined), so fields are on a ``node`` axis with the
+reference radius ``R0(time, node)`` [mm] beside them; a segment with fewer nodes
+than the largest is padded with NaN.
+"""
 
 from __future__ import annotations
 
 import enum
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,14 +21,15 @@ import numpy as np
 import numpy.typing as npt
 
 from ._io import atomic_write
-from .mechanics import axial_load
 
 if TYPE_CHECKING:
     import xarray as xr
 
-    from .simulation import Model
+    from .parameters import Parameters
+    from .protocols import Protocol
+    from .reference_state import ReferenceState
 
-__all__ = ["Result", "Status"]
+__all__ = ["VARIABLES", "Result", "Status"]
 
 Array = npt.NDArray[np.float64]
 
@@ -39,13 +48,16 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "outer_radius": ("mm", "outer radius b(t)"),
     "axial_stretch": ("1", "axial stretch lambda(t) relative to S0"),
     "thickness": ("mm", "dermal thickness l = lambda L0"),
-    "contraction_stress": ("MPa", "wound-edge traction f_c = f a H(t)"),
-    "axial_load": ("N", "axial load N_z"),
+    "contraction_stress": ("MPa", "prescribed wound-edge traction f a H(t) (NaN: edge held)"),
+    "inner_traction": ("MPa", "radial stress at the wound edge T_rr(A0) (a reaction when held)"),
+    "outer_traction": ("MPa", "radial stress at the outer edge T_rr(B0) (a reaction when held)"),
+    "axial_load": ("N", "axial load N_z (a reaction when lambda is held)"),
     "tissue_volume": ("mm3", "tissue volume 2 pi L0 int g R0 dR0"),
     "net_volume_change": ("mm3", "tissue volume change V - V(0)"),
     "mean_gamma_r": ("1", "area-weighted mean radial growth"),
     "mean_gamma_theta": ("1", "area-weighted mean circumferential growth"),
     "mean_gamma_z": ("1", "area-weighted mean axial growth"),
+    "R0": ("mm", "stress-free reference radius R0 of the node"),
     "r": ("mm", "current radius r(R0, t)"),
     "gamma_r": ("1", "radial growth gamma_r"),
     "gamma_theta": ("1", "circumferential growth gamma_theta"),
@@ -58,20 +70,26 @@ VARIABLES: dict[str, tuple[str, str]] = {
 
 @dataclass(frozen=True)
 class Result:
-    """A healing run: time series [day, mm, MPa, N] and fields on the R0 grid [mm].
+    """A run: time series [day, mm, MPa, N] and fields on the nodes, with provenance.
 
-    ``status``/``message`` say how the run ended; ``stats`` holds solver
-    statistics (function and Jacobian evaluations, wall time).
+    ``status``/``message`` say how the run ended; ``steady_state_time`` [day] is the
+    time of the run at which remodelling reached steady state (NaN if it did not);
+    ``stats`` holds solver statistics; ``solver`` the settings and the grids used;
+    ``segments`` the protocol segments that ran.
     """
 
-    model: Model
     times: Array
     series: dict[str, Array]
     fields: dict[str, Array]
     status: Status
     message: str
-    stats: dict[str, float]
+    params: Parameters
+    reference: ReferenceState
+    protocol: Protocol
+    stats: dict[str, float] = field(default_factory=dict)
     solver: dict[str, Any] = field(default_factory=dict)
+    segments: list[dict[str, Any]] = field(default_factory=list)
+    steady_state_time: float = math.nan
 
     @property
     def success(self) -> bool:
@@ -79,8 +97,8 @@ class Result:
 
     @property
     def R0(self) -> Array:
-        """Reference radii of the grid nodes [mm]."""
-        return self.model.grid.R0
+        """Reference radii of the nodes at each output time [mm] (time, node)."""
+        return self.fields["R0"]
 
     def __getattr__(self, name: str) -> Array:
         series = self.__dict__.get("series", {})
@@ -96,93 +114,40 @@ class Result:
         end = f"a({self.times[-1]:g}) = {a[-1]:.6f} mm" if a.size else "no output"
         return f"Result<{self.status.value}: {len(self.times)} times, {end}>"
 
-    @classmethod
-    def from_states(cls, model: Model, times: Array, states: Array, *, status: Status,
-                    message: str, stats: dict[str, float], rtol: float, atol: float,
-                    until: float, method: str) -> Result:
-        """Evaluate every output variable from the solver states at the output times.
-
-        Stresses at a protocol switch are the left limits (the piece before it).
-        """
-        grid = model.grid
-        n = grid.n
-        nt = times.size
-        keys = ("r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
-        flds = {k: np.empty((nt, n)) for k in keys}
-        ser = {k: np.empty(nt) for k in ("contraction_stress", "axial_load")}
-        pieces = model.piece_of(times, until) if nt else np.zeros(0)
-        for tp in np.unique(pieces):
-            sel = np.flatnonzero(pieces == tp)
-            _, stress, contraction, _ = model.stress_batch(times[sel], states[sel], float(tp))
-            u, a, lam = model.unpack(states[sel])
-            gamma = np.exp(u)
-            flds["r"][sel] = stress.r
-            flds["gamma_r"][sel] = gamma[:, 0]
-            flds["gamma_theta"][sel] = gamma[:, 1]
-            flds["gamma_z"][sel] = gamma[:, 2]
-            flds["T_rr"][sel], flds["T_tt"][sel], flds["T_zz"][sel] = (
-                stress.T_rr, stress.T_tt, stress.T_zz)
-            ser["contraction_stress"][sel] = contraction * a
-            ser["axial_load"][sel] = axial_load(grid, gamma, stress, lam)
-        g = flds["gamma_r"] * flds["gamma_theta"] * flds["gamma_z"]
-        L0 = model.reference.L0
-        volume = 2 * np.pi * L0 * grid.integral(g * grid.R0)
-        area = grid.integral(grid.R0)
-        v0 = 2 * np.pi * L0 * area  # G = I at t = 0
-        lam_t = states[:, 3 * n + 1] if nt else np.zeros(0)
-        ser.update(
-            wound_radius=states[:, 3 * n] if nt else np.zeros(0),
-            outer_radius=flds["r"][:, -1],
-            axial_stretch=lam_t,
-            thickness=lam_t * L0,
-            tissue_volume=volume,
-            net_volume_change=volume - v0,
-            mean_gamma_r=grid.integral(flds["gamma_r"] * grid.R0) / area,
-            mean_gamma_theta=grid.integral(flds["gamma_theta"] * grid.R0) / area,
-            mean_gamma_z=grid.integral(flds["gamma_z"] * grid.R0) / area,
-        )
-        solver = {"method": method if model.params.q > 0 else "lsoda (quasi-static, q = 0)",
-                  "rtol": rtol, "atol": atol, "nodes": n,
-                  "cluster_mm": grid.cluster if grid.cluster is not None else grid.A0}
-        return cls(model=model, times=times, series=ser, fields=flds, status=status,
-                   message=message, stats=stats, solver=solver)
-
     # -- export -------------------------------------------------------------
     def to_xarray(self) -> xr.Dataset:
-        """The run as an :class:`xarray.Dataset` (dims ``time`` [day], ``R0`` [mm])."""
+        """The run as an :class:`xarray.Dataset` (dims ``time`` [day], ``node``)."""
         import xarray as xr
 
         from . import __version__
 
-        ds = xr.Dataset(
-            coords={
-                "time": ("time", self.times, {"units": "day", "long_name": "time"}),
-                "R0": ("R0", self.R0, {"units": "mm",
-                                       "long_name": "stress-free reference radius R0"}),
-            }
-        )
+        ds = xr.Dataset(coords={"time": ("time", self.times, {"units": "day",
+                                                              "long_name": "time"})})
         for name, values in self.series.items():
             units, long = VARIABLES[name]
             ds[name] = ("time", values, {"units": units, "long_name": long})
         for name, values in self.fields.items():
             units, long = VARIABLES[name]
-            ds[name] = (("time", "R0"), values, {"units": units, "long_name": long})
-        p = self.model.params
+            ds[name] = (("time", "node"), values, {"units": units, "long_name": long})
+        ds = ds.set_coords("R0")
+        p = self.params
         ds.attrs.update(
-            title="morphowound healing run",
+            title="morphowound run",
             source=f"morphowound {__version__}",
             references="Bowden, Byrne, Maini & Moulton (2016), Biomech Model Mechanobiol "
                        "15:663-681, doi:10.1007/s10237-015-0716-7",
             parameter_set=p.name,
             parameters=json.dumps(p.values()),
             options=json.dumps(p.options()),
-            reference_state=json.dumps(self.model.reference.as_dict()),
-            protocol=repr(self.model.protocol),
+            reference_state=json.dumps(self.reference.as_dict()),
+            protocol=json.dumps(self.protocol.as_dict()),
+            segments=json.dumps(self.segments),
             solver=json.dumps(self.solver),
             solver_stats=json.dumps(self.stats),
             status=self.status.value,
             message=self.message,
-            T_res_MPa=self.model.reference.T_res,
+            steady_state_time_day=self.steady_state_time,
+            T_res_MPa=self.reference.T_res,
         )
         return ds
 

@@ -1,52 +1,40 @@
-r"""Time integration of the healing model (paper Eqs 24-30).
+r"""Time integration of the model through the segments of a protocol (Eqs 24-33).
 
 State: :math:`u_i = \ln\gamma_i` at the grid nodes, the wound radius :math:`a`
-[mm] and the axial stretch :math:`\lambda` [-]. With drag (q > 0) all three are
-differential variables; their rates come from one linear solve per
-evaluation (:func:`morphowound.mechanics.rates_with_drag`): the drag is solved
-exactly, not lagged. Without drag (q = 0) :math:`(a, \lambda)` are algebraic
-and solved at each evaluation (:func:`morphowound.mechanics.solve_equilibrium`).
+[mm] and the axial stretch :math:`\lambda` [-]. A protocol compiles into segments
+(:func:`morphowound.protocols.compile_protocol`); each runs on the one Radau IIA of
+:mod:`morphowound.kernels`, compiled for the paper's laws and interpreted (the same
+code) for user-defined ones. Between segments a transition may map the state: a
+cut removes material and moves the inner edge onto a new grid clustered there.
 
-The run is integrated piece by piece between the protocol's breakpoints
-(the kinks of the contraction switch, growth onset, load windows), each piece
-with the batched Radau IIA of :mod:`morphowound.integrators`: the drag relaxes
-the wound edge at up to tens per day while growth acts at a few hundredths
-per day, and only the two fast variables (a, lambda) enter its Newton matrix.
-The spatial resolution is adaptive (:func:`simulate`, docs/numerics.md).
+The spatial resolution is adaptive per segment: while the Chebyshev tail of the
+solution exceeds 1e-9 the segment is repeated from its start state moved onto a
+finer, more clustered grid (docs/numerics.md); later segments go on from there.
 """
 
 from __future__ import annotations
 
-import importlib.util
-import itertools
+import math
 import time as _time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from types import ModuleType
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
-from .integrators import radau_fast_columns
 from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
-from .mechanics import Stress, quasi_static_stress, rates_with_drag, solve_equilibrium
 from .parameters import Parameters
-from .protocols import (
-    AxialCondition,
-    Conditions,
-    Contraction,
-    GrowthOnset,
-    Protocol,
-    default_protocol,
-)
+from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 
-__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "Model", "build_model", "simulate"]
+__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "simulate"]
 
 Array = npt.NDArray[np.float64]
 
@@ -55,159 +43,102 @@ DEFAULT_CLUSTER = 0.003  # mm; see docs/numerics.md for the convergence study
 TAIL_TOLERANCE = 1e-9  # adaptive resolution: refine while the Chebyshev tail exceeds this
 MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
+MAX_STEPS = 50000  # per segment
+PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps unchanged)
 
 ProgressCallback = Callable[[float, float], None]
 
-NUMBA_AVAILABLE = importlib.util.find_spec("numba") is not None
 
-
-def _compiled() -> ModuleType:
-    """The compiled kernels, imported on first use (numba adds about 0.5 s to an import)."""
-    from . import _kernels
-
-    return _kernels
-
-
-@dataclass(frozen=True)
-class Model:
-    """Everything fixed during a run: parameters, reference state, laws, grid, protocol."""
+@dataclass
+class _Setup:
+    """What a run needs besides the state: constants, laws, backend."""
 
     params: Parameters
     reference: ReferenceState
-    material: StrainEnergy
-    growth: GrowthLaw
+    ns: dict[str, Any]
+    P: Array
+    backend: str
+    method: str
+    rtol: float
+    atol: float
+    until: float
+    progress: ProgressCallback | None
+    stats: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class _SegmentRun:
     grid: Grid
-    protocol: Protocol
-    backend: str = "numpy"
-
-    def unpack(self, y: Array) -> tuple[Array, Array, Array]:
-        """(ln gamma (...,3,N), a [mm], lambda [-]) from a state vector."""
-        n = self.grid.n
-        return y[..., : 3 * n].reshape(*y.shape[:-1], 3, n), y[..., 3 * n], y[..., 3 * n + 1]
-
-    def evaluate_batch(self, ts: Array, ys: Array, t_piece: float) -> Array:
-        """dy/dt for states ys (B, n_state) at times ts (B,) inside one protocol piece.
-
-        A state beyond closure (the deformation folds) gives a row of NaN.
-        """
-        if self.backend == "numba":
-            return self._compiled_rates(ts, ys, t_piece)
-        try:
-            return self.stress_batch(ts, ys, t_piece)[0]
-        except SolverError:
-            return np.full_like(ys, np.nan)
-
-    def _compiled_rates(self, ts: Array, ys: Array, t_piece: float) -> Array:
-        conds = [self.protocol.conditions(float(t), self.reference, t_piece) for t in ts]
-        cond = conds[0]
-        u, a, lam = self.unpack(ys)
-        mat = self.material
-        c2 = float(getattr(mat, "c2", 0.0))
-        c1 = 0.5 * float(mat.mu) - c2  # type: ignore[attr-defined]
-        law = self.growth
-        return _compiled().drag_rates(
-            self.grid.Q, self.grid.weights, self.grid.R0, np.exp(u), np.ascontiguousarray(a),
-            np.ascontiguousarray(lam), np.array([c.contraction for c in conds]),
-            float(self.params.q), float(self.reference.T_res), float(cond.load[0]),
-            float(cond.load[1]), c1, c2, bool(cond.growth), float(law.k),  # type: ignore[attr-defined]
-            float(law.m), float(law.n), np.empty_like(ys),  # type: ignore[attr-defined]
-        )
-
-    def stress_batch(self, ts: Array, ys: Array, t_piece: float
-                     ) -> tuple[Array, Stress, Array, Conditions]:
-        """(dy/dt, Stress, edge traction coefficient c(t) [MPa mm-1], conditions) for a batch."""
-        u, a, lam = self.unpack(ys)
-        conds = [self.protocol.conditions(float(t), self.reference, t_piece) for t in ts]
-        cond = conds[0]
-        contraction = np.array([c.contraction for c in conds])
-        gamma = np.exp(u)
-        out = np.zeros_like(ys)
-        n3 = 3 * self.grid.n
-        law = self.growth
-        if self.params.q > 0:
-            a_dot, lam_dot, du, stress = rates_with_drag(
-                self.grid, self.material, gamma, a, lam,
-                contraction=contraction, q=self.params.q, T_res=self.reference.T_res,
-                load=cond.load, growth_rates=law.log_rates if cond.growth else None,
-                affine=law.affine, linearise=law.volumetric_linearisation,
-            )
-            out[:, n3] = a_dot
-            out[:, n3 + 1] = lam_dot
-        else:  # (a, lambda) algebraic: quasi-static stress, growth only
-            stress = quasi_static_stress(self.grid, self.material, gamma, a, lam, contraction)
-            du = (law.log_rates(stress.T_rr, stress.T_tt, stress.T_zz, gamma) if cond.growth
-                  else np.zeros_like(gamma))
-        out[:, :n3] = du.reshape(len(ys), n3)
-        return out, stress, contraction, cond
-
-    def piece_of(self, t: Array, until: float) -> Array:
-        """A time inside the protocol piece that holds each t [day] (left limit at a switch)."""
-        edges = np.array([0.0, *self.protocol.breakpoints(0.0, until), until])
-        k = np.clip(np.searchsorted(edges, t, side="left") - 1, 0, edges.size - 2)
-        return 0.5 * (edges[k] + edges[k + 1])
-
-    def equilibrium(self, t: float, u: Array, guess: tuple[float, float],
-                    t_piece: float | None = None) -> tuple[float, float]:
-        """Drag-free (a [mm], lambda [-]) for growth ln gamma = u at time t [day]."""
-        cond = self.protocol.conditions(t, self.reference, t_piece)
-        return solve_equilibrium(
-            self.grid, self.material, np.exp(u), contraction=cond.contraction,
-            T_res=self.reference.T_res, load=cond.load, guess=guess,
-        )
+    segment: Segment
+    times: Array
+    states: Array
+    t_end: float
+    y_end: Array
+    status: int
+    steady_time: float
+    tail: float = math.inf
 
 
-def build_model(
-    params: Parameters,
-    protocol: Protocol | None = None,
-    *,
-    nodes: int = DEFAULT_NODES,
-    cluster: float | None = DEFAULT_CLUSTER,
-    growth: GrowthLaw | None = None,
-    backend: str = "auto",
-    material: StrainEnergy | None = None,
-) -> Model:
-    """Assemble the model for ``params``: reference state, laws, grid and protocol.
+def _kernels() -> Any:
+    """The kernels module, imported on first use (numba adds about 0.5 s to an import)."""
+    from . import kernels
 
-    ``backend``: ``"numpy"`` (any law), ``"numba"`` (the compiled right-hand side
-    of :mod:`morphowound._kernels`, for neo-Hookean/Mooney-Rivlin with the growth
-    law of Eq 24, q > 0), or ``"auto"``: numba when it is installed and applies.
-    """
-    ref = solve_reference_state(params, material)
-    grid = Grid(nodes, ref.A0, ref.B0, cluster)
-    law = growth if growth is not None else MechanosensitiveGrowth(
-        params.k, params.m, params.n, ref.T_res
-    )
-    material = material or material_from_parameters(params)
-    compiled_ok = (NUMBA_AVAILABLE and params.q > 0
-                   and type(law) is MechanosensitiveGrowth
-                   and type(material) in (NeoHookean, MooneyRivlin))
-    if backend not in ("auto", "numpy", "numba"):
-        raise ParameterError(f"backend = {backend!r}; choose 'auto', 'numpy' or 'numba'")
-    if backend == "numba" and not compiled_ok:
+    return kernels
+
+
+def _constants(params: Parameters, ref: ReferenceState, material: StrainEnergy,
+               law: GrowthLaw) -> Array:
+    K = _kernels()
+    P = np.zeros((1, K.N_P))
+    row = P[0]
+    row[K.P_Q], row[K.P_TRES], row[K.P_F] = params.q, ref.T_res, params.f
+    row[K.P_ETA], row[K.P_LAM1] = params.eta, ref.lambda_1
+    row[K.P_A_CLOSED] = CLOSED_FRACTION * ref.A0
+    row[K.P_SS] = params.steady_state_threshold
+    if isinstance(material, (NeoHookean, MooneyRivlin)):
+        c2 = float(getattr(material, "c2", 0.0))
+        row[K.P_C1], row[K.P_C2] = 0.5 * material.mu - c2, c2
+    if isinstance(law, MechanosensitiveGrowth):
+        row[K.P_K], row[K.P_M], row[K.P_N] = law.k, law.m, law.n
+    return P
+
+
+def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw | None,
+           backend: str, method: str, rtol: float, atol: float, until: float,
+           progress: ProgressCallback | None) -> _Setup:
+    if backend not in ("auto", "compiled", "interpreted"):
         raise ParameterError(
-            "backend = 'numba' needs numba installed (pip install 'morphowound[fast]'), q > 0, "
-            "a neo-Hookean or Mooney-Rivlin material and the growth law of Eq 24"
-        )
-    chosen = "numba" if (backend == "numba" or (backend == "auto" and compiled_ok)) else "numpy"
-    return Model(
-        params=params, reference=ref, material=material,
-        growth=law, grid=grid, protocol=protocol or default_protocol(params), backend=chosen,
-    )
-
-
-def _initial_state(model: Model) -> Array:
-    n = model.grid.n
-    ref = model.reference
-    u0 = np.zeros(3 * n)
-    if model.protocol.start == "intact":
-        a0, lam0 = ref.A, ref.lambda_1
+            f"backend = {backend!r}; choose 'auto', 'compiled' or 'interpreted'")
+    if method not in ("radau", "bdf"):
+        raise ParameterError(f"method = {method!r} is not valid; choose 'radau' or 'bdf'")
+    if method == "bdf" and params.q == 0.0:
+        raise ParameterError("method = 'bdf' needs drag q > 0 (with q = 0 (a, lambda) are "
+                             "algebraic; use method = 'radau')")
+    ref = solve_reference_state(params, material)
+    material = material or material_from_parameters(params)
+    law = growth if growth is not None else MechanosensitiveGrowth(
+        params.k, params.m, params.n, ref.T_res)
+    builtin_material = type(material) in (NeoHookean, MooneyRivlin)
+    builtin_law = type(law) is MechanosensitiveGrowth
+    if backend == "compiled" and not (builtin_material and builtin_law):
+        raise ParameterError(
+            "backend = 'compiled' covers the neo-Hookean and Mooney-Rivlin materials with the "
+            "growth law of Eq 24; user-defined laws run on backend = 'interpreted'")
+    chosen = ("compiled" if backend == "auto" and builtin_material and builtin_law
+              else backend if backend != "auto" else "interpreted")
+    K = _kernels()
+    if chosen == "compiled":
+        ns = K.namespace()
     else:
-        a0, lam0 = model.equilibrium(0.0, u0.reshape(3, n), (ref.a_R, ref.lambda_2), 1e-9)
-    return np.concatenate([u0, [a0, lam0]])
+        ns = K.namespace(False if builtin_material else material,
+                         False if builtin_law else law)
+    P = _constants(params, ref, material, law)
+    return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress)
 
 
 def _check_times(times: Sequence[float] | None, until: float) -> Array:
-    if not np.isfinite(until) or until <= 0:
+    if isinstance(until, bool) or not isinstance(until, (int, float)) or not (
+            math.isfinite(until) and until > 0):
         raise ParameterError(f"until = {until!r} day must be a finite time > 0")
     if times is None:
         return np.linspace(0.0, until, max(round(until * 4), 1) + 1)
@@ -216,8 +147,7 @@ def _check_times(times: Sequence[float] | None, until: float) -> Array:
         raise ParameterError("times must be a non-empty list of finite times [day]")
     if np.any(np.diff(t) <= 0) or t[0] < 0 or t[-1] > until:
         raise ParameterError(
-            f"times must increase strictly within [0, until = {until}] day; got {t.tolist()}"
-        )
+            f"times must increase strictly within [0, until = {until}] day; got {t.tolist()}")
     return t
 
 
@@ -239,18 +169,20 @@ def simulate(
     backend: str = "auto",
     resolution: str = "adaptive",
 ) -> Result:
-    """Simulate healing from t = 0 to ``until`` [day] (Eqs 24-30).
+    """Simulate healing and the experiments of ``protocol`` from t = 0 to ``until`` [day].
 
     Parameters
     ----------
     params : Parameters
-        From :func:`morphowound.parameters`.
+        From :func:`morphowound.parameters`; its options choose the start state,
+        growth onset, axial condition, remodelling mode and steady-state threshold.
     protocol : Protocol, optional
-        What happens when; default :func:`morphowound.protocols.default_protocol`.
+        Experiments (load windows, a halt, cuts); default none: healing only.
     until : float
         End time [day].
     times : sequence of float, optional
-        Output times [day] (default: every 0.25 day).
+        Output times [day] (default: every 0.25 day). An output at a protocol switch
+        is the left limit (the state and stress just before the switch).
     rtol, atol : float
         Error tolerances of the time integrator (atol in the units of the state:
         ln gamma [-], a [mm], lambda [-]). The defaults keep the wound radius
@@ -260,279 +192,382 @@ def simulate(
         the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0): the starting
         grid with ``resolution="adaptive"``, the grid itself with ``"fixed"``.
     resolution : {"adaptive", "fixed"}
-        With ``"adaptive"`` (default) the run is repeated on a finer grid (1.5x
-        the nodes, epsilon below a third of the edge-layer thickness) while the
-        Chebyshev tail of the solution exceeds 1e-9 or the run failed, up to 160
-        nodes; the grids tried are in ``result.solver["resolution"]``.
+        ``"adaptive"`` (default) repeats a segment on a finer grid (1.5x the nodes,
+        epsilon below a third of the edge-layer thickness), from its start state,
+        while the Chebyshev tail exceeds 1e-9 or the segment failed, up to 160 nodes.
     growth : GrowthLaw, optional
         Replace the mechanosensitive law of Eq 24.
     material : StrainEnergy, optional
-        Replace the strain energy chosen by the option ``material``; the
-        reference state is then solved with it too.
+        Replace the strain energy chosen by the option ``material``; the reference
+        state is then solved with it too.
     progress : callable(t, until), optional
-        Called with the time reached [day] after each solver step.
+        Called with the time reached [day] about 100 times per run, on every backend.
     throw : bool
         If True (default) a failure or the wound closing raises
         :class:`SolverError` (holding the partial result); otherwise the partial
         result is returned with its ``status`` and ``message``.
     method : {"radau", "bdf"}
-        Time integrator with drag: the batched Radau IIA of
-        :mod:`morphowound.integrators` (default), or SciPy's BDF with the same
-        fast-column Jacobian (a second integrator, for cross-checks). Without
-        drag (q = 0) LSODA integrates the growth with (a, lambda) algebraic.
-    backend : {"auto", "numpy", "numba"}
-        How the right-hand side is evaluated (see :func:`build_model`); both give
-        the same numbers to round-off.
+        The Radau IIA of :mod:`morphowound.kernels` (default), or SciPy's BDF on the
+        same right-hand side (an independent integrator for cross-checks; q > 0).
+    backend : {"auto", "compiled", "interpreted"}
+        ``auto``: compiled for the built-in laws, interpreted for user-defined ones.
+        Both run the same code and take the same steps.
     """
-    if method not in ("radau", "bdf"):
-        raise ParameterError(f"method = {method!r} is not valid; choose 'radau' or 'bdf'")
     t_out = _check_times(times, until)
     if not (0 < rtol < 1 and atol > 0):
         raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
     if resolution not in ("adaptive", "fixed"):
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
-    history: list[dict[str, float | str]] = []
-    while True:
-        model = build_model(params, protocol, nodes=nodes, cluster=cluster, growth=growth,
-                            backend=backend, material=material)
-        result = _run(model, t_out, until, rtol, atol, progress, method)
-        tail = resolution_tail(result)
-        history.append({"nodes": nodes, "cluster_mm": model.grid.cluster or model.grid.A0,
-                        "tail": tail, "status": result.status.value})
-        resolved = tail <= TAIL_TOLERANCE and result.status is not Status.FAILED
-        if resolution == "fixed" or resolved or nodes >= MAX_NODES:
+    segments = compile_protocol(params, protocol, until)
+    _check_supported(params, segments)
+    setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
+    ref = setup.reference
+    grid = Grid(nodes, ref.A0, ref.B0, cluster)
+    wall = _time.perf_counter()
+    setup.stats.update(nfev=0, ncalls=0, njev=0, nsteps=0, nrejected=0, nsegments=0)
+    y = _initial_state(setup, grid, segments[0])
+    runs: list[_SegmentRun] = []
+    history: list[dict[str, Any]] = []
+    status, message = Status.SUCCESS, "the run reached the end time"
+    steady_time = math.nan
+    initial: tuple[Grid, Segment, Array] | None = (grid, segments[0], y.copy())
+    if t_out[0] != 0.0:
+        initial = None
+    for seg in segments:
+        if seg.cut is not None:
+            try:
+                grid, y = _cut(setup, seg, grid, y)
+            except SolverError as exc:
+                status, message = Status.FAILED, str(exc)
+                break
+        if not math.isnan(steady_time):  # the event fires once per run
+            seg = _without_steady_state(seg)
+        run, grid = _run_resolved(setup, seg, grid, y, t_out, nodes, resolution, history)
+        runs.append(run)
+        setup.stats["nsegments"] += 1
+        if math.isnan(steady_time):
+            steady_time = run.steady_time
+        y = run.y_end
+        if run.status == _kernels().ST_CLOSED:
+            status = Status.CLOSED
+            message = (f"the wound closed (a < {CLOSED_FRACTION * ref.A0:.3g} mm) at "
+                       f"t = {run.t_end:.6g} day")
             break
-        # growth concentrates at the edge: cluster below the layer thickness, add nodes
-        nodes = min(MAX_NODES, 2 * int(np.ceil(0.75 * nodes)))
-        layer = edge_layer_thickness(result)
-        eps = model.grid.cluster if model.grid.cluster is not None else model.grid.A0
-        cluster = min(eps, layer / 3.0) if np.isfinite(layer) else eps / 3.0
-    result.solver["resolution"] = history
-    if resolution == "adaptive" and tail > TAIL_TOLERANCE:
-        result.solver["warning"] = (f"Chebyshev tail {tail:.1e} above "
-                                    f"{TAIL_TOLERANCE:g} at the finest grid ({nodes} nodes)")
+        if run.status == _kernels().ST_STEADY:
+            message = f"steady state reached at t = {run.t_end:.6g} day (the run stops there)"
+            break
+        if run.status < 0:
+            status = Status.FAILED
+            message = _failure_message(run)
+            break
+    setup.stats["wall_time_s"] = _time.perf_counter() - wall
+    result = _build_result(setup, runs, initial, status, message, steady_time, history,
+                           segments, protocol)
+    if resolution == "adaptive" and any(h["tail"] > TAIL_TOLERANCE for h in history
+                                        if h["accepted"]):
+        result.solver["warning"] = (f"Chebyshev tail above {TAIL_TOLERANCE:g} at the finest "
+                                    f"grid ({MAX_NODES} nodes) in some segment")
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)
     return result
 
 
-def resolution_tail(result: Result) -> float:
-    """Largest relative tail of the Chebyshev coefficients of ln gamma_r, ln gamma_theta, r."""
-    if result.times.size == 0:
-        return float("inf")
-    grid = result.model.grid
-    return max(grid.coefficient_tail(np.log(result.fields["gamma_r"])),
-               grid.coefficient_tail(np.log(result.fields["gamma_theta"])),
-               grid.coefficient_tail(result.fields["r"]))
+def _check_supported(params: Parameters, segments: list[Segment]) -> None:
+    for s in segments:
+        if (params.q == 0.0 and s.mechanics == "balance" and s.outer == "fixed"
+                and (s.inner == "traction" or s.axial != "stretch")):
+            raise ParameterError(
+                "with q = 0 a held outer edge needs the wound edge and lambda held too "
+                f"(segment [{s.t0:g}, {s.t1:g}] day)")
 
 
-def edge_layer_thickness(result: Result) -> float:
+def _without_steady_state(seg: Segment) -> Segment:
+    from dataclasses import replace
+
+    return replace(seg, steady_state=False, stop_at_steady_state=False)
+
+
+def _failure_message(run: _SegmentRun) -> str:
+    K = _kernels()
+    n = run.grid.n
+    u = run.y_end[: 3 * n]
+    why = {K.ST_NONFINITE: "the right-hand side is not finite or Newton did not converge",
+           K.ST_UNDERFLOW: "step size underflow",
+           K.ST_MAXSTEPS: f"more than {MAX_STEPS} steps in one segment",
+           K.ST_INCONSISTENT: "no consistent (a, lambda) for q = 0"}.get(run.status, "failed")
+    return (f"the time integrator failed after t = {run.t_end:.6g} day ({why}; last state: "
+            f"a = {run.y_end[3 * n]:.6g} mm, lambda = {run.y_end[3 * n + 1]:.6g}, max gamma_r = "
+            f"{np.exp(u[:n]).max():.4g}); a finer grid (nodes, cluster) may resolve the growth "
+            "layer at the wound edge")
+
+
+def _initial_state(setup: _Setup, grid: Grid, first: Segment) -> Array:
+    """S1 (intact, then the cut recoils) or the recoiled equilibrium S2 (option ``start``)."""
+    K = _kernels()
+    ref = setup.reference
+    n = grid.n
+    y = np.zeros(3 * n + 2)
+    if setup.params.start == "intact":
+        y[3 * n], y[3 * n + 1] = ref.A, ref.lambda_1
+        return y
+    # the drag-free equilibrium with no growth or contraction (q = 0: both algebraic)
+    y[3 * n], y[3 * n + 1] = ref.a_R, ref.lambda_2
+    P = setup.P.copy()
+    P[0, K.P_Q] = 0.0
+    seg = Segment(0.0, 0.0, axial=first.axial, load=first.load).vector()
+    if not setup.ns["project_algebraic"](0.0, y, P, seg, grid.Q, grid.weights, grid.R0,
+                                         np.zeros(2), np.zeros(5, dtype=np.int64)):
+        raise SolverError("no recoiled equilibrium (start = 'recoiled') found near "
+                          f"a_R = {ref.a_R:g} mm, lambda_2 = {ref.lambda_2:g}")
+    return y
+
+
+def _evaluate(setup: _Setup, seg: Segment, grid: Grid, ts: Array, Y: Array
+              ) -> tuple[Array, Array]:
+    """Rates (B, 3N+2) and fields (B, 4, N): T_rr, r, T_tt - T_rr, T_zz - T_rr."""
+    out = np.empty_like(Y)
+    flds = np.empty((len(Y), 4, grid.n))
+    setup.ns["evaluate"](np.ascontiguousarray(ts, dtype=float), np.ascontiguousarray(Y),
+                         setup.P, seg.vector(), grid.Q, grid.weights, grid.R0, out, flds)
+    return out, flds
+
+
+def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
+                  nodes: int, resolution: str, history: list[dict[str, Any]]
+                  ) -> tuple[_SegmentRun, Grid]:
+    """Run a segment; refine from its start state while unresolved (adaptive)."""
+    while True:
+        run = _integrate(setup, seg, grid, y0, t_out)
+        run.tail = _tail(setup, run)
+        resolved = run.tail <= TAIL_TOLERANCE and run.status >= 0
+        final = resolution == "fixed" or resolved or grid.n >= MAX_NODES
+        history.append({"t0": seg.t0, "t1": seg.t1, "nodes": grid.n,
+                        "cluster_mm": grid.cluster or grid.A0, "tail": run.tail,
+                        "status": int(run.status), "accepted": final})
+        if final:
+            return run, grid
+        layer = _edge_layer(run)
+        eps = grid.cluster if grid.cluster is not None else grid.A0
+        new = Grid(min(MAX_NODES, 2 * int(np.ceil(0.75 * grid.n))), grid.A0, grid.B0,
+                   min(eps, layer / 3.0) if np.isfinite(layer) else eps / 3.0)
+        y0 = _move(grid, new, y0)
+        grid = new
+
+
+def _move(old: Grid, new: Grid, y: Array) -> Array:
+    """The state on another grid of the same or a smaller domain (spectral interpolation)."""
+    u = y[: 3 * old.n].reshape(3, old.n)
+    return np.concatenate([old.interpolate(u, new.R0).ravel(), y[3 * old.n:]])
+
+
+def _tail(setup: _Setup, run: _SegmentRun) -> float:
+    """Largest relative Chebyshev tail of ln gamma_r, ln gamma_theta and r [-]."""
+    if run.status < 0 and run.times.size == 0:
+        return math.inf
+    Y = np.vstack([run.states, run.y_end[None]])
+    _, flds = _evaluate(setup, run.segment, run.grid, np.append(run.times, run.t_end), Y)
+    n = run.grid.n
+    if not np.all(np.isfinite(flds[:, 1])):
+        return math.inf
+    return max(run.grid.coefficient_tail(Y[:, :n]), run.grid.coefficient_tail(Y[:, n:2 * n]),
+               run.grid.coefficient_tail(flds[:, 1]))
+
+
+def _edge_layer(run: _SegmentRun) -> float:
     """Distance in R0 of the fields' nearest singularity from the edge [mm] (VALIDATION.md).
 
-    delta = a^2 lambda / (2 A0 det G(A0)), minimised over the output times.
+    delta = a^2 lambda / (2 A0 det G(A0)), minimised over the segment's states.
     """
-    if result.times.size == 0:
-        return float("nan")
-    f = result.fields
-    det_g = f["gamma_r"][:, 0] * f["gamma_theta"][:, 0] * f["gamma_z"][:, 0]
-    a, lam = result.series["wound_radius"], result.series["axial_stretch"]
-    return float(np.min(a**2 * lam / (2.0 * result.model.reference.A0 * det_g)))
+    n = run.grid.n
+    Y = np.vstack([run.states, run.y_end[None]])
+    det_g = np.exp(Y[:, 0] + Y[:, n] + Y[:, 2 * n])
+    return float(np.nanmin(Y[:, 3 * n] ** 2 * Y[:, 3 * n + 1] / (2 * run.grid.A0 * det_g)))
 
 
-def _run(model: Model, t_out: Array, until: float, rtol: float, atol: float,
-         progress: ProgressCallback | None, method: str) -> Result:
-    quasi_static = model.params.q == 0.0
-    y = _initial_state(model)
-    t_now = 0.0
-    ts: list[float] = []
-    ys: list[Array] = []
-    stats: dict[str, float] = {"nfev": 0, "ncalls": 0, "njev": 0, "nsteps": 0, "nrejected": 0,
-                              "npieces": 0}
-    wall = _time.perf_counter()
-    status, message = Status.SUCCESS, "the run reached the end time"
-    if t_out[0] == 0.0:
-        ts.append(0.0)
-        ys.append(y.copy())
-    edges = [0.0, *model.protocol.breakpoints(0.0, until), until]
-    a_closed = CLOSED_FRACTION * model.reference.A0
-    on_step = None if progress is None else (lambda t: progress(t, until))
-    for t0, t1 in itertools.pairwise(edges):
-        t_piece = 0.5 * (t0 + t1)
-        sel = t_out[(t_out > t0) & (t_out <= t1)]
-        stats["npieces"] += 1
-        try:
-            if quasi_static:
-                sol = _piece_quasi_static(model, y, t0, t1, sel, t_piece, rtol, atol, stats)
-            else:
-                sol = _piece_drag(model, y, t0, t1, sel, t_piece, rtol, atol, stats, a_closed,
-                                  method, on_step)
-        except SolverError as exc:
-            status, message = Status.FAILED, f"{exc} (at t = {t_now:.6g} day)"
+def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
+               ) -> _SegmentRun:
+    if setup.method == "bdf":
+        return _integrate_bdf(setup, seg, grid, y0, t_out)
+    K = _kernels()
+    sel = np.ascontiguousarray(t_out[(t_out > seg.t0) & (t_out <= seg.t1)])
+    n = y0.size
+    outs = np.empty((sel.size, n))
+    mem = np.zeros(K.N_MEM)
+    mem[K.M_STEADY_T] = np.nan
+    mem[K.M_H] = min(1e-3, seg.t1 - seg.t0)
+    Jf, Zp, f = np.zeros((n, 2)), np.zeros((3, n)), np.zeros(n)
+    counters = np.zeros(5, dtype=np.int64)
+    segv, mass = seg.vector(), seg.mass(setup.params.q)
+    chunk = setup.until / PROGRESS_CHUNKS
+    t, y, iw = float(seg.t0), y0.astype(float).copy(), 0
+    radau = setup.ns["radau"]
+    while True:
+        t_stop = float(min(seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
+        t, y, status, iw = radau(t, float(seg.t1), t_stop, y, setup.P, segv, grid.Q,
+                                 grid.weights, grid.R0, mass, setup.rtol, setup.atol, sel, iw,
+                                 outs, mem, Jf, Zp, f, counters, MAX_STEPS)
+        if setup.progress is not None:
+            setup.progress(float(t), setup.until)
+        if status != K.ST_CHUNK:
             break
-        for t, yy in zip(sol.t_events_out, sol.y_events_out, strict=True):
-            ts.append(float(t))
-            ys.append(yy)
-        y = sol.y_end
-        t_now = sol.t_end
-        if sol.status == 1:
-            status = Status.CLOSED
-            message = (f"the wound closed (a < {a_closed:.3g} mm) at t = {t_now:.6g} day")
-            break
-        if sol.status < 0:
-            u, a, lam = model.unpack(y)
-            status = Status.FAILED
-            message = (f"the time integrator failed after t = {t_now:.6g} day (last state: "
-                       f"a = {a:.6g} mm, lambda = {lam:.6g}, max gamma_r = "
-                       f"{np.exp(u[0]).max():.4g}): {sol.message}; a finer grid (nodes, "
-                       "cluster) may resolve the growth layer at the wound edge")
-            break
-    stats["wall_time_s"] = _time.perf_counter() - wall
-    states = np.array(ys, dtype=float).reshape(len(ts), y.size)
-    return Result.from_states(model, np.array(ts, dtype=float), states, status=status,
-                              message=message, stats=stats, rtol=rtol, atol=atol, until=until,
-                              method=method)
-
-
-@dataclass
-class _PieceSolution:
-    t_events_out: list[float]
-    y_events_out: list[Array]
-    y_end: Array
-    t_end: float
-    status: int
-    message: str
-
-
-def _piece_drag(model: Model, y0: Array, t0: float, t1: float, t_eval: Array, t_piece: float,
-                rtol: float, atol: float, stats: dict[str, float], a_closed: float,
-                method: str, on_step: Callable[[float], None] | None) -> _PieceSolution:
-    n = model.grid.n
-    ia, il = 3 * n, 3 * n + 1
-    h0 = min(1e-3, t1 - t0)
-    if method == "radau" and model.backend == "numba" and _compiled_protocol(model.protocol):
-        return _piece_compiled(model, y0, t0, t1, t_eval, t_piece, rtol, atol, stats, a_closed,
-                               h0, on_step)
-    if method == "radau":
-        res = radau_fast_columns(
-            lambda ts, ys: model.evaluate_batch(ts, ys, t_piece), t0, t1, y0,
-            fast=(ia, il), rtol=rtol, atol=atol, t_eval=t_eval, h0=h0,
-            event=lambda y: float(y[ia] - a_closed), on_step=on_step,
-        )
-        stats["nfev"] += res.nfev
-        stats["ncalls"] += res.ncalls
-        stats["njev"] += res.njev
-        stats["nsteps"] += res.nsteps
-        stats["nrejected"] += res.nrejected
-        return _PieceSolution(res.t, res.y, res.y_end if res.y_end is not None else y0,
-                              res.t_end, res.status, res.message)
-    return _piece_drag_bdf(model, y0, t0, t1, t_eval, t_piece, rtol, atol, stats, a_closed)
-
-
-def _compiled_protocol(protocol: Protocol) -> bool:
-    """Whether every step is one whose edge traction is affine in t inside a piece."""
-    return all(type(step) in (Contraction, GrowthOnset, AxialCondition) for step in protocol.steps)
-
-
-def _piece_compiled(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
-                    t_piece: float, rtol: float, atol: float, stats: dict[str, float],
-                    a_closed: float, h0: float, on_step: Callable[[float], None] | None
-                    ) -> _PieceSolution:
-    """One piece with the compiled Radau of :mod:`morphowound._kernels` (same algorithm)."""
-    ref = model.reference
-    c0 = model.protocol.conditions(t0, ref, t_piece)
-    c1 = model.protocol.conditions(t1, ref, t_piece).contraction
-    slope = (c1 - c0.contraction) / (t1 - t0)
-    cond = np.array([c0.contraction - slope * t0, slope, c0.load[0], c0.load[1]])
-    mat, law = model.material, model.growth
-    c2 = float(getattr(mat, "c2", 0.0))
-    consts = np.array([model.params.q, ref.T_res, 0.5 * float(mat.mu) - c2, c2,  # type: ignore[attr-defined]
-                       law.k, law.m, law.n])  # type: ignore[attr-defined]
-    mdl = (model.grid.Q, model.grid.weights, model.grid.R0, consts)
-    wanted = np.ascontiguousarray(t_eval[(t_eval > t0) & (t_eval <= t1)], dtype=float)
-    outs, t_end, y_end, status, counters = _compiled().radau_piece(
-        y0.astype(float), float(t0), float(t1), float(h0), float(rtol), float(atol), wanted,
-        float(a_closed), mdl, cond, bool(c0.growth), 50000)
     for key, value in zip(("nfev", "ncalls", "njev", "nsteps", "nrejected"), counters,
                           strict=True):
-        stats[key] += int(value)
-    if on_step is not None:
-        on_step(float(t_end))
-    messages = {0: "reached the end of the piece", 1: f"event at t = {t_end:.6g}",
-                -1: f"the right-hand side is not finite or no convergence at t = {t_end:.6g}",
-                -2: f"step size underflow at t = {t_end:.6g}"}
-    return _PieceSolution(list(wanted[: len(outs)]), list(outs), y_end, float(t_end),
-                          int(status) if status >= 0 else -1, messages[int(status)])
+        setup.stats[key] += int(value)
+    return _SegmentRun(grid, seg, sel[:iw].copy(), outs[:iw].copy(), float(t), y.copy(),
+                       int(status), float(mem[K.M_STEADY_T]))
 
 
-def _piece_drag_bdf(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
-                    t_piece: float, rtol: float, atol: float, stats: dict[str, float],
-                    a_closed: float) -> _PieceSolution:
-    """The same piece with SciPy's BDF (a second integrator, for cross-checks)."""
-    n = model.grid.n
-    ia, il = 3 * n, 3 * n + 1
+def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
+                   ) -> _SegmentRun:
+    """The segment with SciPy's BDF on the same right-hand side (an independent check)."""
+    K = _kernels()
+    n = y0.size
+    segv = seg.vector()
+    sel = t_out[(t_out > seg.t0) & (t_out <= seg.t1)]
+    counters = np.zeros(5, dtype=np.int64)
+    reached = [seg.t0]
 
     def fun(t: float, y: Array) -> Array:
-        return model.evaluate_batch(np.array([t]), y[None], t_piece)[0]
+        if setup.progress is not None and t > reached[0]:
+            reached[0] = t
+            setup.progress(float(t), setup.until)
+        return setup.ns["_call"](np.array([t]), y[None].copy(), setup.P, segv, grid.Q,
+                                 grid.weights, grid.R0, counters)[0]
 
     def jac(t: float, y: Array) -> Array:
-        jm = np.zeros((y.size, y.size))
-        dz = 1e-7 * np.maximum(1.0, np.abs(y[[ia, il]]))
-        probe = np.repeat(y[None], 3, axis=0)
-        probe[[1, 2], [ia, il]] += dz
-        fp = model.evaluate_batch(np.full(3, t), probe, t_piece)
-        jm[:, [ia, il]] = ((fp[1:] - fp[0]) / dz[:, None]).T
+        jm = np.zeros((n, n))
+        Jf = np.zeros((n, 2))
+        setup.ns["fast_jacobian"](t, y.copy(), setup.P, segv, grid.Q, grid.weights, grid.R0,
+                                  Jf, counters)
+        jm[:, -2:] = Jf
         return jm
 
     def closed(t: float, y: Array) -> float:
-        return float(y[ia] - a_closed)
+        return float(y[n - 2] - setup.P[0, K.P_A_CLOSED])
+
+    def steady(t: float, y: Array) -> float:
+        return float(K.growth_speed(y, fun(t, y)) - setup.P[0, K.P_SS])
 
     closed.terminal = True  # type: ignore[attr-defined]
     closed.direction = -1  # type: ignore[attr-defined]
-    grid_t = np.union1d(t_eval, [t1])
-    sol = solve_ivp(fun, (t0, t1), y0, method="BDF", t_eval=grid_t, rtol=rtol,
-                    atol=np.full(y0.size, atol), jac=jac, events=closed,
-                    first_step=min(1e-3, t1 - t0))
-    stats["nfev"] += sol.nfev
-    stats["njev"] += sol.njev
+    steady.terminal = seg.stop_at_steady_state  # type: ignore[attr-defined]
+    steady.direction = -1  # type: ignore[attr-defined]
+    events = [closed, steady] if seg.steady_state else [closed]
+    sol = solve_ivp(fun, (seg.t0, seg.t1), y0, method="BDF", t_eval=np.union1d(sel, [seg.t1]),
+                    rtol=setup.rtol, atol=setup.atol, jac=jac, events=events,
+                    first_step=min(1e-3, seg.t1 - seg.t0))
+    setup.stats["nfev"] += sol.nfev
+    setup.stats["njev"] += sol.njev
     good = np.all(np.isfinite(sol.y), axis=0)
-    keep = np.isin(sol.t, t_eval) & good
-    out_t, out_y = list(sol.t[keep]), list(sol.y.T[keep])
+    keep = np.isin(sol.t, sel) & good
+    steady_time = math.nan
+    if seg.steady_state and sol.t_events[1].size:
+        steady_time = float(sol.t_events[1][0])
+    elif seg.steady_state and steady(seg.t0, y0) < 0:
+        steady_time = seg.t0
+    status, t_end, y_end = K.ST_END, seg.t1, sol.y[:, -1] if sol.y.size else y0
     if sol.status == -1 or not np.all(good):
-        reached = float(sol.t[good][-1]) if np.any(good) else t0
-        y_last = sol.y[:, good][:, -1] if np.any(good) else y0
-        return _PieceSolution(out_t, out_y, y_last, reached, -1, sol.message)
-    if sol.status == 1:
-        return _PieceSolution(out_t, out_y, sol.y_events[0][0], float(sol.t_events[0][0]), 1,
-                              sol.message)
-    return _PieceSolution(out_t, out_y, sol.y[:, -1], t1, 0, sol.message)
+        status = K.ST_NONFINITE
+        t_end = float(sol.t[good][-1]) if np.any(good) else seg.t0
+        y_end = sol.y[:, good][:, -1] if np.any(good) else y0
+    elif sol.status == 1 and sol.t_events[0].size:
+        status, t_end, y_end = K.ST_CLOSED, float(sol.t_events[0][0]), sol.y_events[0][0]
+    elif sol.status == 1:
+        status, t_end, y_end = K.ST_STEADY, steady_time, sol.y_events[1][0]
+    return _SegmentRun(grid, seg, sol.t[keep].copy(), sol.y.T[keep].copy(), t_end,
+                       np.array(y_end, dtype=float), status, steady_time)
 
 
-def _piece_quasi_static(model: Model, y0: Array, t0: float, t1: float, t_eval: Array,
-                        t_piece: float, rtol: float, atol: float, stats: dict[str, float]
-                        ) -> _PieceSolution:
-    n = model.grid.n
-    last = [float(y0[3 * n]), float(y0[3 * n + 1])]
+def _cut(setup: _Setup, seg: Segment, grid: Grid, y: Array) -> tuple[Grid, Array]:
+    """Rewounding at t = seg.t0 (SPEC §11): remove the material with current radius below
+    the cut radius; the new edge is where the cut is. Returns the new grid and state."""
+    radius = float(seg.cut)  # type: ignore[arg-type]
+    n = grid.n
+    a = float(y[3 * n])
+    _, flds = _evaluate(setup, seg, grid, np.array([seg.t0]), y[None])
+    r = flds[0, 1]
+    b = float(r[-1])
+    if not radius < b:
+        raise ParameterError(
+            f"Cut radius = {radius:g} mm at t = {seg.t0:g} day lies outside the tissue: "
+            f"its current radii are {a:.6g} to {b:.6g} mm")
+    if a >= radius:  # no dermis inside the cut: the cut frees the edge only
+        return grid, y
+    R_cut = brentq(lambda s: float(grid.interpolate(r, np.array([s]))[0]) - radius,
+                   grid.A0, grid.B0, xtol=1e-14, rtol=1e-15)
+    new = Grid(grid.n, R_cut, grid.B0, grid.cluster)
+    y_new = _move(grid, new, y)
+    y_new[3 * n] = radius
+    return new, y_new
 
-    def algebraic(t: float, u: Array) -> tuple[float, float]:
-        a, lam = model.equilibrium(t, u.reshape(3, n), (last[0], last[1]), t_piece)
-        last[0], last[1] = a, lam
-        return a, lam
 
-    def fun(t: float, u: Array) -> Array:
-        a, lam = algebraic(t, u)
-        y = np.concatenate([u, [a, lam]])[None]
-        return model.stress_batch(np.array([t]), y, t_piece)[0][0, : 3 * n]
+def _build_result(setup: _Setup, runs: list[_SegmentRun],
+                  initial: tuple[Grid, Segment, Array] | None, status: Status, message: str,
+                  steady_time: float, history: list[dict[str, Any]], segments: list[Segment],
+                  protocol: Protocol | None) -> Result:
+    """Every output variable, evaluated from the states at the output times."""
+    K = _kernels()
+    blocks = [(r.grid, r.segment, r.times, r.states) for r in runs if r.times.size]
+    if initial is not None:
+        g0, s0, y0 = initial
+        blocks.insert(0, (g0, s0, np.zeros(1), y0[None]))
+    width = max((b[0].n for b in blocks), default=1)
+    names = ("R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
+    series_names = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
+                    "contraction_stress", "inner_traction", "outer_traction", "axial_load",
+                    "tissue_volume", "net_volume_change", "mean_gamma_r", "mean_gamma_theta",
+                    "mean_gamma_z")
+    fld: dict[str, list[Array]] = {k: [] for k in names}
+    ser: dict[str, list[Array]] = {k: [] for k in series_names}
+    ref = setup.reference
+    L0 = ref.L0
+    v0 = np.pi * L0 * (ref.B0**2 - ref.A0**2)  # G = I at t = 0
+    P = setup.P[0]
+    for grid, seg, ts, Y in blocks:
+        n = grid.n
+        _, f4 = _evaluate(setup, seg, grid, ts, Y)
+        gamma = np.exp(Y[:, : 3 * n].reshape(len(ts), 3, n))
+        a, lam = Y[:, 3 * n], Y[:, 3 * n + 1]
+        t_rr = f4[:, 0]
+        pad = width - n
 
-    u0 = y0[: 3 * n]
-    grid_t = np.union1d(t_eval, [t1])
-    sol = solve_ivp(fun, (t0, t1), u0, method="LSODA", t_eval=grid_t, rtol=rtol, atol=atol)
-    stats["nfev"] += sol.nfev
-    if sol.status < 0:
-        return _PieceSolution([], [], y0, t0, -1, sol.message)
-    ys = []
-    for t, u in zip(sol.t, sol.y.T, strict=True):
-        a, lam = algebraic(float(t), u)
-        ys.append(np.concatenate([u, [a, lam]]))
-    keep = np.isin(sol.t, t_eval)
-    kept = [y for y, k in zip(ys, keep, strict=True) if k]
-    return _PieceSolution(list(sol.t[keep]), kept, ys[-1], t1, 0, sol.message)
+        def put(name: str, v: Array, _pad: int = pad) -> None:
+            fld[name].append(np.pad(v, ((0, 0), (0, _pad)), constant_values=np.nan))
+
+        put("R0", np.broadcast_to(grid.R0, (len(ts), n)))
+        put("r", f4[:, 1])
+        put("gamma_r", gamma[:, 0])
+        put("gamma_theta", gamma[:, 1])
+        put("gamma_z", gamma[:, 2])
+        put("T_rr", t_rr)
+        put("T_tt", t_rr + f4[:, 2])
+        put("T_zz", t_rr + f4[:, 3])
+        g = gamma[:, 0] * gamma[:, 1] * gamma[:, 2]
+        area = 0.5 * (grid.B0**2 - grid.A0**2)
+        h = seg.contraction[0] + seg.contraction[1] * ts
+        ser["wound_radius"].append(a)
+        ser["outer_radius"].append(f4[:, 1, -1])
+        ser["axial_stretch"].append(lam)
+        ser["thickness"].append(lam * L0)
+        ser["contraction_stress"].append(
+            P[K.P_F] * h * a if seg.inner == "traction" else np.full(len(ts), np.nan))
+        ser["inner_traction"].append(t_rr[:, 0])
+        ser["outer_traction"].append(t_rr[:, -1])
+        ser["axial_load"].append(2 * np.pi / lam * grid.integral(g * (t_rr + f4[:, 3])
+                                                                 * grid.R0))
+        volume = 2 * np.pi * L0 * grid.integral(g * grid.R0)
+        ser["tissue_volume"].append(volume)
+        ser["net_volume_change"].append(volume - v0)
+        for i, name in enumerate(("mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")):
+            ser[name].append(grid.integral(gamma[:, i] * grid.R0) / area)
+    times = (np.concatenate([b[2] for b in blocks]) if blocks else np.zeros(0))
+    fields = {k: np.concatenate(v) if v else np.zeros((0, 0)) for k, v in fld.items()}
+    series = {k: np.concatenate(v) if v else np.zeros(0) for k, v in ser.items()}
+    solver = {"method": setup.method, "backend": setup.backend, "rtol": setup.rtol,
+              "atol": setup.atol, "nodes": max((r.grid.n for r in runs), default=0),
+              "resolution": history}
+    return Result(times=times, series=series, fields=fields, status=status, message=message,
+                  params=setup.params, reference=ref,
+                  protocol=(protocol or Protocol()).resolved(setup.params),
+                  stats=dict(setup.stats), solver=solver,
+                  segments=[s.describe() for s in segments], steady_state_time=steady_time)

@@ -45,7 +45,7 @@ def plot_fields(ds: xr.Dataset, times: Sequence[float] = (2.0, 14.0, 25.0)) -> F
     for ax, name, label in zip(axes.ravel(), names, labels, strict=True):
         for t, ls in zip(avail, styles * 3, strict=False):
             row = ds[name].sel(time=t, method="nearest")
-            ax.plot(ds.R0, row, ls=ls, color="k", label=f"day {float(row.time):g}")
+            ax.plot(row.R0, row, ls=ls, color="k", label=f"day {float(row.time):g}")
         ax.set_ylabel(label)
     for ax in axes[1]:
         ax.set_xlabel("$R_0$ [mm]")
