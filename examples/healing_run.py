@@ -20,7 +20,7 @@ def main(out_dir: str = "out", until: float = 25.0) -> mw.Result:
     result.to_netcdf(out / "healing.nc")
     plot_healing_curve(result.to_xarray()).savefig(out / "healing.png", dpi=120)
     a = result.wound_radius
-    print(f"T_res = {result.model.reference.T_res:.5f} MPa; a(0) = {a[0]:.3f} mm, "
+    print(f"T_res = {result.reference.T_res:.5f} MPa; a(0) = {a[0]:.3f} mm, "
           f"a({until:g}) = {a[-1]:.4f} mm")
     return result
 

@@ -8,10 +8,11 @@ a one-line message; a solver failure exits with status 1.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -20,6 +21,9 @@ from ._io import atomic_write
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from .result import Status
+
+if TYPE_CHECKING:
+    from .protocols import Protocol
 
 __all__ = ["main"]
 
@@ -107,14 +111,62 @@ def _parse_times(text: str | None) -> list[float] | None:
         raise ParameterError(f"--times expects comma-separated days, got {text!r}") from None
 
 
+def _protocol(protocol_file: str | None, loads: Sequence[str], cuts: Sequence[str],
+              halt_at: float | None, reheal: bool) -> Protocol:
+    """The protocol of a file (if any) with the steps of the CLI options appended."""
+    from .protocols import Protocol, protocol_from_options
+
+    base = None
+    if protocol_file is not None:
+        try:
+            base = Protocol.load(protocol_file)
+        except ParameterError as exc:
+            if str(exc).startswith("protocol file"):
+                raise
+            raise ParameterError(f"protocol file {protocol_file}: {exc}") from None
+        except OSError as exc:
+            raise ParameterError(
+                f"--protocol {protocol_file}: cannot read it ({exc.strerror or exc})") from None
+        except (TypeError, ValueError, AttributeError) as exc:  # e.g. step = 3, not a table
+            raise ParameterError(
+                f"protocol file {protocol_file}: not a protocol ({exc}); expected [[step]] "
+                "tables, see docs/protocols.md") from None
+    return protocol_from_options(loads=loads, cuts=cuts, halt_at=halt_at,
+                                 reheal=True if reheal else None, base=base)
+
+
+def _protocol_path(out: str) -> Path:
+    """``run.nc`` -> ``run.protocol.toml`` (the resolved protocol beside the NetCDF file)."""
+    return Path(out).with_suffix(".protocol.toml")
+
+
 @main.command()
 @params_option
 @set_option
-@click.option("--until", type=float, default=25.0, show_default=True, help="End time [day].")
+@click.option("--until", type=float, default=25.0, show_default=True,
+              help="End time [day]; may lie far past --halt-at (e.g. 400).")
 @click.option("--times", default=None, metavar="T1,T2,...",
               help="Output times [day] (default: every 0.25 day).")
+@click.option("--halt-at", "halt_at", type=float, default=None, metavar="T",
+              help="Halt the wound edge, outer edge and lambda from day T and let the tissue "
+                   "remodel (Eq 31, Sec 3.5); the mode comes from --set remodel=paper|"
+                   "equilibrium, steady state from --set steady_state_threshold [day-1].")
+@click.option("--load", "loads", multiple=True, metavar="N@T1:T2",
+              help="Prescribe the axial load N_z = N [N] on days [T1, T2) (pressure therapy, "
+                   "Sec 3.6.2; +10 negative pressure, -10 a bandage). Repeatable.")
+@click.option("--cut", "cuts", multiple=True, metavar="R@T",
+              help="Rewound: at day T cut away the tissue of current radius below R [mm]; the "
+                   "new edge is traction free (Sec 3.6.1). Repeatable.")
+@click.option("--reheal", is_flag=True,
+              help="After a --cut, contraction restarts as f a H(t - T) (default: the option "
+                   "rewound, remove = contraction stays off).")
+@click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml",
+              help="Steps from a protocol file (docs/protocols.md); --load, --cut and "
+                   "--halt-at steps are appended to it.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
-              help="Write the result to this NetCDF file.")
+              help="Write the result to this NetCDF file, and the protocol that ran beside it "
+                   "(run.nc -> run.protocol.toml).")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Draw the healing curve (Fig 9) to this PNG file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
@@ -126,16 +178,21 @@ def _parse_times(text: str | None) -> list[float] | None:
               show_default=True, help="Refine the grid until the solution is resolved, or not.")
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
-         out: str | None, plot: str | None, as_json: bool, rtol: float | None,
-         nodes: int | None, resolution: str) -> None:
-    """Simulate healing: recoil, contraction and growth (Eqs 24-30).
+         halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
+         protocol_file: str | None, out: str | None, plot: str | None, as_json: bool,
+         rtol: float | None, nodes: int | None, resolution: str) -> None:
+    """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
+    experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
 
-    A run that fails writes no output file and says how far it got (exit status 1).
+    Units: mm, MPa, day, N. Bad input (including a step at or after --until, or a cut
+    outside the tissue) exits with status 2. A run that fails writes no output file and
+    says how far it got (exit status 1).
     """
     from .simulation import simulate
 
     p = _params(params_file, sets)
     t_out = _parse_times(times)
+    protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal)
     kwargs: dict[str, Any] = {"resolution": resolution}
     if rtol is not None:
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
@@ -152,30 +209,33 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
                     bar.update(new - state["done"])
                     state["done"] = new
 
-            result = simulate(p, until=until, times=t_out, progress=progress, throw=False,
-                              **kwargs)
+            result = simulate(p, protocol, until=until, times=t_out, progress=progress,
+                              throw=False, **kwargs)
     else:
-        result = simulate(p, until=until, times=t_out, throw=False, **kwargs)
+        result = simulate(p, protocol, until=until, times=t_out, throw=False, **kwargs)
     if result.status is Status.FAILED:
         reached = float(result.times[-1]) if result.times.size else 0.0
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
                    "no output file written", err=True)
         sys.exit(1)
     ds = result.to_xarray()
+    written: list[str] = []
     if out:
         result.to_netcdf(out)
+        proto_path = _protocol_path(out)
+        result.protocol.save(proto_path)
+        written += [out, str(proto_path)]
     if plot:
         from .figures.healing import plot_healing_curve
 
         _save(plot_healing_curve(ds), plot)
+        written.append(plot)
     if as_json:
-        click.echo(json.dumps(_summary_json(ds, result)))
+        click.echo(json.dumps(_summary_json(ds, result), allow_nan=False))
     else:
-        click.echo(_summary_table(ds, result))
-        if out:
-            click.echo(f"wrote {out}")
-        if plot:
-            click.echo(f"wrote {plot}")
+        click.echo(_summary_table(ds, result, until))
+        for path in written:
+            click.echo(f"wrote {path}")
     if not result.success:
         click.echo(f"run ended early: {result.message}", err=True)
         sys.exit(1)
@@ -185,9 +245,18 @@ def _save(fig: Any, path: str) -> None:
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=Path(path).suffix[1:] or "png"))
 
 
+def _num(v: Any) -> float | None:
+    """A float, or None (JSON null) for NaN and infinities, which JSON cannot hold."""
+    x = float(v)
+    return x if math.isfinite(x) else None
+
+
 def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
-    def col(name: str) -> list[float]:
-        return [float(v) for v in ds[name].values]
+    def col(name: str) -> list[float | None]:
+        return [_num(v) for v in ds[name].values]
+
+    def edge(name: str) -> list[float | None]:
+        return [_num(v) for v in ds[name].values[:, 0]]  # node 0 is the wound edge
 
     return {
         "times": col("time"),
@@ -197,36 +266,75 @@ def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
         "thickness": col("thickness"),
         "tissue_volume": col("tissue_volume"),
         "net_volume_change": col("net_volume_change"),
-        "edge_T_rr": [float(v) for v in ds["T_rr"].values[:, 0]],
-        "edge_T_tt": [float(v) for v in ds["T_tt"].values[:, 0]],
-        "edge_T_zz": [float(v) for v in ds["T_zz"].values[:, 0]],
-        "T_res": float(ds.attrs["T_res_MPa"]),
+        "contraction_stress": col("contraction_stress"),
+        "inner_traction": col("inner_traction"),
+        "outer_traction": col("outer_traction"),
+        "axial_load": col("axial_load"),
+        "edge_T_rr": edge("T_rr"),
+        "edge_T_tt": edge("T_tt"),
+        "edge_T_zz": edge("T_zz"),
+        "T_res": _num(ds.attrs["T_res_MPa"]),
+        "steady_state_time": _num(result.steady_state_time),
+        "protocol": result.protocol.as_dict(),
         "status": result.status.value,
         "message": result.message,
     }
 
 
-def _summary_table(ds: Any, result: Any) -> str:
+def _summary_table(ds: Any, result: Any, until: float | None = None) -> str:
     a = ds.wound_radius.values
     t = ds.time.values
     lines = [f"residual tension T_res = {ds.attrs['T_res_MPa']:.6g} MPa", "",
              f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
              f"{'l [mm]':>9}"]
     a0 = json.loads(ds.attrs["reference_state"])["A"]  # the wound as cut [mm]
-    marks = sorted({0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0})
-    for m in marks:
+    marks = {0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0}
+    for step in result.protocol.steps:  # the output times at the switches, too
+        marks |= set(step.times())
+    shown: set[int] = set()
+    for m in sorted(marks):
         if not t.size or m < t[0] or m > t[-1]:
             continue
         i = int(abs(t - m).argmin())
+        if i in shown:
+            continue
+        shown.add(i)
         closed = 100.0 * (1.0 - (a[i] / a0) ** 2)
         lines.append(f"{t[i]:>10.3g} {a[i]:>10.5f} {closed:>11.2f} "
                      f"{ds.net_volume_change.values[i]:>10.4f} {ds.thickness.values[i]:>9.5f}")
     lines.append("")
     lines.append("closed [%]: wound area closed relative to the cut (1 - (a/A)^2)")
+    steps = result.protocol.steps
+    if steps:
+        lines.append("protocol: " + "; ".join(_describe_step(s) for s in steps))
+    halts = [s for s in steps if s.type == "halt"]
+    if halts:
+        end = float(until) if until is not None and result.success else (
+            float(t[-1]) if t.size else 0.0)
+        tss = float(result.steady_state_time)
+        threshold = result.params.steady_state_threshold
+        if math.isfinite(tss):
+            lines.append(f"steady state at t = {tss:.6g} day (every |d gamma/dt| < "
+                         f"{threshold:g} day-1; remodelling from day {halts[0].time:g})")
+        else:
+            lines.append(f"steady state not reached by day {end:g} (threshold {threshold:g} "
+                         f"day-1; remodelling from day {halts[0].time:g})")
     stats = result.stats
     lines.append(f"status: {result.status.value} ({result.message}); "
                  f"{int(stats.get('nfev', 0))} evaluations in {stats.get('wall_time_s', 0):.3f} s")
     return "\n".join(lines)
+
+
+def _describe_step(step: Any) -> str:
+    if step.type == "halt":
+        return f"halt at day {step.time:g} ({step.mode or 'option remodel'})"
+    if step.type == "cut":
+        after = {True: "reheal", False: "no contraction", None: "option rewound"}[step.reheal]
+        return f"cut to r = {step.radius:g} mm at day {step.time:g} ({after})"
+    window = f"[{step.start:g}, {step.end:g}) day"
+    if step.kind == "load":
+        return f"N_z = {step.value:g} N on {window}"
+    return f"axial {step.kind} on {window}"
 
 
 @main.command()

@@ -3,8 +3,10 @@
 A :class:`Result` holds no model: :func:`morphowound.simulate` evaluates every
 field before it builds one. The grid may change during a run (a cut moves the
 inner edge; a segment may be refined), so fields are on a ``node`` axis with the
-reference radius ``R0(time, node)`` [mm] beside them; a segment with fewer nodes
-than the largest is padded with NaN.
+reference radius ``R0(time, node)`` [mm] beside them. Outputs of a segment run on
+fewer nodes than the finest segment are moved onto as many nodes (spectral
+interpolation of the state, fields re-evaluated), so node 0 is always the wound
+edge and the last node the outer edge.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._io import atomic_write
+from .grid import Grid
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -99,6 +102,14 @@ class Result:
     def R0(self) -> Array:
         """Reference radii of the nodes at each output time [mm] (time, node)."""
         return self.fields["R0"]
+
+    def grid(self, i: int) -> Grid:
+        """The grid of output ``i`` (its nodes are ``R0[i]``)."""
+        i = range(self.times.size)[i]
+        for g in self.solver.get("grids", []):
+            if g["rows"][0] <= i < g["rows"][1]:
+                return Grid(g["nodes"], g["A0"], g["B0"], g["cluster_mm"])
+        raise IndexError(f"output {i} has no grid")
 
     def __getattr__(self, name: str) -> Array:
         series = self.__dict__.get("series", {})

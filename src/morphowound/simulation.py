@@ -523,16 +523,23 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     L0 = ref.L0
     v0 = np.pi * L0 * (ref.B0**2 - ref.A0**2)  # G = I at t = 0
     P = setup.P[0]
+    grids: list[dict[str, Any]] = []
+    row = 0
     for grid, seg, ts, Y in blocks:
+        if grid.n < width:  # one node axis for the run: earlier, coarser outputs move up
+            finer = Grid(width, grid.A0, grid.B0, grid.cluster)
+            Y = np.array([_move(grid, finer, y) for y in Y])
+            grid = finer
+        grids.append({"rows": [row, row + len(ts)], "nodes": grid.n, "A0": grid.A0,
+                      "B0": grid.B0, "cluster_mm": grid.cluster})
+        row += len(ts)
         n = grid.n
         _, f4 = _evaluate(setup, seg, grid, ts, Y)
         gamma = np.exp(Y[:, : 3 * n].reshape(len(ts), 3, n))
         a, lam = Y[:, 3 * n], Y[:, 3 * n + 1]
         t_rr = f4[:, 0]
-        pad = width - n
-
-        def put(name: str, v: Array, _pad: int = pad) -> None:
-            fld[name].append(np.pad(v, ((0, 0), (0, _pad)), constant_values=np.nan))
+        def put(name: str, v: Array) -> None:
+            fld[name].append(np.ascontiguousarray(v))
 
         put("R0", np.broadcast_to(grid.R0, (len(ts), n)))
         put("r", f4[:, 1])
@@ -565,7 +572,7 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     series = {k: np.concatenate(v) if v else np.zeros(0) for k, v in ser.items()}
     solver = {"method": setup.method, "backend": setup.backend, "rtol": setup.rtol,
               "atol": setup.atol, "nodes": max((r.grid.n for r in runs), default=0),
-              "resolution": history}
+              "resolution": history, "grids": grids}
     return Result(times=times, series=series, fields=fields, status=status, message=message,
                   params=setup.params, reference=ref,
                   protocol=(protocol or Protocol()).resolved(setup.params),

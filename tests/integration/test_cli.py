@@ -108,3 +108,159 @@ def test_atomic_write_leaves_nothing_on_error(tmp_path):
     with pytest.raises(RuntimeError):
         atomic_write(target, broken)
     assert not list(tmp_path.iterdir())
+
+
+# -- protocols: --halt-at, --load, --cut, --protocol (issue 6) --------------------------------
+
+
+def _json(out):
+    """Parse the --json output, refusing NaN/Infinity (invalid JSON)."""
+    assert out.exit_code == 0, out.output
+
+    def bad(token):
+        raise AssertionError(f"invalid JSON constant {token}")
+
+    return json.loads(out.output, parse_constant=bad)
+
+
+@pytest.fixture(scope="module")
+def halted_paper():
+    out = CliRunner().invoke(main, ["heal", "--halt-at", "25", "--until", "200",
+                                    "--times", "0,25,100,200", "--json"])
+    return _json(out)
+
+
+def test_halt_reaches_steady_state_in_paper_mode(halted_paper):
+    data = halted_paper
+    # the bowden2016 set reaches steady state at about 135 days in paper mode
+    assert 100 < data["steady_state_time"] < 200
+    for key in ("inner_traction", "outer_traction", "axial_load", "contraction_stress"):
+        assert len(data[key]) == 4
+    assert data["contraction_stress"][2] is None  # NaN while the edge is held -> null
+    assert data["protocol"] == {"step": [{"type": "halt", "time": 25.0, "mode": "paper",
+                                          "stop_at_steady_state": False}]}
+    # the held wound does not move during remodelling
+    assert data["wound_radius"][1] == data["wound_radius"][3]
+
+
+def test_equilibrium_remodelling_changes_the_steady_state_time(runner, halted_paper):
+    out = runner.invoke(main, ["heal", "--halt-at", "25", "--until", "200", "--times",
+                               "0,25,100,200", "--json", "--set", "remodel=equilibrium"])
+    data = _json(out)
+    assert 100 < data["steady_state_time"] < 200  # about 176 days
+    assert abs(data["steady_state_time"] - halted_paper["steady_state_time"]) > 10
+    assert data["protocol"]["step"][0]["mode"] == "equilibrium"
+
+
+def test_halt_table_says_when_steady_state_was_reached(runner):
+    out = runner.invoke(main, ["heal", "--halt-at", "25", "--until", "50", "--times", "0,25,50"])
+    assert out.exit_code == 0, out.output
+    assert "steady state not reached by day 50" in out.output
+    out = runner.invoke(main, ["heal", "--halt-at", "25", "--until", "200", "--times",
+                               "0,25,200"])
+    assert out.exit_code == 0, out.output
+    assert "steady state at t = 13" in out.output  # about 135 days
+
+
+LOAD_ARGS = ["heal", "--until", "20", "--times", "0,5,20", "--set", "axial=free", "--json"]
+
+
+def test_load_window_adds_tissue(runner):
+    loaded = _json(runner.invoke(main, [*LOAD_ARGS, "--load", "10@5:20"]))
+    control = _json(runner.invoke(main, LOAD_ARGS))
+    assert loaded["tissue_volume"][2] > control["tissue_volume"][2]
+    assert loaded["tissue_volume"][1] == pytest.approx(control["tissue_volume"][1], rel=1e-9)
+    assert loaded["axial_load"] == pytest.approx([0.0, 0.0, 10.0], abs=1e-9)  # left limits
+    assert loaded["steady_state_time"] is None
+
+
+def test_protocol_file_equals_cli_options_and_is_written_beside_the_result(runner, tmp_path):
+    toml = tmp_path / "pressure.toml"
+    toml.write_text('[[step]]\ntype = "load"\nvalue = 10.0\nstart = 5.0\nend = 20.0\n')
+    from_file = _json(runner.invoke(main, [*LOAD_ARGS, "--protocol", str(toml)]))
+    from_cli = _json(runner.invoke(main, [*LOAD_ARGS, "--load", "10@5:20"]))
+    assert from_file == from_cli  # exactly the same numbers
+
+    nc = tmp_path / "x.nc"
+    out = runner.invoke(main, [*LOAD_ARGS[:-1], "--protocol", str(toml), "--out", str(nc)])
+    assert out.exit_code == 0, out.output
+    saved = tmp_path / "x.protocol.toml"
+    assert f"wrote {saved}" in out.output
+    ran = mw.Protocol.from_dict(from_file["protocol"])
+    assert mw.Protocol.load(saved) == ran == mw.Protocol.load(toml)
+    import xarray as xr
+
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        assert mw.Protocol.from_dict(json.loads(ds.attrs["protocol"])) == ran
+        assert ds.R0.dims == ("time", "node")
+    assert not list(tmp_path.glob(".*"))  # atomic writes leave no temporary files
+
+
+def test_protocol_file_steps_come_first_then_the_options(runner, tmp_path):
+    toml = tmp_path / "p.toml"
+    toml.write_text('[[step]]\ntype = "load"\nvalue = 10.0\nstart = 5.0\nend = 20.0\n')
+    data = _json(runner.invoke(main, [*LOAD_ARGS, "--protocol", str(toml),
+                                      "--load", "-10@10:20"]))
+    assert [s["value"] for s in data["protocol"]["step"]] == [10.0, -10.0]
+    assert data["axial_load"][2] == pytest.approx(-10.0, abs=1e-9)  # the later step wins
+
+
+@pytest.mark.parametrize(
+    ("args", "toml", "words"),
+    [
+        (["--load", "10@5"], None, ["--load", "10@5", "N@T1:T2"]),
+        (["--load", "ten@5:20"], None, ["--load", "ten@5:20"]),
+        (["--cut", "abc"], None, ["--cut", "abc", "R@T"]),
+        (["--halt-at", "30", "--until", "25"], None, ["Halt", "30", "25"]),
+        (["--load", "10@30:40", "--until", "25"], None, ["30", "25"]),
+        (["--cut", "30@5", "--until", "10", "--times", "0,10"], None,
+         ["Cut radius", "30", "outside the tissue"]),
+        (["--halt-at", "20", "--cut", "1@22", "--until", "25"], None, ["Cut", "22", "Halt"]),
+        ([], '[[step]]\ntype = "squeeze"\ntime = 5\n', ["squeeze", "load, halt, cut"]),
+        ([], '[[step]]\ntype = "halt"\ntime = 5\nspeed = 2\n', ["speed", "halt"]),
+        ([], '[[step]\ntype = "halt"\n', ["protocol file"]),
+        ([], "step = 3\n", ["protocol file", "[[step]]"]),
+        ([], '[[step]]\ntype = "halt"\ntime = 5\n[[step]]\ntype = "halt"\ntime = 9\n',
+         ["Halt", "once"]),
+    ],
+)
+def test_bad_protocols_are_refused_with_a_clear_message(runner, tmp_path, args, toml, words):
+    if toml is not None:
+        path = tmp_path / "bad.toml"
+        path.write_text(toml)
+        args = [*args, "--protocol", str(path)]
+    out = runner.invoke(main, ["heal", "--times", "0,5", "--until", "25", *args]
+                        if "--times" not in args else ["heal", *args])
+    assert out.exit_code == 2, out.output
+    assert "Traceback" not in out.output
+    assert len(out.output.strip().splitlines()) == 1
+    for w in words:
+        assert w in out.output
+
+
+def test_missing_protocol_file_is_bad_input(runner, tmp_path):
+    out = runner.invoke(main, ["heal", "--protocol", str(tmp_path / "nothere.toml")])
+    assert out.exit_code == 2
+    assert "nothere.toml" in out.output and "Traceback" not in out.output
+
+
+def test_cut_runs_and_reheal_flag_sets_the_step(runner):
+    base = ["heal", "--cut", "1@25", "--until", "27", "--times", "0,25,27", "--json"]
+    data = _json(runner.invoke(main, base))
+    assert data["status"] == "success"
+    assert data["protocol"]["step"] == [{"type": "cut", "radius": 1.0, "time": 25.0,
+                                         "reheal": False}]  # option rewound = remove
+    assert data["wound_radius"][2] > data["wound_radius"][1]  # the freed edge recoils
+    healed = _json(runner.invoke(main, [*base, "--reheal"]))
+    assert healed["protocol"]["step"][0]["reheal"] is True
+    table = runner.invoke(main, base[:-1])
+    assert table.exit_code == 0, table.output
+    assert "cut to r = 1 mm at day 25" in table.output
+
+
+def test_heal_help_documents_the_protocol_options(runner):
+    out = runner.invoke(main, ["heal", "--help"])
+    assert out.exit_code == 0
+    for word in ("--halt-at", "--load N@T1:T2", "--cut R@T", "--reheal", "--protocol",
+                 "[N]", "[mm]", "[day]", "remodel=paper|equilibrium"):
+        assert word in out.output

@@ -14,8 +14,7 @@ def runs():
     times = [5.0, 20.0, 25.0]
     out = {0.0: mw.simulate(p, times=times)}
     for load in (10.0, -10.0):
-        proto = mw.default_protocol(p).with_steps(
-            AxialCondition("load", value=load, start=5.0, end=20.0))
+        proto = mw.Protocol((AxialCondition("load", value=load, start=5.0, end=20.0),))
         out[load] = mw.simulate(p, proto, times=times)
     return out
 

@@ -7,7 +7,6 @@ import pytest
 from numpy.polynomial import chebyshev as C
 
 import morphowound as mw
-from morphowound.protocols import Protocol
 
 
 @pytest.fixture(scope="module")
@@ -28,21 +27,22 @@ def _derivative(grid, values):
 
 def test_boundary_conditions_met_at_every_output_time(default_run):
     res = default_run
-    ref = res.model.reference
+    ref = res.reference
     # Eq 29h (inner): T_rr(A0) = f a H; (outer): T_rr(B0) = T_res. Imposed through a linear
     # solve, so met to round-off of O(1e-15 * condition number): 1e-12 MPa.
     assert np.allclose(res.T_rr[:, 0], res.contraction_stress, atol=1e-12, rtol=0)
     assert np.allclose(res.T_rr[:, -1], ref.T_res, atol=1e-12, rtol=0)
     # Eq 29j with the spring eta (1 - lambda): the axial load computed from the stress.
-    eta = res.model.params.eta
+    eta = res.params.eta
     assert np.allclose(res.axial_load, eta * (1 - res.axial_stretch), atol=1e-10, rtol=0)
 
 
 def test_incompressibility_and_volume_identities(default_run):
     res = default_run
-    grid = res.model.grid
-    L0 = res.model.reference.L0
+    L0 = res.reference.L0
     for i in range(res.times.size):
+        grid = res.grid(i)
+        assert np.array_equal(grid.R0, res.R0[i])
         g = res.gamma_r[i] * res.gamma_theta[i] * res.gamma_z[i]
         lam = res.axial_stretch[i]
         r = res.r[i]
@@ -59,8 +59,8 @@ def test_radial_balance_with_drag_holds_in_the_interior():
     p = mw.parameters()
     t, dt = 6.0, 1e-3
     res = mw.simulate(p, times=[t - dt, t, t + dt], rtol=1e-11, atol=1e-13)
-    grid = res.model.grid
     i = 1
+    grid = res.grid(i)
     g = res.gamma_r[i] * res.gamma_theta[i] * res.gamma_z[i]
     lam, r = res.axial_stretch[i], res.r[i]
     drdt = (res.r[2] - res.r[0]) / (2 * dt)  # O(dt^2) ~ 1e-6 relative
@@ -75,7 +75,7 @@ def test_recoil_relaxes_exactly_to_the_recoiled_state():
     """No contraction, no growth, no axial load: the cut relaxes to S2 (SPEC §4)."""
     p = mw.parameters(f=0.0, k=0.0, m=0.0, n=0.0, axial="free")
     res = mw.simulate(p, until=20.0, times=[20.0], rtol=1e-10, atol=1e-12)
-    ref = res.model.reference
+    ref = res.reference
     # relaxation rate ~3 per day: e^{-60} is far below the 1e-9 tolerance
     assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-9)
     assert res.axial_stretch[-1] == pytest.approx(ref.lambda_2, abs=1e-9)
@@ -92,7 +92,7 @@ def test_spring_intact_keeps_the_intact_skin_in_equilibrium():
     """With the spring about S1 the uncut state is exact: no drift before the cut matters."""
     p = mw.parameters(axial="spring_intact")
     res = mw.simulate(p, until=0.5, times=[0.0])
-    lam1 = res.model.reference.lambda_1
+    lam1 = res.reference.lambda_1
     assert res.axial_load[0] == pytest.approx(0.0, abs=1e-9)
     assert res.axial_stretch[0] == pytest.approx(lam1, rel=1e-15)
 
@@ -141,16 +141,33 @@ def test_quasi_static_limit_of_vanishing_drag():
 
 
 def test_batch_rates_equal_single_rates():
-    """A leading sample axis gives the same rates as one sample at a time."""
-    model = mw.simulation.build_model(mw.parameters(), backend="numpy")
-    n = model.grid.n
+    """A leading sample axis (states and parameter rows) gives the rates of one at a time."""
+    from morphowound import kernels as K
+    from morphowound.protocols import Segment
+    from morphowound.simulation import _setup
+
+    setup = _setup(mw.parameters(), None, None, "compiled", "radau", 1e-6, 1e-8, 25.0, None)
+    grid = mw.grid.Grid(32, setup.reference.A0, setup.reference.B0, 0.003)
+    n = grid.n
     rng = np.random.default_rng(1)
     ys = np.concatenate([0.05 * rng.standard_normal((3, 3 * n)),
                          np.array([[3.0, 0.94], [2.5, 0.95], [1.8, 0.93]])], axis=1)
     ts = np.array([8.0, 8.5, 9.0])
-    batch = model.evaluate_batch(ts, ys, 8.0)
-    single = np.array([model.evaluate_batch(ts[i:i + 1], ys[i:i + 1], 8.0)[0] for i in range(3)])
+    seg = Segment(2.0, 14.0, contraction=(-1 / 6, 1 / 12), growth=True).vector()
+    P3 = np.repeat(setup.P, 3, axis=0)
+    P3[1, K.P_K] = 0.3  # a different growth rate in one sample
+
+    def rates(P, Y, T):
+        out = np.empty_like(Y)
+        K.evaluate(T, Y, P, seg, grid.Q, grid.weights, grid.R0, out, np.empty((len(Y), 4, n)))
+        return out
+
+    batch = rates(P3, ys, ts)
+    single = np.array([rates(P3[i:i + 1], ys[i:i + 1], ts[i:i + 1])[0] for i in range(3)])
     assert np.allclose(batch, single, rtol=1e-12, atol=1e-14)
+    shared = rates(setup.P, ys, ts)
+    assert np.array_equal(shared[[0, 2]], batch[[0, 2]])
+    assert not np.allclose(shared[1], batch[1])  # the per-sample row is used
 
 
 def test_failure_is_reported_with_time_and_state():
@@ -158,7 +175,7 @@ def test_failure_is_reported_with_time_and_state():
     p = mw.parameters(f=1.3, k=2.0, m=0.5)
     kw = dict(until=25.0, nodes=16, resolution="fixed")
     res = mw.simulate(p, throw=False, **kw)
-    assert res.status in (mw.Status.CLOSED, mw.Status.FAILED)
+    assert res.status is mw.Status.FAILED
     assert "t = " in res.message and "a = " in res.message
     assert res.times.size > 0 and np.all(np.isfinite(res.wound_radius))
     with pytest.raises(mw.SolverError) as info:
@@ -182,5 +199,5 @@ def test_adaptive_resolution_refines_until_the_tail_is_small():
 
 def test_protocol_without_steps_stays_in_the_recoiled_state():
     p = mw.parameters(axial="free")
-    res = mw.simulate(p, Protocol(start="recoiled"), until=2.0, times=[2.0])
+    res = mw.simulate(p.with_values(start="recoiled"), until=2.0, times=[2.0])
     assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-10)

@@ -31,7 +31,7 @@ def table1_parameters(draw):
 def test_runs_succeed_and_meet_their_conditions(p):
     res = mw.simulate(p, times=[0.0, 1.0, 5.0, 14.0, 25.0])
     assert res.success
-    ref = res.model.reference
+    ref = res.reference
     assert np.all(res.wound_radius > 0) and np.all(np.isfinite(res.T_rr))
     assert np.allclose(res.T_rr[:, 0], res.contraction_stress, atol=1e-11, rtol=0)
     assert np.allclose(res.T_rr[:, -1], ref.T_res, atol=1e-11, rtol=0)
