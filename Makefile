@@ -23,8 +23,8 @@ $(BIN)/python:
 # Re-installed only when pyproject.toml is newer than the stamp (editable install:
 # source changes need no re-install).
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,fast]'
-	@echo "compiling the right-hand side once (numba caches it on disk)..."
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	@echo "compiling the kernels once (numba caches it on disk)..."
 	$(BIN)/python -c "import morphowound as mw; mw.simulate(mw.parameters(), until=3, times=[3])"
 	touch $@
 

@@ -1,4 +1,4 @@
-"""Benchmark: the default 25-day healing run, fast solver against the paper's method.
+"""Benchmark: the default 25-day run and remodelling to day 400, against the paper's method.
 
 Run from the repository root after ``make venv``:
 
@@ -22,7 +22,6 @@ import time
 from pathlib import Path
 
 import morphowound as mw
-from morphowound import _kernels
 from morphowound.paper_method import simulate_paper
 from morphowound.reference_state import _cached as reference_cache
 
@@ -61,10 +60,17 @@ def main() -> None:
     converged = mw.simulate(p, times=times, rtol=1e-11, atol=1e-13, nodes=64, cluster=1e-3,
                             resolution="fixed").wound_radius[-1]
 
-    backend = "numba" if _kernels.AVAILABLE else "numpy"
+    backend = "compiled"
     fast_t, fast = _median_time(lambda: mw.simulate(p, times=times), args.repeats)
+    halt = mw.Protocol((mw.Halt(25.0),))
+    remodel = {}
+    for mode in ("paper", "equilibrium"):
+        q = p.with_values(remodel=mode)
+        remodel[mode] = _median_time(
+            lambda q=q: mw.simulate(q, halt, until=400.0, times=[400.0]), args.repeats)
     cold_t, _ = _median_time(lambda: mw.simulate(p, times=times), 5, cold_reference=True)
-    numpy_t, numpy_run = _median_time(lambda: mw.simulate(p, times=times, backend="numpy"), 5)
+    numpy_t, numpy_run = _median_time(
+        lambda: mw.simulate(p, times=times, backend="interpreted"), 5)
     series_t, _ = _median_time(lambda: mw.simulate(p), 5)  # 101 output times
     paper_t, paper = _median_time(lambda: simulate_paper(p, times=times), args.paper_repeats)
     peak = _heal_process_peak_mb()
@@ -83,6 +89,10 @@ def main() -> None:
         "numpy_backend_error_mm": abs(numpy_run.wound_radius[-1] - converged),  # type: ignore[attr-defined]
         "paper_error_mm": abs(paper.wound_radius[-1] - converged),  # type: ignore[attr-defined]
         "fast_stats": fast.stats,  # type: ignore[attr-defined]
+        **{f"remodel_{m}_400d_median_s": t for m, (t, _) in remodel.items()},
+        **{f"remodel_{m}_400d_over_25d_ratio": t / fast_t for m, (t, _) in remodel.items()},
+        **{f"remodel_{m}_steady_state_day": r.steady_state_time  # type: ignore[attr-defined]
+           for m, (_, r) in remodel.items()},
         "heal_process_peak_rss_mb": peak,
     }
     if args.json:
@@ -93,7 +103,10 @@ def main() -> None:
           f"error {report['fast_error_mm']:.1e} mm")
     print(f"  with a cold reference state     {1e3 * cold_t:8.1f} ms")
     print(f"  with 101 output times           {1e3 * series_t:8.1f} ms")
-    print(f"fast solver (numpy), median      {1e3 * numpy_t:8.1f} ms   "
+    for m, (t, r) in remodel.items():
+        print(f"halt at 25, {m:11s} to day 400 {1e3 * t:8.1f} ms   {t / fast_t:.2f}x the 25-day "
+              f"run; steady state at {r.steady_state_time:.2f} day")  # type: ignore[attr-defined]
+    print(f"fast solver (interpreted), median     {1e3 * numpy_t:8.1f} ms   "
           f"error {report['numpy_backend_error_mm']:.1e} mm")
     print(f"paper method (dx 0.1, dt 0.05)   {1e3 * paper_t:8.1f} ms   "
           f"error {report['paper_error_mm']:.1e} mm")

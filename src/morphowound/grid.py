@@ -48,7 +48,7 @@ def _cumulative_matrix(n: int) -> tuple[Array, Array]:
 def _tail_matrix(n: int) -> Array:
     """Rows of the nodal-to-Chebyshev map for the last three coefficients (3, n)."""
     xi = -np.cos(np.pi * np.arange(n) / (n - 1))
-    rows = np.linalg.inv(C.chebvander(xi, n - 1))[-3:].copy()
+    rows: Array = np.linalg.inv(C.chebvander(xi, n - 1))[-3:].astype(np.float64)
     rows.setflags(write=False)
     return rows
 

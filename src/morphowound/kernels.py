@@ -680,8 +680,7 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
     ``growth`` (a :class:`~morphowound.growth.GrowthLaw`), every function of this
     module is re-bound, from its own code object, to a namespace in which the law
     hooks call those objects: the same algorithm, run by the Python interpreter.
-    ``namespace(interpreted=True)`` semantics: pass ``material=False`` to get the
-    interpreted versions of the built-in laws.
+    ``False`` for a law keeps the built-in one, interpreted.
     """
     g = globals()
     if material is None and growth is None:

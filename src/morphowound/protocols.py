@@ -23,6 +23,7 @@ only: steps never copy f, t_c, t_m or eta.
 
 from __future__ import annotations
 
+import itertools
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -261,7 +262,11 @@ class Protocol:
     def save(self, path: str | Path) -> Path:
         """Write the protocol as TOML, atomically."""
         text = self.to_toml()
-        return _io.atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+        def write(tmp: str) -> None:
+            Path(tmp).write_text(text)
+
+        return _io.atomic_write(path, write)
 
     @classmethod
     def load(cls, path: str | Path) -> Protocol:
@@ -386,7 +391,7 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
         return 0.0
 
     segments = []
-    for t0, t1 in zip(ts[:-1], ts[1:], strict=True):
+    for t0, t1 in itertools.pairwise(ts):
         mid = 0.5 * (t0 + t1)
         cut = next((c.radius for c in cuts if c.time == t0), None)
         if halt is not None and mid > halt.time:
@@ -398,7 +403,8 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
             continue
         h0_, h1_ = contraction_at(t0, mid), contraction_at(t1, mid)
         slope = (h1_ - h0_) / (t1 - t0)
-        axial, load = params.axial, 0.0
+        axial: str = params.axial
+        load = 0.0
         for w in windows:
             if w.start <= mid < w.end:
                 axial, load = w.kind, w.value

@@ -229,8 +229,8 @@ def test_bad_protocols_are_refused_with_a_clear_message(runner, tmp_path, args, 
         path = tmp_path / "bad.toml"
         path.write_text(toml)
         args = [*args, "--protocol", str(path)]
-    out = runner.invoke(main, ["heal", "--times", "0,5", "--until", "25", *args]
-                        if "--times" not in args else ["heal", *args])
+    # the last --times/--until given wins
+    out = runner.invoke(main, ["heal", "--times", "0,5", "--until", "25", *args])
     assert out.exit_code == 2, out.output
     assert "Traceback" not in out.output
     assert len(out.output.strip().splitlines()) == 1

@@ -35,7 +35,7 @@ def remodelled(request):
 
 def test_remodelling_converges_to_the_closed_form_steady_state(remodelled):
     """Eqs 36-37 with the run's own fixed deformation r(R0), lambda at day 400."""
-    mode, res = remodelled
+    _, res = remodelled
     i = -1
     grid = res.grid(i)
     r, lam = res.r[i], res.axial_stretch[i]
