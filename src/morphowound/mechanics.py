@@ -17,9 +17,9 @@ grid and given wound radius :math:`a` and axial stretch :math:`\lambda`:
 
 Without drag (``q = 0``) the outer condition :math:`T_{rr}(B_0) = T_{res}` and
 the axial condition (Eq 29j) are two equations for :math:`(a, \lambda)`
-(:func:`solve_equilibrium`). With drag they are linear equations for the
-rates :math:`(\dot a, \dot\lambda)`, coupled to the growth rates through the
-drag term (:func:`rates_with_drag`), solved exactly rather than lagged.
+(:func:`solve_equilibrium`, used by the static analyses and the reference state).
+The time-dependent mechanics with drag, where these conditions become linear
+equations for the rates, is in :mod:`morphowound.kernels`.
 
 The axial load is written affinely, :math:`N_z = n_0 + n_1\lambda` [N]
 (free: 0; spring of Eq 29j: :math:`\eta(1-\lambda)`; prescribed: a constant).
@@ -28,7 +28,6 @@ Arrays may carry leading (sample) axes; the last axis is the node axis.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +43,6 @@ __all__ = [
     "deformation",
     "equilibrium_residuals",
     "quasi_static_stress",
-    "rates_with_drag",
     "solve_equilibrium",
 ]
 
@@ -220,104 +218,3 @@ def solve_equilibrium(
 def material_scale(material: StrainEnergy) -> float:
     """A stress scale of the material [MPa] (its small-strain shear modulus)."""
     return float(getattr(material, "mu", 1.0))
-
-
-RateFunction = Callable[[Array, Array, Array, Array], Array]
-LinearisationFunction = Callable[[Array, Array, Array, Array], tuple[Array, Array]]
-
-
-def _numerical_linearisation(rates: RateFunction, affine: bool) -> LinearisationFunction:
-    def linearise(t_rr: Array, d_t: Array, d_z: Array, gamma: Array) -> tuple[Array, Array]:
-        h = 1.0 if affine else 1e-7
-        p0 = np.sum(rates(t_rr, t_rr + d_t, t_rr + d_z, gamma), axis=-2)
-        kappa = (np.sum(rates(t_rr + h, t_rr + h + d_t, t_rr + h + d_z, gamma), axis=-2) - p0) / h
-        return kappa, p0 - kappa * t_rr
-
-    return linearise
-
-
-
-
-def rates_with_drag(
-    grid: Grid,
-    material: StrainEnergy,
-    gamma: Array,
-    a: Array | float,
-    lam: Array | float,
-    *,
-    contraction: Array | float,
-    q: float,
-    T_res: float,
-    load: tuple[float, float],
-    growth_rates: RateFunction | None,
-    affine: bool = True,
-    linearise: LinearisationFunction | None = None,
-) -> tuple[Array, Array, Array, Stress]:
-    r"""Rates (da/dt [mm/day], dlambda/dt [1/day], dln(gamma)/dt [1/day]) with drag q > 0.
-
-    The radial stress, the edge velocity and the rate of axial stretch solve one
-    linear problem: the Volterra form of Eq 29b with
-    :math:`\partial_t r = (a\dot a + \dot J/\lambda - \dot\lambda J/\lambda^2)/r` and
-    :math:`\dot J = \int \dot g R\,dR`, plus the outer radial and the axial
-    conditions (Eq 29h, 29j). The stress is affine in :math:`(\dot a, \dot\lambda)`:
-    :math:`T = X_0 + \dot a X_a + \dot\lambda X_\lambda`, where the three fields solve
-    :math:`(I - V) X = B` with V the drag-growth coupling; the two conditions
-    then give a 2x2 system. ``growth_rates(T_rr, T_tt, T_zz, gamma)`` returns the
-    relative rates d(ln gamma_i)/dt [1/day] (shape of gamma); it is linearised in
-    T_rr at fixed kinematics (exact for laws affine in stress, as Eq 24;
-    otherwise iterated to 1e-13). The third value returned is these relative
-    rates. ``linearise(T_rr, D_t, D_z, gamma)`` may give that linearisation
-    (kappa, s0) of d(ln g)/dt in closed form
-    (:meth:`morphowound.growth.GrowthLaw.volumetric_linearisation`). Leading
-    (sample) axes are allowed.
-    """
-    if growth_rates is not None and linearise is None:
-        linearise = _numerical_linearisation(growth_rates, affine)
-    a = np.asarray(a, dtype=float)
-    lam = np.asarray(lam, dtype=float)
-    R0 = grid.R0
-    Q = grid.Q
-    g = gamma[..., 0, :] * gamma[..., 1, :] * gamma[..., 2, :]
-    gR = g * R0
-    r, J = deformation(grid, g, a, lam)
-    r2 = r * r
-    lam_ = lam[..., None]
-    d_t, d_z = stress_differences(grid, material, gamma, r, lam)
-    w2 = gR / (lam_ * r2)  # (g R / (lambda r)) / r
-    # B columns: the stress without the growth-coupled drag, per unit a_dot, per unit lam_dot
-    Mq = Q * (q * w2)[..., None, :]  # Mq v = q int w2 v dR
-    b0 = (np.asarray(contraction) * a)[..., None] + (w2 * d_t) @ Q.T
-    b_a = a[..., None] * Mq.sum(axis=-1)
-    b_l = -(Mq @ J[..., None])[..., 0] / lam_**2
-    w_ax = (TWO_PI / lam_) * grid.weights * gR  # N_z = w_ax . T_zz
-
-    def solve_conditions(x0: Array, xa: Array, xl: Array) -> tuple[Array, Array, Array]:
-        # outer: x0[-1] + ad xa[-1] + ld xl[-1] = T_res; axial: w.(x0 + d_z) + ... = n0 + n1 lam
-        r1 = T_res - x0[..., -1]
-        r2_ = load[0] + load[1] * lam - np.sum(w_ax * (x0 + d_z), axis=-1)
-        a11, a12 = xa[..., -1], xl[..., -1]
-        a21, a22 = np.sum(w_ax * xa, axis=-1), np.sum(w_ax * xl, axis=-1)
-        det = a11 * a22 - a12 * a21
-        ad = (r1 * a22 - a12 * r2_) / det
-        ld = (a11 * r2_ - a21 * r1) / det
-        return ad, ld, x0 + ad[..., None] * xa + ld[..., None] * xl
-
-    if growth_rates is None:
-        a_dot, lam_dot, t_rr = solve_conditions(b0, b_a, b_l)
-        return a_dot, lam_dot, np.zeros_like(gamma), Stress(r=r, J=J, T_rr=t_rr, D_t=d_t, D_z=d_z)
-
-    t_lin = b0
-    eye = np.eye(grid.n)
-    for _ in range(1 if affine else 30):
-        kappa, s0 = linearise(t_lin, d_t, d_z, gamma)  # type: ignore[misc]
-        # T = B + (1/lambda) Mq Q (gR (kappa T + s0)):  (I - V) T = B + (1/lambda) Mq Q (gR s0)
-        V = (Mq @ (Q * (gR * kappa)[..., None, :])) / lam_[..., None]
-        extra = (Mq @ ((gR * s0) @ Q.T)[..., None])[..., 0] / lam_
-        rhs = np.stack([b0 + extra, b_a, b_l], axis=-1)
-        X = np.linalg.solve(eye - V, rhs)
-        a_dot, lam_dot, t_new = solve_conditions(X[..., 0], X[..., 1], X[..., 2])
-        if affine or np.max(np.abs(t_new - t_lin)) < 1e-13:
-            break
-        t_lin = t_new
-    du = growth_rates(t_new, t_new + d_t, t_new + d_z, gamma)
-    return a_dot, lam_dot, du, Stress(r=r, J=J, T_rr=t_new, D_t=d_t, D_z=d_z)
