@@ -310,7 +310,9 @@ class Segment:
         v[K.S_INNER] = K.INNER_FIXED if self.inner == "fixed" else K.INNER_TRACTION
         v[K.S_H0], v[K.S_H1] = self.contraction
         v[K.S_OUTER] = K.OUTER_FIXED if self.outer == "fixed" else K.OUTER_TRACTION
-        v[K.S_AXIAL] = AXIAL_KINDS_CODE[self.axial]
+        v[K.S_AXIAL] = {"free": K.AXIAL_FREE, "spring": K.AXIAL_SPRING,
+                        "spring_intact": K.AXIAL_SPRING_INTACT, "load": K.AXIAL_LOAD,
+                        "stretch": K.AXIAL_STRETCH}[self.axial]
         v[K.S_LOAD] = self.load
         v[K.S_GROWTH] = float(self.growth)
         v[K.S_MECH] = K.MECH_POINTWISE if self.mechanics == "pointwise" else K.MECH_BALANCE
@@ -329,9 +331,6 @@ class Segment:
         d = asdict(self)
         d["contraction"] = list(self.contraction)
         return d
-
-
-AXIAL_KINDS_CODE = {"free": 0, "spring": 1, "spring_intact": 2, "load": 3, "stretch": 4}
 
 
 def compile_protocol(params: Parameters, protocol: Protocol | None, until: float

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -282,8 +282,6 @@ def _check_supported(params: Parameters, segments: list[Segment]) -> None:
 
 
 def _without_steady_state(seg: Segment) -> Segment:
-    from dataclasses import replace
-
     return replace(seg, steady_state=False, stop_at_steady_state=False)
 
 
