@@ -18,7 +18,7 @@ from .parameters import (
     parameters,
     save_parameters,
 )
-from .protocols import AxialCondition, Cut, Halt, Protocol
+from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
@@ -28,6 +28,7 @@ __all__ = [
     "Cut",
     "Halt",
     "MorphowoundError",
+    "ParameterChange",
     "ParameterError",
     "Parameters",
     "Protocol",

@@ -112,7 +112,7 @@ def _parse_times(text: str | None) -> list[float] | None:
 
 
 def _protocol(protocol_file: str | None, loads: Sequence[str], cuts: Sequence[str],
-              halt_at: float | None, reheal: bool) -> Protocol:
+              halt_at: float | None, reheal: bool, changes: Sequence[str] = ()) -> Protocol:
     """The protocol of a file (if any) with the steps of the CLI options appended."""
     from .protocols import Protocol, protocol_from_options
 
@@ -132,7 +132,7 @@ def _protocol(protocol_file: str | None, loads: Sequence[str], cuts: Sequence[st
                 f"protocol file {protocol_file}: not a protocol ({exc}); expected [[step]] "
                 "tables, see docs/protocols.md") from None
     return protocol_from_options(loads=loads, cuts=cuts, halt_at=halt_at,
-                                 reheal=True if reheal else None, base=base)
+                                 reheal=True if reheal else None, base=base, changes=changes)
 
 
 def _protocol_path(out: str) -> Path:
@@ -160,10 +160,14 @@ def _protocol_path(out: str) -> Path:
 @click.option("--reheal", is_flag=True,
               help="After a --cut, contraction restarts as f a H(t - T) (default: the option "
                    "rewound, remove = contraction stays off).")
+@click.option("--change", "changes", multiple=True, metavar="NAME=VALUE@T",
+              help="From day T on, parameter NAME (k, m, n, f, mu, eta, c2) takes VALUE; the "
+                   "reference state and T_res stay those of the start (Fig 14: e.g. "
+                   "--halt-at 25 --change mu=0.22@25). Repeatable.")
 @click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.toml",
               help="Steps from a protocol file (docs/protocols.md); --load, --cut and "
-                   "--halt-at steps are appended to it.")
+                   "--halt-at, --change steps are appended to it.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the result to this NetCDF file, and the protocol that ran beside it "
                    "(run.nc -> run.protocol.toml).")
@@ -179,7 +183,7 @@ def _protocol_path(out: str) -> Path:
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
-         protocol_file: str | None, out: str | None, plot: str | None, as_json: bool,
+         changes: Sequence[str], protocol_file: str | None, out: str | None, plot: str | None, as_json: bool,
          rtol: float | None, nodes: int | None, resolution: str) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
@@ -192,7 +196,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
     p = _params(params_file, sets)
     t_out = _parse_times(times)
-    protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal)
+    protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal, changes)
     kwargs: dict[str, Any] = {"resolution": resolution}
     if rtol is not None:
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
@@ -331,6 +335,9 @@ def _describe_step(step: Any) -> str:
     if step.type == "cut":
         after = {True: "reheal", False: "no contraction", None: "option rewound"}[step.reheal]
         return f"cut to r = {step.radius:g} mm at day {step.time:g} ({after})"
+    if step.type == "change":
+        values = ", ".join(f"{k} = {v:g}" for k, v in step.values.items())
+        return f"from day {step.time:g}: {values}"
     window = f"[{step.start:g}, {step.end:g}) day"
     if step.kind == "load":
         return f"N_z = {step.value:g} N on {window}"

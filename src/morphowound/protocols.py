@@ -13,7 +13,9 @@ the axial condition of the option ``axial`` (Eq 29j, SPEC §8). A
   ``remodel`` or of the step;
 * :class:`Cut` - at ``time`` [day] the material whose current radius is below
   ``radius`` [mm] is removed and the new edge is traction free (rewounding,
-  Sec 3.6.1).
+  Sec 3.6.1);
+* :class:`ParameterChange` - from ``time`` [day] on, some rate or material
+  parameters take other values (the paper's Fig 14 varies them from day 25 on).
 
 :func:`compile_protocol` turns the parameters and a protocol into
 :class:`Segment` s: intervals on which the boundary kinds, growth and mechanics do
@@ -44,6 +46,7 @@ __all__ = [
     "AxialCondition",
     "Cut",
     "Halt",
+    "ParameterChange",
     "Protocol",
     "Segment",
     "Step",
@@ -52,6 +55,9 @@ __all__ = [
 ]
 
 AXIAL_KINDS = ("spring", "spring_intact", "free", "load", "stretch")
+#: Parameters a :class:`ParameterChange` may change mid-run: they enter the right-hand
+#: side only. The geometry (A, a_R, B, L), t_c, t_m and q are fixed by the start.
+CHANGEABLE = ("k", "m", "n", "f", "mu", "eta", "c2")
 REMODEL_MODES = ("paper", "equilibrium")
 
 
@@ -193,7 +199,57 @@ class Cut(Step):
         return (self.time,)
 
 
-STEP_TYPES: dict[str, type[Step]] = {"load": AxialCondition, "halt": Halt, "cut": Cut}
+@dataclass(frozen=True)
+class ParameterChange(Step):
+    """From ``time`` [day] on, the parameters ``values`` ({symbol or name: value}) change.
+
+    Only those that enter the rates may change: k, m, n [MPa-1 day-1], f [MPa mm-1],
+    mu, c2 [MPa] and eta [N]. The reference state, and with it the resting stress
+    T_res of the growth law (Eq 24), stay those of the start: the tissue's
+    homeostatic target is not re-derived. A later change of the same parameter
+    overrides an earlier one.
+    """
+
+    type: ClassVar[str] = "change"
+    time: float = 25.0
+    values: Mapping[str, float] = None  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        from .parameters._core import _BY_SYMBOL, resolve_name
+
+        object.__setattr__(self, "time", _finite("ParameterChange time [day]", self.time, 0.0,
+                                                 open_low=True))
+        if not isinstance(self.values, Mapping) or not self.values:
+            raise ParameterError(
+                f"ParameterChange values = {self.values!r} must be a non-empty table "
+                "{name: value}")
+        clean: dict[str, float] = {}
+        for name, value in self.values.items():
+            symbol = resolve_name(str(name))
+            if symbol not in CHANGEABLE:
+                raise ParameterError(
+                    f"ParameterChange of {name!r} at t = {self.time:g} day cannot act: only "
+                    f"{', '.join(CHANGEABLE)} may change during a run (the geometry, t_c, t_m, "
+                    "q and the options are fixed at the start)")
+            if symbol in clean:
+                raise ParameterError(f"ParameterChange sets {symbol!r} twice")
+            v = _finite(f"ParameterChange {symbol}", value, -math.inf)
+            _BY_SYMBOL[symbol].check(v)
+            clean[symbol] = v
+        object.__setattr__(self, "values", dict(sorted(clean.items())))
+
+    def __hash__(self) -> int:
+        return hash((self.time, tuple(self.values.items())))
+
+    def times(self) -> tuple[float, ...]:
+        return (self.time,)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"type": self.type, "time": self.time, "values": dict(self.values)}
+
+
+STEP_TYPES: dict[str, type[Step]] = {"load": AxialCondition, "halt": Halt, "cut": Cut,
+                                     "change": ParameterChange}
 
 
 @dataclass(frozen=True)
@@ -207,7 +263,8 @@ class Protocol:
         for s in self.steps:
             if not isinstance(s, Step) or type(s) not in STEP_TYPES.values():
                 raise ParameterError(
-                    f"protocol step {s!r} is not a step; use AxialCondition, Halt or Cut")
+                    f"protocol step {s!r} is not a step; use AxialCondition, Halt, Cut or "
+                    "ParameterChange")
         if sum(isinstance(s, Halt) for s in self.steps) > 1:
             raise ParameterError("a protocol may halt the wound edge once (one Halt step)")
 
@@ -286,7 +343,8 @@ class Segment:
     ``outer``: ``traction`` (T_res) or ``fixed``; ``axial``: one of the axial kinds
     (``load`` with ``load`` [N]); ``mechanics``: ``balance`` (Eq 29b) or ``pointwise``
     (Eq 33); ``steady_state``: the event is watched; ``cut``: the radius [mm] of a cut
-    made at t0 before the segment starts (a transition of the state).
+    made at t0 before the segment starts (a transition of the state); ``values``: the
+    parameters changed by :class:`ParameterChange` steps, in force on the segment.
     """
 
     t0: float
@@ -301,6 +359,7 @@ class Segment:
     steady_state: bool = False
     stop_at_steady_state: bool = False
     cut: float | None = None
+    values: tuple[tuple[str, float], ...] = ()
 
     def vector(self) -> npt.NDArray[np.float64]:
         """The segment as the kernel's ``seg`` vector (:mod:`morphowound.kernels`)."""
@@ -330,6 +389,7 @@ class Segment:
     def describe(self) -> dict[str, Any]:
         d = asdict(self)
         d["contraction"] = list(self.contraction)
+        d["values"] = dict(self.values)
         return d
 
 
@@ -375,11 +435,20 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
                 ts |= {c.time + t_c, c.time + t_m}
         return ts
 
+    changes = sorted((s for s in steps if isinstance(s, ParameterChange)), key=lambda s: s.time)
     edges = {0.0, until, params.growth_onset_time, *switch_times()}
     for s in steps:
         edges |= set(s.times())
+    change_times = {c.time for c in changes}
     ts = sorted(float(t) for t in edges if 0.0 <= t <= until
-                and (halt is None or t <= halt.time or t == until))
+                and (halt is None or t <= halt.time or t == until or t in change_times))
+
+    def values_at(t_mid: float) -> tuple[tuple[str, float], ...]:
+        now: dict[str, float] = {}
+        for c in changes:
+            if c.time < t_mid:
+                now.update(c.values)
+        return tuple(sorted(now.items()))
 
     def contraction_at(t: float, t_mid: float) -> float:
         last = [c for c in cuts if c.time < t_mid]
@@ -398,7 +467,8 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
             segments.append(Segment(
                 t0, t1, inner="fixed", outer="fixed", axial="stretch", growth=True,
                 mechanics="pointwise" if pointwise else "balance", steady_state=True,
-                stop_at_steady_state=halt.stop_at_steady_state, cut=cut))
+                stop_at_steady_state=halt.stop_at_steady_state, cut=cut,
+                values=values_at(mid)))
             continue
         h0_, h1_ = contraction_at(t0, mid), contraction_at(t1, mid)
         slope = (h1_ - h0_) / (t1 - t0)
@@ -409,8 +479,34 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
                 axial, load = w.kind, w.value
         segments.append(Segment(
             t0, t1, contraction=(h0_ - slope * t0, slope), axial=axial, load=load,
-            growth=mid > params.growth_onset_time, cut=cut))
+            growth=mid > params.growth_onset_time, cut=cut, values=values_at(mid)))
+    for c in changes:
+        _check_change_acts(params, c, [s for s in segments if s.t0 >= c.time])
     return segments
+
+
+def _check_change_acts(params: Parameters, change: ParameterChange,
+                       later: list[Segment]) -> None:
+    """Refuse a change of a parameter that no later segment uses."""
+    def used(symbol: str, s: Segment) -> bool:
+        if symbol == "f":
+            return s.inner == "traction" and s.contraction != (0.0, 0.0)
+        if symbol == "eta":
+            return s.axial in ("spring", "spring_intact")
+        if symbol in ("k", "m", "n"):
+            return s.growth
+        if symbol == "c2":
+            return params.material == "mooney_rivlin"
+        return True  # mu: the stress of every segment
+
+    for symbol in change.values:
+        if not any(used(symbol, s) for s in later):
+            why = {"f": "contraction is off or the wound edge is held",
+                   "eta": "no axial spring acts", "k": "growth is off", "m": "growth is off",
+                   "n": "growth is off", "c2": "the material is not mooney_rivlin"}[symbol]
+            raise ParameterError(
+                f"ParameterChange of {symbol} at t = {change.time:g} day would not act: after "
+                f"it {why}")
 
 
 def parse_load(text: str) -> AxialCondition:
@@ -433,13 +529,27 @@ def parse_cut(text: str, reheal: bool | None = None) -> Cut:
         raise ParameterError(f"--cut expects R@T (mm at day T), got {text!r}") from None
 
 
+def parse_change(text: str) -> ParameterChange:
+    """``NAME=VALUE@T`` -> a :class:`ParameterChange` at day T (the CLI's ``--change``)."""
+    try:
+        assignment, time = text.rsplit("@", 1)
+        name, value = assignment.split("=")
+        t, v = float(time), float(value)
+    except ValueError:
+        raise ParameterError(
+            f"--change expects NAME=VALUE@T (e.g. mu=0.22@25), got {text!r}") from None
+    return ParameterChange(time=t, values={name.strip(): v})
+
+
 def protocol_from_options(loads: Sequence[str] = (), cuts: Sequence[str] = (),
                           halt_at: float | None = None, reheal: bool | None = None,
-                          base: Protocol | None = None) -> Protocol:
+                          base: Protocol | None = None, changes: Sequence[str] = ()
+                          ) -> Protocol:
     """The protocol of the CLI options, appended to ``base`` (a protocol file)."""
     steps: list[Step] = list(base.steps) if base else []
     steps += [parse_load(s) for s in loads]
     steps += [parse_cut(s, reheal) for s in cuts]
+    steps += [parse_change(s) for s in changes]
     if halt_at is not None:
         steps.append(Halt(time=halt_at))
     return Protocol(tuple(steps))

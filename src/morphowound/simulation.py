@@ -63,7 +63,22 @@ class _Setup:
     atol: float
     until: float
     progress: ProgressCallback | None
+    material: StrainEnergy | None = None
+    law: GrowthLaw | None = None
     stats: dict[str, float] = field(default_factory=dict)
+    _P_by_values: dict[tuple[tuple[str, float], ...], Array] = field(default_factory=dict)
+
+    def constants(self, seg: Segment) -> Array:
+        """The kernel's constants on ``seg``: those of the start with the segment's
+        parameter changes applied (the reference state and T_res stay those of the start)."""
+        if not seg.values:
+            return self.P
+        if seg.values not in self._P_by_values:
+            changed = self.params.with_values(**dict(seg.values))
+            self._P_by_values[seg.values] = _constants(
+                changed, self.reference, material_from_parameters(changed),
+                MechanosensitiveGrowth(changed.k, changed.m, changed.n, self.reference.T_res))
+        return self._P_by_values[seg.values]
 
 
 @dataclass
@@ -133,7 +148,8 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
         ns = K.namespace(False if builtin_material else material,
                          False if builtin_law else law)
     P = _constants(params, ref, material, law)
-    return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress)
+    return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress,
+                  None if builtin_material else material, None if builtin_law else law)
 
 
 def _check_times(times: Sequence[float] | None, until: float) -> Array:
@@ -219,7 +235,7 @@ def simulate(
     if resolution not in ("adaptive", "fixed"):
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
     segments = compile_protocol(params, protocol, until)
-    _check_supported(params, segments)
+    _check_supported(params, segments, material, growth)
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
     ref = setup.reference
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
@@ -272,8 +288,17 @@ def simulate(
     return result
 
 
-def _check_supported(params: Parameters, segments: list[Segment]) -> None:
+def _check_supported(params: Parameters, segments: list[Segment],
+                     material: StrainEnergy | None, growth: GrowthLaw | None) -> None:
     for s in segments:
+        names = {k for k, _ in s.values}
+        if material is not None and names & {"mu", "c2"}:
+            raise ParameterError(
+                "a ParameterChange of mu or c2 cannot act on a user-defined material (its "
+                "constants are its own); change the material object's parameters instead")
+        if growth is not None and names & {"k", "m", "n"}:
+            raise ParameterError(
+                "a ParameterChange of k, m or n cannot act on a user-defined growth law")
         if (params.q == 0.0 and s.mechanics == "balance" and s.outer == "fixed"
                 and (s.inner == "traction" or s.axial != "stretch")):
             raise ParameterError(
@@ -326,7 +351,8 @@ def _evaluate(setup: _Setup, seg: Segment, grid: Grid, ts: Array, Y: Array
     out = np.empty_like(Y)
     flds = np.empty((len(Y), 4, grid.n))
     setup.ns["evaluate"](np.ascontiguousarray(ts, dtype=float), np.ascontiguousarray(Y),
-                         setup.P, seg.vector(), grid.Q, grid.weights, grid.R0, out, flds)
+                         setup.constants(seg), seg.vector(), grid.Q, grid.weights, grid.R0,
+                         out, flds)
     return out, flds
 
 
@@ -399,9 +425,10 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
     chunk = setup.until / PROGRESS_CHUNKS
     t, y, iw = float(seg.t0), y0.astype(float).copy(), 0
     radau = setup.ns["radau"]
+    P = setup.constants(seg)
     while True:
         t_stop = float(min(seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
-        t, y, status, iw = radau(t, float(seg.t1), t_stop, y, setup.P, segv, grid.Q,
+        t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
                                  grid.weights, grid.R0, mass, setup.rtol, setup.atol, sel, iw,
                                  outs, mem, Jf, Zp, f, counters, MAX_STEPS)
         if setup.progress is not None:
@@ -424,27 +451,28 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
     sel = t_out[(t_out > seg.t0) & (t_out <= seg.t1)]
     counters = np.zeros(5, dtype=np.int64)
     reached = [seg.t0]
+    P = setup.constants(seg)
 
     def fun(t: float, y: Array) -> Array:
         if setup.progress is not None and t > reached[0]:
             reached[0] = t
             setup.progress(float(t), setup.until)
-        return setup.ns["_call"](np.array([t]), y[None].copy(), setup.P, segv, grid.Q,
+        return setup.ns["_call"](np.array([t]), y[None].copy(), P, segv, grid.Q,
                                  grid.weights, grid.R0, counters)[0]
 
     def jac(t: float, y: Array) -> Array:
         jm = np.zeros((n, n))
         Jf = np.zeros((n, 2))
-        setup.ns["fast_jacobian"](t, y.copy(), setup.P, segv, grid.Q, grid.weights, grid.R0,
+        setup.ns["fast_jacobian"](t, y.copy(), P, segv, grid.Q, grid.weights, grid.R0,
                                   Jf, counters)
         jm[:, -2:] = Jf
         return jm
 
     def closed(t: float, y: Array) -> float:
-        return float(y[n - 2] - setup.P[0, K.P_A_CLOSED])
+        return float(y[n - 2] - P[0, K.P_A_CLOSED])
 
     def steady(t: float, y: Array) -> float:
-        return float(K.growth_speed(y, fun(t, y)) - setup.P[0, K.P_SS])
+        return float(K.growth_speed(y, fun(t, y)) - P[0, K.P_SS])
 
     closed.terminal = True  # type: ignore[attr-defined]
     closed.direction = -1  # type: ignore[attr-defined]
@@ -520,7 +548,6 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     ref = setup.reference
     L0 = ref.L0
     v0 = np.pi * L0 * (ref.B0**2 - ref.A0**2)  # G = I at t = 0
-    P = setup.P[0]
     grids: list[dict[str, Any]] = []
     row = 0
     for grid, seg, ts, Y in blocks:
@@ -554,8 +581,9 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
         ser["outer_radius"].append(f4[:, 1, -1])
         ser["axial_stretch"].append(lam)
         ser["thickness"].append(lam * L0)
+        f = setup.constants(seg)[0, K.P_F]
         ser["contraction_stress"].append(
-            P[K.P_F] * h * a if seg.inner == "traction" else np.full(len(ts), np.nan))
+            f * h * a if seg.inner == "traction" else np.full(len(ts), np.nan))
         ser["inner_traction"].append(t_rr[:, 0])
         ser["outer_traction"].append(t_rr[:, -1])
         ser["axial_load"].append(2 * np.pi / lam * grid.integral(g * (t_rr + f4[:, 3])

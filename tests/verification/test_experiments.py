@@ -214,3 +214,72 @@ def test_protocol_round_trips_through_toml(tmp_path):
     res = mw.simulate(mw.parameters(), proto, until=31.0, times=[31.0])
     assert Protocol.from_dict(__import__("json").loads(res.to_xarray().attrs["protocol"])) == (
         proto)
+
+
+# ---------------------------------------------------------------- parameter changes mid-run
+
+
+@pytest.mark.parametrize("name, value", [("k", 0.3), ("f", 0.25), ("m", 0.05)])
+def test_a_change_before_the_parameter_acts_equals_a_run_with_it_throughout(name, value):
+    """Growth and contraction start at t_c = 2 days, so k, m and f do nothing before it:
+    changing one at t_c must give the same run as setting it from the start (a defect in
+    the per-segment constants would break this; the integrators take the same steps)."""
+    p = mw.parameters()
+    changed = mw.simulate(p, Protocol((mw.ParameterChange(p.t_c, {name: value}),)),
+                          times=[10.0, 25.0])
+    whole = mw.simulate(p.with_values(**{name: value}), times=[10.0, 25.0])
+    np.testing.assert_allclose(changed.wound_radius, whole.wound_radius, rtol=1e-12)
+    np.testing.assert_allclose(changed.gamma_r, whole.gamma_r, rtol=1e-12)
+    # and the change acts: the run differs from the unchanged one by far more than rtol
+    base = mw.simulate(p, times=[10.0, 25.0])
+    assert abs(changed.wound_radius[-1] - base.wound_radius[-1]) > 1e-3
+
+
+def test_a_stiffness_change_while_remodelling_reaches_the_closed_form_with_the_new_mu():
+    """Fig 14's protocol: mu changes at the halt; the steady state is Eqs 36-37 with the new
+    mu and the start's T_res (the resting stress is not re-derived)."""
+    p = mw.parameters(remodel="equilibrium")
+    proto = Protocol((mw.Halt(25.0), mw.ParameterChange(25.0, {"mu": 0.22})))
+    res = mw.simulate(p, proto, until=600.0, times=[25.0, 600.0])
+    grid = res.grid(-1)
+    r, lam = res.r[-1], res.axial_stretch[-1]
+    gr, gt, gz = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam,
+                                      res.reference.T_res, 0.22)
+    # as in the closed-form test above: residual rates ~1e-7 by then
+    np.testing.assert_allclose(res.gamma_r[-1], gr, rtol=1e-6)
+    np.testing.assert_allclose(res.gamma_z[-1], gz, rtol=1e-6)
+    assert np.max(np.abs(res.T_rr[-1] - res.reference.T_res)) < 1e-6
+    # the stress right after day 25 is that of mu = 0.22: not the closed form with 0.2
+    gr_old, _, _ = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam,
+                                        res.reference.T_res, 0.2)
+    assert np.max(np.abs(gr_old - gr)) > 1e-3
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: mw.ParameterChange(25.0, {"A": 3.0}), "cannot act"),
+    (lambda: mw.ParameterChange(25.0, {"q": 0.001}), "cannot act"),
+    (lambda: mw.ParameterChange(25.0, {}), "non-empty"),
+    (lambda: mw.ParameterChange(25.0, {"mu": -1.0}), "valid range"),
+    (lambda: mw.ParameterChange(25.0, {"mu": 0.2, "shear_modulus": 0.3}), "twice"),
+    (lambda: mw.ParameterChange(0.0, {"k": 0.3}), "time"),
+])
+def test_bad_parameter_changes_are_refused(make, match):
+    with pytest.raises(mw.ParameterError, match=match):
+        make()
+
+
+@pytest.mark.parametrize("protocol, match", [
+    (Protocol((mw.Halt(20.0), mw.ParameterChange(21.0, {"f": 0.3}))), "f .* would not act"),
+    (Protocol((mw.ParameterChange(5.0, {"eta": 5.0}),)), "no axial spring"),
+    (Protocol((mw.ParameterChange(30.0, {"k": 0.3}),)), "would not act"),
+])
+def test_parameter_changes_that_cannot_act_are_refused(protocol, match):
+    p = mw.parameters(axial="free")
+    with pytest.raises(mw.ParameterError, match=match):
+        mw.simulate(p, protocol, until=25.0, times=[25.0])
+
+
+def test_a_change_round_trips_through_toml(tmp_path):
+    proto = Protocol((mw.Halt(25.0, "paper"), mw.ParameterChange(25.0, {"shear_modulus": 0.22})))
+    assert proto.steps[1].values == {"mu": 0.22}
+    assert Protocol.load(proto.save(tmp_path / "p.toml")) == proto
