@@ -1,0 +1,119 @@
+"""One publication style for every figure (Figs 3-16).
+
+Every plotting function of :mod:`morphowound.figures` draws inside :func:`styled`
+and builds its axes with :func:`new_figure`, so fonts, sizes, line styles, panel
+letters and the heading are the same everywhere. Curves are told apart by line
+style first and colour second, so a figure stays readable in black and white.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "COLORS",
+    "LINESTYLES",
+    "RC",
+    "heading",
+    "legend_outside",
+    "new_figure",
+    "panel_letters",
+    "parameter_set_of",
+    "styled",
+]
+
+#: Line styles in the order curves get them: solid, dashed, dash-dot, dotted, dash-dot-dot.
+LINESTYLES: tuple[Any, ...] = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
+#: Colours in the same order (colour-blind safe: Okabe-Ito).
+COLORS: tuple[str, ...] = ("#000000", "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00")
+
+#: matplotlib settings of the style (applied while a figure is drawn only).
+RC: dict[str, Any] = {
+    "font.family": "DejaVu Sans",
+    "font.size": 8.5,
+    "axes.titlesize": 8.5,
+    "axes.labelsize": 8.5,
+    "legend.fontsize": 7.5,
+    "legend.frameon": False,
+    "xtick.labelsize": 7.5,
+    "ytick.labelsize": 7.5,
+    "xtick.direction": "in",
+    "ytick.direction": "in",
+    "xtick.top": True,
+    "ytick.right": True,
+    "axes.linewidth": 0.7,
+    "lines.linewidth": 1.3,
+    "figure.dpi": 100,
+    "savefig.dpi": 200,
+    "mathtext.fontset": "dejavusans",
+}
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def styled(fn: F) -> F:
+    """Draw ``fn``'s figure with :data:`RC` in force (the global rcParams are untouched)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        import matplotlib as mpl
+
+        with mpl.rc_context(RC):
+            return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 5.2,
+               height: float | None = None, **subplot_kw: Any) -> tuple[Figure, Any]:
+    """A constrained-layout Figure with a grid of axes; width and height in inches.
+
+    Returns ``(fig, axes)``: one Axes for a 1x1 grid, else the array of axes.
+    """
+    from matplotlib.figure import Figure
+
+    if height is None:
+        height = 3.6 if nrows == 1 else 2.6 * nrows
+    fig = Figure(figsize=(width, height), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=True, **subplot_kw)
+    return fig, axes
+
+
+def panel_letters(axes: Iterable[Axes], start: str = "a") -> None:
+    """Put (a), (b), ... in the top-left corner of each axes, in order."""
+    for k, ax in enumerate(axes):
+        ax.text(0.02, 0.98, f"({chr(ord(start) + k)})", transform=ax.transAxes,
+                ha="left", va="top", fontweight="bold")
+
+
+def parameter_set_of(ds: xr.Dataset) -> str:
+    """The name of the parameter set a dataset was made with (its ``parameters`` attribute)."""
+    if ds.attrs.get("parameter_set"):
+        return str(ds.attrs["parameter_set"])
+    try:
+        return str(json.loads(ds.attrs["parameters"]).get("name") or "custom")
+    except (KeyError, TypeError, ValueError):
+        return "custom"
+
+
+def heading(fig: Figure, ds: xr.Dataset, extra: str = "") -> None:
+    """The one heading of every figure: ``Fig N: title (parameter set; extra)``."""
+    number = str(ds.attrs.get("figure", "")).removeprefix("Bowden2016 ")
+    title = ds.attrs.get("title", "")
+    details = "; ".join(x for x in (f"set {parameter_set_of(ds)}", extra) if x)
+    fig.suptitle(f"{number}: {title} ({details})", fontsize=8.5)
+
+
+def legend_outside(ax: Axes, handles: Sequence[Any] | None = None, **kw: Any) -> None:
+    """A legend below the axes (for panels whose curves fill the plot area)."""
+    if handles is not None:
+        kw["handles"] = handles
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3, **kw)
