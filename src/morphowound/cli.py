@@ -183,7 +183,8 @@ def _protocol_path(out: str) -> Path:
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
-         changes: Sequence[str], protocol_file: str | None, out: str | None, plot: str | None, as_json: bool,
+         changes: Sequence[str], protocol_file: str | None, out: str | None,
+         plot: str | None, as_json: bool,
          rtol: float | None, nodes: int | None, resolution: str) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
@@ -246,7 +247,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
 
 def _save(fig: Any, path: str) -> None:
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=Path(path).suffix[1:] or "png"))
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=Path(path).suffix[1:] or "png"))
 
 
 def _num(v: Any) -> float | None:
@@ -369,30 +370,75 @@ def plot(path: str, out: str | None, times: str) -> None:
 
 @main.command()
 @click.argument("number", type=int)
-@click.option("--out", required=True, type=click.Path(dir_okay=False), help="PNG file to write.")
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Image file to write (.png, .pdf or .svg).")
+@click.option("--data", type=click.Path(dir_okay=False), default=None,
+              help="Also write the figure's data to this NetCDF file.")
 @params_option
 @set_option
 @_guard
-def figure(number: int, out: str, params_file: str | None, sets: Sequence[str]) -> None:
-    """Reproduce figure NUMBER of the paper (3-8 static analyses; 9, 10 a healing run)."""
-    p = _params(params_file, sets)
-    if number in (9, 10):
-        from .figures.healing import plot_fields, plot_healing_curve
-        from .simulation import simulate
+def figure(number: int, out: str, data: str | None, params_file: str | None,
+           sets: Sequence[str]) -> None:
+    """Reproduce figure NUMBER of the paper (3-16).
 
-        ds = simulate(p).to_xarray()
-        fig = plot_healing_curve(ds) if number == 9 else plot_fields(ds)
-    else:
-        from .figures import STATIC_FIGURES, make_figure
+    Without --params/--set each figure uses the paper's parameter set for it
+    (bowden2016_equal_rates for Figs 9-12, bowden2016 otherwise).
+    """
+    from .figures.catalog import FIGURES, FORMATS, figure_data
 
-        if number not in STATIC_FIGURES:
-            raise ParameterError(
-                f"figure {number} is not available; valid: "
-                f"{', '.join(str(k) for k in sorted([*STATIC_FIGURES, 9, 10]))}"
-            )
-        fig = make_figure(number, p)
+    fmt = Path(out).suffix[1:].lower()
+    if fmt not in FORMATS:
+        raise ParameterError(f"--out {out}: the file must end in one of "
+                             f"{', '.join('.' + f for f in FORMATS)}")
+    if number not in FIGURES:
+        raise ParameterError(f"figure {number} is not available; valid: "
+                             f"{', '.join(map(str, FIGURES))}")
+    p = _params(params_file, sets) if (params_file or sets) else None
+    ds = figure_data(number, p)
+    fig = FIGURES[number].plot(ds)
     _save(fig, out)
     click.echo(f"wrote {out}")
+    if data:
+        atomic_write(data, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+        click.echo(f"wrote {data}")
+
+
+@main.command()
+@click.option("--out", required=True, type=click.Path(file_okay=False),
+              help="Directory to write figNN.<format>, figNN.nc and index.md to.")
+@click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
+              show_default=True, help="Image format.")
+@click.option("--only", default=None, metavar="N1,N2,...",
+              help="Only these figures (default: 3-16).")
+@click.option("--quick", is_flag=True,
+              help="Low-resolution versions (fewer points and parameters): a smoke test.")
+@_guard
+def figures(out: str, fmt: str, only: str | None, quick: bool) -> None:
+    """Regenerate the paper's Figs 3-16 with their data and an index (index.md).
+
+    Each figure uses the paper's parameter set for it; `morphowound figure N` makes
+    one alone. Takes about 10 s on two cores.
+    """
+    import time
+
+    from .figures.catalog import FIGURES, make_all
+
+    numbers = None
+    if only is not None:
+        try:
+            numbers = [int(x) for x in only.split(",") if x.strip()]
+        except ValueError:
+            raise ParameterError(f"--only expects figure numbers like 9,10,11, got {only!r}"
+                                 ) from None
+    total = len(numbers) if numbers is not None else len(FIGURES)
+    start = time.perf_counter()
+    bar: Any
+    with click.progressbar(length=total, label="figures", file=sys.stderr,
+                           item_show_func=lambda n: f"Fig {n}" if n else "") as bar:
+        paths = make_all(out, fmt=fmt, numbers=numbers, quick=quick,
+                         progress=lambda done, _total, n: bar.update(1, n))
+    click.echo(f"wrote {len(paths)} files to {out} in {time.perf_counter() - start:.1f} s "
+               f"(index: {Path(out) / 'index.md'})")
 
 
 if __name__ == "__main__":  # pragma: no cover

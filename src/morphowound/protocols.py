@@ -480,8 +480,8 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
         segments.append(Segment(
             t0, t1, contraction=(h0_ - slope * t0, slope), axial=axial, load=load,
             growth=mid > params.growth_onset_time, cut=cut, values=values_at(mid)))
-    for c in changes:
-        _check_change_acts(params, c, [s for s in segments if s.t0 >= c.time])
+    for change in changes:
+        _check_change_acts(params, change, [s for s in segments if s.t0 >= change.time])
     return segments
 
 

@@ -152,7 +152,7 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
                   None if builtin_material else material, None if builtin_law else law)
 
 
-def _check_times(times: Sequence[float] | None, until: float) -> Array:
+def _check_times(times: Sequence[float] | Array | None, until: float) -> Array:
     if isinstance(until, bool) or not isinstance(until, (int, float)) or not (
             math.isfinite(until) and until > 0):
         raise ParameterError(f"until = {until!r} day must be a finite time > 0")
@@ -172,7 +172,7 @@ def simulate(
     protocol: Protocol | None = None,
     *,
     until: float = 25.0,
-    times: Sequence[float] | None = None,
+    times: Sequence[float] | Array | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-8,
     nodes: int = DEFAULT_NODES,

@@ -243,8 +243,8 @@ def test_a_stiffness_change_while_remodelling_reaches_the_closed_form_with_the_n
     res = mw.simulate(p, proto, until=600.0, times=[25.0, 600.0])
     grid = res.grid(-1)
     r, lam = res.r[-1], res.axial_stretch[-1]
-    gr, gt, gz = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam,
-                                      res.reference.T_res, 0.22)
+    gr, _, gz = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam,
+                                     res.reference.T_res, 0.22)
     # as in the closed-form test above: residual rates ~1e-7 by then
     np.testing.assert_allclose(res.gamma_r[-1], gr, rtol=1e-6)
     np.testing.assert_allclose(res.gamma_z[-1], gz, rtol=1e-6)

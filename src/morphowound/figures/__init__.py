@@ -1,30 +1,16 @@
-"""Reproductions of the paper's figures as matplotlib Figures.
+"""Reproductions of the paper's figures (Figs 3-16) as matplotlib Figures.
 
-``make_figure(number, params)`` computes and plots figure ``number``;
-:data:`STATIC_FIGURES` holds the static figures of Sec 2 (Figs 3-8) as
-``{number: (compute, plot)}``.
+:data:`FIGURES` maps a paper figure number to its analysis, its plot, caption and
+parameter set; :func:`make_figure` computes and draws one, :func:`figure_data`
+gives its Dataset, and :func:`make_all` writes every figure with its data and an
+index (``morphowound figures --out DIR``). The style is :mod:`.style`.
+
+>>> from morphowound.figures import make_figure
+>>> make_figure(14).savefig("fig14.png")      # doctest: +SKIP
 """
 
 from __future__ import annotations
 
-from .static import (
-    STATIC_FIGURES,
-    make_figure,
-    plot_contraction_alone_profiles,
-    plot_contraction_alone_stress,
-    plot_homogeneous_growth_map,
-    plot_homogeneous_growth_profiles,
-    plot_residual_stress_vs_domain,
-    plot_residual_stress_vs_modulus,
-)
+from .catalog import FIGURES, FigureSpec, figure_data, make_all, make_figure
 
-__all__ = [
-    "STATIC_FIGURES",
-    "make_figure",
-    "plot_contraction_alone_profiles",
-    "plot_contraction_alone_stress",
-    "plot_homogeneous_growth_map",
-    "plot_homogeneous_growth_profiles",
-    "plot_residual_stress_vs_domain",
-    "plot_residual_stress_vs_modulus",
-]
+__all__ = ["FIGURES", "FigureSpec", "figure_data", "make_all", "make_figure"]

@@ -24,6 +24,7 @@ __all__ = [
     "RC",
     "heading",
     "legend_outside",
+    "log_radius_axis",
     "new_figure",
     "panel_letters",
     "parameter_set_of",
@@ -66,7 +67,7 @@ def styled(fn: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         import matplotlib as mpl
 
-        with mpl.rc_context(RC):
+        with mpl.rc_context(RC):  # type: ignore[arg-type]
             return fn(*args, **kwargs)
 
     return wrapper  # type: ignore[return-value]
@@ -90,8 +91,20 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 5.2,
 def panel_letters(axes: Iterable[Axes], start: str = "a") -> None:
     """Put (a), (b), ... in the top-left corner of each axes, in order."""
     for k, ax in enumerate(axes):
-        ax.text(0.02, 0.98, f"({chr(ord(start) + k)})", transform=ax.transAxes,
-                ha="left", va="top", fontweight="bold")
+        ax.text(-0.02, 1.015, f"({chr(ord(start) + k)})", transform=ax.transAxes,
+                ha="right", va="bottom", fontweight="bold")
+
+
+def log_radius_axis(ax: Axes, low: float, high: float) -> None:
+    """A logarithmic R0 axis [mm] (detail at the wound edge) with plain-number ticks."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    ax.set_xscale("log")
+    ax.set_xlim(low, high)
+    ticks = [t for t in (1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50) if low <= t <= high]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
 
 
 def parameter_set_of(ds: xr.Dataset) -> str:
@@ -109,7 +122,7 @@ def heading(fig: Figure, ds: xr.Dataset, extra: str = "") -> None:
     number = str(ds.attrs.get("figure", "")).removeprefix("Bowden2016 ")
     title = ds.attrs.get("title", "")
     details = "; ".join(x for x in (f"set {parameter_set_of(ds)}", extra) if x)
-    fig.suptitle(f"{number}: {title} ({details})", fontsize=8.5)
+    fig.suptitle(f"{number}: {title}\n({details})", fontsize=8.5)
 
 
 def legend_outside(ax: Axes, handles: Sequence[Any] | None = None, **kw: Any) -> None:
