@@ -247,7 +247,8 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
 
 def _save(fig: Any, path: str) -> None:
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format=Path(path).suffix[1:] or "png"))
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=Path(path).suffix[1:] or "png",
+                                               dpi=200))
 
 
 def _num(v: Any) -> float | None:
@@ -412,8 +413,10 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
               help="Only these figures (default: 3-16).")
 @click.option("--quick", is_flag=True,
               help="Low-resolution versions (fewer points and parameters): a smoke test.")
+@click.option("--dpi", type=float, default=200.0, show_default=True,
+              help="Resolution of PNG images [dots per inch].")
 @_guard
-def figures(out: str, fmt: str, only: str | None, quick: bool) -> None:
+def figures(out: str, fmt: str, only: str | None, quick: bool, dpi: float) -> None:
     """Regenerate the paper's Figs 3-16 with their data and an index (index.md).
 
     Each figure uses the paper's parameter set for it; `morphowound figure N` makes
@@ -435,7 +438,7 @@ def figures(out: str, fmt: str, only: str | None, quick: bool) -> None:
     bar: Any
     with click.progressbar(length=total, label="figures", file=sys.stderr,
                            item_show_func=lambda n: f"Fig {n}" if n else "") as bar:
-        paths = make_all(out, fmt=fmt, numbers=numbers, quick=quick,
+        paths = make_all(out, fmt=fmt, numbers=numbers, quick=quick, dpi=dpi,
                          progress=lambda done, _total, n: bar.update(1, n))
     click.echo(f"wrote {len(paths)} files to {out} in {time.perf_counter() - start:.1f} s "
                f"(index: {Path(out) / 'index.md'})")

@@ -71,7 +71,7 @@ def test_heal_table_summary(runner):
 
 
 def test_every_command_has_help(runner):
-    for cmd in ([], ["reference"], ["heal"], ["plot"], ["figure"], ["params"]):
+    for cmd in ([], ["reference"], ["heal"], ["plot"], ["figure"], ["figures"], ["params"]):
         out = runner.invoke(main, [*cmd, "--help"])
         assert out.exit_code == 0 and "Usage" in out.output
 
@@ -264,3 +264,49 @@ def test_heal_help_documents_the_protocol_options(runner):
     for word in ("--halt-at", "--load N@T1:T2", "--cut R@T", "--reheal", "--protocol",
                  "[N]", "[mm]", "[day]", "remodel=paper|equilibrium"):
         assert word in out.output
+
+
+def test_change_option_adds_a_parameter_change_step_that_acts(runner):
+    base = ["heal", "--halt-at", "25", "--until", "300", "--times", "25", "--json",
+            "--set", "steady_state_threshold=2e-4"]
+    plain, stiffer = _json(runner.invoke(main, base)), _json(runner.invoke(
+        main, [*base, "--change", "mu=0.22@25"]))
+    assert {"type": "change", "time": 25.0, "values": {"mu": 0.22}} in stiffer["protocol"]["step"]
+    # Fig 14: a stiffer tissue remodels faster (docs/validation.md: 126.6 against 135.0 days)
+    assert stiffer["steady_state_time"] < plain["steady_state_time"] - 5
+    bad = runner.invoke(main, ["heal", "--change", "A=3@20"])
+    assert bad.exit_code == 2 and "cannot act" in bad.output
+    garbled = runner.invoke(main, ["heal", "--change", "mu0.3"])
+    assert garbled.exit_code == 2 and "NAME=VALUE@T" in garbled.output
+
+
+def test_figures_command_writes_every_figure_its_data_and_an_index(tmp_path):
+    """As a new user runs it (a real process): the smoke test of every figure, quick."""
+    out = tmp_path / "figs"
+    done = subprocess.run([sys.executable, "-m", "morphowound", "figures", "--out", str(out),
+                           "--quick", "--dpi", "40"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    for n in range(3, 17):
+        assert (out / f"fig{n:02d}.png").stat().st_size > 0
+        assert (out / f"fig{n:02d}.nc").stat().st_size > 0
+    index = (out / "index.md").read_text()
+    for n in range(3, 17):
+        assert f"## Fig {n}\n" in index and f"morphowound figure {n} --out fig{n:02d}.png" in index
+    assert "bowden2016_equal_rates" in index and not list(out.glob(".*"))
+
+
+def test_figure_command_writes_image_and_data_and_refuses_bad_input(runner, tmp_path):
+    import xarray as xr
+
+    png, nc = tmp_path / "f.png", tmp_path / "f.nc"
+    out = runner.invoke(main, ["figure", "16", "--out", str(png), "--data", str(nc)])
+    assert out.exit_code == 0, out.output
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        assert float(ds.volume_added_ratio.sel(N_z=10.0)) > 2.5  # docs/validation.md: 2.65
+    for args, words in ((["figure", "2", "--out", str(png)], ["2", "3, 4"]),
+                        (["figure", "9", "--out", str(tmp_path / "f.xyz")], [".png", ".pdf"]),
+                        (["figures", "--out", str(tmp_path), "--only", "9,x"], ["--only"]),
+                        (["figures", "--out", str(tmp_path), "--only", "99"], ["99"])):
+        bad = runner.invoke(main, args)
+        assert bad.exit_code == 2, (args, bad.output)
+        assert all(w in bad.output for w in words) and "Traceback" not in bad.output

@@ -188,3 +188,17 @@ def test_fig16_pressure_therapy():
     assert float(abs(a / a.sel(N_z=0.0) - 1).max()) < 3e-3
     mid = ds.thickness.sel(time=15.0)
     assert mid.sel(N_z=10.0) > mid.sel(N_z=0.0) > mid.sel(N_z=-10.0)
+
+
+@pytest.mark.slow
+def test_fig10_day25_axial_edge_stress_agrees_with_the_papers_own_method():
+    """The tensile day-25 T_zz is not an artefact of our discretisation: the port of the
+    paper's method (solve_bvp + forward Euler, dt = 0.05 day, first order: VALIDATION.md
+    finds it 2e-4 mm off in a(25)) gives it too, to 1e-4 MPa."""
+    from morphowound.paper_method import simulate_paper
+
+    p = mw.parameters("bowden2016_equal_rates")
+    ours = mw.simulate(p, times=[14.0, 25.0]).T_zz[:, 0]
+    paper = np.asarray(simulate_paper(p, times=[14.0, 25.0]).T_zz)[:, 0]
+    np.testing.assert_allclose(paper, ours, atol=1e-4)
+    assert paper[1] > 0 > paper[0]

@@ -146,21 +146,24 @@ def _write_dataset(ds: xr.Dataset, path: Path) -> None:
     atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
 
-def _write_figure(fig: Figure, path: Path, fmt: str) -> None:
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt))
+def _write_figure(fig: Figure, path: Path, fmt: str, dpi: float) -> None:
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))
 
 
 def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None = None,
-             quick: bool = False,
+             quick: bool = False, dpi: float = 200.0,
              progress: Callable[[int, int, int], None] | None = None) -> list[Path]:
     """Write figures ``numbers`` (default all) to ``out``: ``figNN.<fmt>``, ``figNN.nc`` and
-    ``index.md``. ``progress(done, total, number)`` is called after each figure.
+    ``index.md``; ``dpi`` [dots per inch] of raster images. ``progress(done, total,
+    number)`` is called after each figure.
 
     Returns the paths written. Each file is written atomically; if a figure fails the
     ones before it stay written and the error names the figure.
     """
     if fmt not in FORMATS:
         raise ParameterError(f"format = {fmt!r}; choose one of {', '.join(FORMATS)}")
+    if isinstance(dpi, bool) or not isinstance(dpi, (int, float)) or not 10 <= dpi <= 2000:
+        raise ParameterError(f"dpi = {dpi!r} must be a number in [10, 2000]")
     todo = list(FIGURES) if numbers is None else [_spec(n).number for n in numbers]
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
@@ -175,7 +178,7 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         except Exception as exc:
             raise type(exc)(f"Fig {n}: {exc}") from exc
         image, data = root / f"fig{n:02d}.{fmt}", root / f"fig{n:02d}.nc"
-        _write_figure(fig, image, fmt)
+        _write_figure(fig, image, fmt, dpi)
         _write_dataset(ds, data)
         written += [image, data]
         rows.append((spec, str(ds.attrs.get("parameter_set", spec.parameter_set)),
