@@ -382,10 +382,11 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
            sets: Sequence[str]) -> None:
     """Reproduce figure NUMBER of the paper (3-16).
 
-    Without --params/--set each figure uses the paper's parameter set for it
-    (bowden2016_equal_rates for Figs 9-12, bowden2016 otherwise).
+    Each figure starts from the paper's parameters for it (bowden2016_equal_rates for
+    Figs 9-12, bowden2016 otherwise; Fig 16 heals load free); --set overrides them and
+    --params replaces them.
     """
-    from .figures.catalog import FIGURES, FORMATS, figure_data
+    from .figures.catalog import FIGURES, FORMATS, figure_data, paper_parameters
 
     fmt = Path(out).suffix[1:].lower()
     if fmt not in FORMATS:
@@ -394,7 +395,10 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
     if number not in FIGURES:
         raise ParameterError(f"figure {number} is not available; valid: "
                              f"{', '.join(map(str, FIGURES))}")
-    p = _params(params_file, sets) if (params_file or sets) else None
+    p = None
+    if params_file or sets:
+        base = load_parameters(params_file) if params_file else paper_parameters(number)
+        p = base.with_values(**dict(parse_assignment(s) for s in sets))
     ds = figure_data(number, p)
     fig = FIGURES[number].plot(ds)
     _save(fig, out)

@@ -310,3 +310,17 @@ def test_figure_command_writes_image_and_data_and_refuses_bad_input(runner, tmp_
         bad = runner.invoke(main, args)
         assert bad.exit_code == 2, (args, bad.output)
         assert all(w in bad.output for w in words) and "Traceback" not in bad.output
+
+
+def test_figure_set_overrides_start_from_the_papers_parameters_for_it(runner, tmp_path):
+    import xarray as xr
+
+    nc = tmp_path / "f9.nc"
+    out = runner.invoke(main, ["figure", "9", "--set", "mu=0.3", "--out", str(tmp_path / "f.png"),
+                               "--data", str(nc)])
+    assert out.exit_code == 0, out.output
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        assert ds.attrs["parameter_set"] == "bowden2016_equal_rates, mu = 0.3"
+        a25 = float(ds.wound_radius.sel(time=25.0))
+    expected = mw.simulate(mw.parameters("bowden2016_equal_rates", mu=0.3), times=[25.0])
+    assert a25 == pytest.approx(float(expected.wound_radius[-1]), rel=1e-12)

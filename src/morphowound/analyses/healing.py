@@ -36,16 +36,18 @@ import numpy as np
 import xarray as xr
 
 from ..errors import ParameterError, SolverError
-from ..parameters import Parameters, parameters
+from ..parameters import Parameters, describe_set, parameters
 from ..protocols import AxialCondition, Cut, Halt, Protocol
 from .static import _provenance, _var
 from .studies import one_at_a_time
 
 __all__ = [
     "EQUAL_RATES",
+    "PAPER_PARAMETERS",
     "RADIAL_BIAS",
     "healing_curve",
     "healing_fields",
+    "paper_parameters",
     "pressure_therapy",
     "remodelling",
     "remodelling_time_sensitivity",
@@ -57,13 +59,29 @@ __all__ = [
 #: The parameter sets of the paper's figures (module docstring).
 EQUAL_RATES = "bowden2016_equal_rates"
 RADIAL_BIAS = "bowden2016"
+#: Figure number -> (parameter set, options) of the paper's runs for it. Fig 16 heals
+#: load free so that its control is N_z = 0 throughout (docs/protocols.md).
+PAPER_PARAMETERS: dict[int, tuple[str, dict[str, Any]]] = {
+    9: (EQUAL_RATES, {}), 10: (EQUAL_RATES, {}), 11: (EQUAL_RATES, {}), 12: (EQUAL_RATES, {}),
+    13: (RADIAL_BIAS, {}), 14: (RADIAL_BIAS, {}), 15: (RADIAL_BIAS, {}),
+    16: (RADIAL_BIAS, {"axial": "free"}),
+}
+
+
+def paper_parameters(figure: int) -> Parameters:
+    """The parameters the paper used for ``figure`` (9-16)."""
+    if figure not in PAPER_PARAMETERS:
+        raise ParameterError(f"figure = {figure!r}: the runs of Sec 3 are Figs 9-16")
+    name, options = PAPER_PARAMETERS[figure]
+    p = parameters(name, **options)
+    return p
 
 Progress = Callable[[int, int], None] | None
 
 
-def _set(params: Parameters | None, default: str) -> Parameters:
+def _set(params: Parameters | None, figure: int) -> Parameters:
     if params is None:
-        return parameters(default)
+        return paper_parameters(figure)
     if not isinstance(params, Parameters):
         raise ParameterError(f"params = {params!r} must be a Parameters object or None")
     return params
@@ -83,6 +101,7 @@ def _times(until: float, step: float, fine: Sequence[tuple[float, float, float]]
 def _attrs(params: Parameters, figure: int, title: str, **extra: object) -> dict[str, object]:
     attrs = _provenance(params, figure, title, **extra)
     attrs["history"] = str(attrs["history"]).replace("analyses.static", "analyses.healing")
+    attrs["parameter_set"] = describe_set(params)
     return attrs
 
 
@@ -108,7 +127,7 @@ def healing_curve(params: Parameters | None = None, *, until: float = 25.0,
     """
     from ..simulation import simulate
 
-    p = _set(params, EQUAL_RATES)
+    p = _set(params, 9)
     t = _times(until, output_step, [(0.0, min(p.t_c, until), min(0.01, output_step))])
     res = simulate(p, until=until, times=t)
     ds = _run_dataset(res)[["wound_radius", "thickness", "tissue_volume"]]
@@ -127,7 +146,7 @@ def healing_fields(params: Parameters | None = None, *,
     against R0 [mm] at ``days`` [day] (node 0 is the wound edge)."""
     from ..simulation import simulate
 
-    p = _set(params, EQUAL_RATES)
+    p = _set(params, 10)
     days = sorted(float(d) for d in days)
     if not days or days[0] <= 0:
         raise ParameterError(f"days = {days} must be positive times [day]")
@@ -148,7 +167,7 @@ def wound_radius_sensitivity(params: Parameters | None = None, *,
                              progress: Progress = None) -> xr.Dataset:
     """Fig 11: a(until) [mm] with each of ``names`` changed by -+``fraction``, one at a time
     (for the whole run, the reference state included)."""
-    p = _set(params, EQUAL_RATES)
+    p = _set(params, 11)
     ds = one_at_a_time(p, names, (-fraction, fraction), outputs=["wound_radius"],
                        until=until, times=[until], executor=executor, progress=progress)
     ds.attrs.update(_attrs(p, 11, f"wound radius at day {until:g} under one-at-a-time changes"))
@@ -161,7 +180,7 @@ def volume_change_sensitivity(params: Parameters | None = None, *,
                               progress: Progress = None) -> xr.Dataset:
     """Fig 12: net volume change V(until) - V(0) [mm^3] with each growth rate changed
     by -+``fraction``, one at a time."""
-    p = _set(params, EQUAL_RATES)
+    p = _set(params, 12)
     ds = one_at_a_time(p, names, (-fraction, fraction),
                        outputs=["net_volume_change", "wound_radius"], until=until,
                        times=[until], executor=executor, progress=progress)
@@ -187,7 +206,7 @@ def remodelling(params: Parameters | None = None, *, halt: float = 25.0,
     """
     from ..simulation import simulate
 
-    p = _set(params, RADIAL_BIAS)
+    p = _set(params, 13)
     step = Halt(halt, cast(Any, mode))  # the mode is checked by Halt
     shown = [d + 1e-6 if d == halt else float(d) for d in profile_days]
     t = np.union1d(_times(until, output_step), [*shown, halt])
@@ -218,7 +237,7 @@ def remodelling_time_sensitivity(params: Parameters | None = None, *,
     |d gamma_i/dt| below the option ``steady_state_threshold``), with each of ``names``
     changed by -+``fraction`` from the halt on (the first ``halt`` days unchanged, as
     in the paper), for each remodelling mode (dimension ``mode``)."""
-    p = _set(params, RADIAL_BIAS)
+    p = _set(params, 14)
     parts = []
     for k, mode in enumerate(modes):
         def bar(done: int, total: int, k: int = k) -> None:
@@ -257,7 +276,7 @@ def rewounding(params: Parameters | None = None, *,
     """
     from ..simulation import simulate
 
-    p = _set(params, RADIAL_BIAS)
+    p = _set(params, 15)
     t = _times(until, output_step, [(cut_time, min(cut_time + 1.0, until), 0.01)])
     curves, labels, before = [], [], []
     for case in cases:
@@ -295,16 +314,14 @@ def pressure_therapy(params: Parameters | None = None, *,
                      output_step: float = 0.1) -> xr.Dataset:
     """Fig 16: a prescribed axial load N_z [N] on days [start, end) (+10 N negative-pressure
     therapy, 0 the control, -10 N a pressure bandage) on a tissue that heals load free
-    (option ``axial = free`` unless ``params`` says otherwise).
+    (option ``axial = free``: :data:`PAPER_PARAMETERS`).
 
     Holds a(t) [mm], tissue volume [mm^3] and thickness l(t) [mm] per load, and the
     volume added during the treatment relative to the control's.
     """
     from ..simulation import simulate
 
-    p = _set(params, RADIAL_BIAS)
-    if params is None:
-        p = p.with_values(axial="free")
+    p = _set(params, 16)
     t = np.union1d(_times(until, output_step), [start, end])
     out: dict[str, list[np.ndarray]] = {"wound_radius": [], "tissue_volume": [],
                                         "thickness": []}
@@ -330,6 +347,4 @@ def pressure_therapy(params: Parameters | None = None, *,
                                         "volume added during the treatment / the control's")
     ds.attrs.update(_attrs(p, 16, "axial load on the healing dermis", treatment_start_day=start,
                            treatment_end_day=end))
-    if params is None:
-        ds.attrs["parameter_set"] = f"{RADIAL_BIAS}, axial = free"
     return ds

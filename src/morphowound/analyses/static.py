@@ -36,7 +36,7 @@ from ..errors import ParameterError, SolverError
 from ..grid import Grid
 from ..materials import StrainEnergy, material_from_parameters
 from ..mechanics import Stress, axial_load, quasi_static_stress
-from ..parameters import Parameters, parameters
+from ..parameters import Parameters, describe_set, parameters
 from ..reference_state import solve_reference_state
 
 __all__ = [
@@ -119,7 +119,7 @@ def _provenance(params: Parameters, figure: int, title: str, **extra: object) ->
         "figure": f"Bowden2016 Fig {figure}",
         "source": CITATION,
         "references": "Bowden2016",
-        "parameter_set": params.name,
+        "parameter_set": describe_set(params),
         "parameters": json.dumps(params.to_dict(), sort_keys=True),
         "material": str(params.material),
         "morphowound_version": __version__,

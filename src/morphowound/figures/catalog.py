@@ -21,7 +21,7 @@ from .._io import atomic_write
 from ..analyses import healing as dyn
 from ..analyses import static as st
 from ..errors import ParameterError
-from ..parameters import Parameters
+from ..parameters import Parameters, load_parameters
 from . import healing as hp
 from . import static as sp
 
@@ -29,7 +29,8 @@ if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.figure import Figure
 
-__all__ = ["FIGURES", "FigureSpec", "figure_data", "make_all", "make_figure"]
+__all__ = ["FIGURES", "FigureSpec", "figure_data", "make_all", "make_figure",
+           "paper_parameters"]
 
 FORMATS = ("png", "pdf", "svg")
 
@@ -111,8 +112,9 @@ FIGURES: dict[int, FigureSpec] = {s.number: s for s in (
                "is not.", _RB, {"output_step": 0.5}),
     FigureSpec(16, dyn.pressure_therapy, hp.plot_pressure_therapy,
                "An axial load on days 5-20 (+10 N negative-pressure therapy, 0 N control, "
-               "-10 N a pressure bandage): the wound radius hardly moves, the tissue volume "
-               "and thickness do.", _RB, {"output_step": 1.0}),
+               "-10 N a pressure bandage) on a tissue healing load free: the wound radius "
+               "hardly moves, the tissue volume and thickness do.", _RB,
+               {"output_step": 1.0}),
 )}
 
 
@@ -122,6 +124,14 @@ def _spec(number: int) -> FigureSpec:
             f"figure number = {number!r} is not a figure of the paper we reproduce; valid: "
             f"{', '.join(map(str, FIGURES))}")
     return FIGURES[number]
+
+
+def paper_parameters(number: int) -> Parameters:
+    """The parameters of the paper's figure ``number`` (its set and options)."""
+    spec = _spec(number)
+    if number in dyn.PAPER_PARAMETERS:
+        return dyn.paper_parameters(number)
+    return load_parameters(spec.parameter_set)
 
 
 def figure_data(number: int, params: Parameters | None = None, *, quick: bool = False,

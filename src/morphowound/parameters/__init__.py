@@ -28,6 +28,7 @@ __all__ = [
     "ParameterInfo",
     "Parameters",
     "available_parameter_sets",
+    "describe_set",
     "load_parameters",
     "parameters",
     "parse_assignment",
@@ -104,3 +105,20 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     with contextlib.suppress(ValueError):
         value = float(raw)
     return key, value
+
+
+def describe_set(params: Parameters) -> str:
+    """The set's name, or its base set and what differs, e.g. ``bowden2016, axial = free``."""
+    name = params.name
+    base_name = name.split("+overrides")[0]
+    if name == base_name:
+        return name
+    try:
+        base = load_parameters(base_name)
+    except (ParameterError, OSError):
+        return name
+    new, old = params.to_dict(), base.to_dict()
+    diffs = [f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+             for part in ("values", "options") for k, v in new[part].items()
+             if old[part].get(k) != v]
+    return ", ".join([base_name, *diffs])
