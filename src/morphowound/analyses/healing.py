@@ -128,6 +128,9 @@ def healing_curve(params: Parameters | None = None, *, until: float = 25.0,
     from ..simulation import simulate
 
     p = _set(params, 9)
+    if not until > p.t_c:
+        raise ParameterError(f"until = {until!r} day must exceed t_c = {p.t_c:g} day: the "
+                             "healing curve runs past the plateau")
     t = _times(until, output_step, [(0.0, min(p.t_c, until), min(0.01, output_step))])
     res = simulate(p, until=until, times=t)
     ds = _run_dataset(res)[["wound_radius", "thickness", "tissue_volume"]]

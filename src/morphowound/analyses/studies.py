@@ -53,14 +53,18 @@ class RunSummary:
     message: str
 
 
-def summarise(result: Result, outputs: Sequence[str]) -> dict[str, float]:
-    """Reduce a run to scalars: a series name gives its value at the last output time
-    (NaN if the run stopped early); ``steady_state_time`` gives that time [day]."""
+def summarise(result: Result, outputs: Sequence[str], at: float | None = None
+              ) -> dict[str, float]:
+    """Reduce a run to scalars: a series name gives its value at the output time ``at``
+    [day] (default: the last output time the run asked for, ``result.times[-1]`` if it got
+    there), NaN if the run did not reach it (it failed, closed or stopped at steady
+    state before); ``steady_state_time`` gives that time [day] (NaN if not reached)."""
     out: dict[str, float] = {}
+    reached = result.times.size > 0 and (at is None or result.times[-1] == at)
     for name in outputs:
         if name == "steady_state_time":
             out[name] = float(result.steady_state_time)
-        elif not result.success or result.times.size == 0:
+        elif not result.success or not reached:
             out[name] = math.nan
         else:
             out[name] = float(result.series[name][-1])
@@ -92,7 +96,9 @@ def _run_one(task: tuple[Run, tuple[str, ...], dict[str, Any]]) -> RunSummary:
         result = simulate(run.params, run.protocol, throw=False, **options)
     except MorphowoundError as exc:  # refused before it ran (e.g. a cut outside the tissue)
         return RunSummary(dict.fromkeys(outputs, math.nan), "failed", str(exc))
-    return RunSummary(summarise(result, outputs), result.status.value, result.message)
+    times = options.get("times")
+    at = float(times[-1]) if times is not None and len(times) else float(options["until"])
+    return RunSummary(summarise(result, outputs, at), result.status.value, result.message)
 
 
 def simulate_each(
@@ -128,6 +134,9 @@ def simulate_each(
         In the order of ``runs``; a failed run has NaN values and its message.
     """
     outputs = _check_outputs(outputs)
+    if "throw" in simulate_options or "progress" in simulate_options:
+        raise ParameterError("simulate_each runs every sample to its end: throw and a per-run "
+                             "progress are not options here (a failed run gives NaN outputs)")
     options = dict(simulate_options, until=until, times=times)
     tasks = [(r if isinstance(r, Run) else Run(r), outputs, options) for r in runs]
     for i, (r, _, _) in enumerate(tasks):
@@ -217,14 +226,18 @@ def one_at_a_time(
         ds[name] = (("parameter", "fraction"), grid, {"units": units, "long_name": long})
         ds[f"{name}_base"] = ((), summaries[0].values[name],
                               {"units": units, "long_name": f"{long}, base parameters"})
+    ds = ds.assign_coords(parameter_unit=("parameter", [_BY_SYMBOL[s].unit for s in symbols],
+                                          {"units": "1", "long_name": "unit of the parameter"}))
     ds["value"] = (("parameter", "fraction"), values,
-                   {"units": "(of the parameter)", "long_name": "varied parameter value"})
+                   {"units": "that of each parameter (parameter_unit)",
+                    "long_name": "varied parameter value"})
     ds["status"] = (("parameter", "fraction"),
                     np.array([s.status for s in summaries[1:]]).reshape(shape),
                     {"long_name": "how each run ended", "units": "1"})
     ds["base_value"] = ("parameter", [float(base[s]) for s in symbols],
-                        {"units": "(of the parameter)", "long_name": "base parameter value"})
-    failed = [(symbols[k // fr.size], fr[k % fr.size], s.message)
+                        {"units": "that of each parameter (parameter_unit)",
+                         "long_name": "base parameter value"})
+    failed = [(symbols[k // fr.size], float(fr[k % fr.size]), s.message)
               for k, s in enumerate(summaries[1:]) if s.status == "failed"]
     ds.attrs.update(base_status=summaries[0].status, base_message=summaries[0].message,
                     change_at_day=math.nan if change_at is None else float(change_at),

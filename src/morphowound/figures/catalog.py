@@ -20,7 +20,7 @@ import numpy as np
 from .._io import atomic_write
 from ..analyses import healing as dyn
 from ..analyses import static as st
-from ..errors import ParameterError
+from ..errors import ParameterError, SolverError
 from ..parameters import Parameters, load_parameters
 from . import healing as hp
 from . import static as sp
@@ -185,8 +185,10 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         try:
             ds = figure_data(n, quick=quick)
             fig = spec.plot(ds)
-        except Exception as exc:
-            raise type(exc)(f"Fig {n}: {exc}") from exc
+        except SolverError as exc:
+            raise SolverError(f"Fig {n}: {exc}", result=exc.result) from exc
+        except ParameterError as exc:
+            raise ParameterError(f"Fig {n}: {exc}") from exc
         image, data = root / f"fig{n:02d}.{fmt}", root / f"fig{n:02d}.nc"
         _write_figure(fig, image, fmt, dpi)
         _write_dataset(ds, data)

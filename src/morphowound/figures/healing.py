@@ -104,8 +104,13 @@ def plot_fields(ds: xr.Dataset, times: Sequence[float] | None = None) -> Figure:
     t_all = ds.time.values
     if times is None:
         times = list(t_all) if t_all.size <= 5 else [2.0, 14.0, 25.0]
-    shown = [float(t_all[int(np.argmin(np.abs(t_all - t)))]) for t in times
-             if t_all[0] <= t <= t_all[-1]]
+    outside = [t for t in times if not t_all[0] <= t <= t_all[-1]]
+    if outside or not len(times):
+        from ..errors import ParameterError
+
+        raise ParameterError(f"times = {list(times)} day: each must lie in the run's "
+                             f"[{t_all[0]:g}, {t_all[-1]:g}] day")
+    shown = list(dict.fromkeys(float(t_all[int(np.argmin(np.abs(t_all - t)))]) for t in times))
     names = [*_STRESS, *_GROWTH]
     for ax, name in zip(axes.ravel(), names, strict=True):
         for k, t in enumerate(shown):
@@ -274,7 +279,7 @@ def plot_rewounding(ds: xr.Dataset) -> Figure:
     t = ds.time.values
     for k, (ax, case) in enumerate(zip(axes[:-1], cases, strict=True)):
         ax.plot(t, ds.wound_radius.sel(case=case), color=COLORS[k], ls=LINESTYLES[k])
-        ax.axvline(t_cut, color="0.6", ls="--", lw=0.8,
+        ax.axvline(t_cut, color="0.7", ls="-", lw=2.5, alpha=0.6,
                    label=f"cut to {radius:g} mm at day {t_cut:g}")
         ax.axhline(radius, color="0.6", ls=":", lw=0.8)
         ax.set_title(case)
@@ -318,7 +323,8 @@ def plot_pressure_therapy(ds: xr.Dataset) -> Figure:
         for k, n_z in enumerate(ds.N_z.values):
             what = names.get(float(n_z), "")
             ax.plot(t, ds[var].sel(N_z=n_z), color=COLORS[k], ls=LINESTYLES[k],
-                    label=f"$N_z$ = {n_z:+g} N" + (f" ({what})" if what else ""))
+                    label=f"$N_z$ = {n_z:+g} N".replace("+0 ", "0 ")
+                    + (f" ({what})" if what else ""))
         ax.set_xlabel("time $t$ [day]")
         ax.set_ylabel(label)
         ax.set_xlim(float(t[0]), float(t[-1]))
