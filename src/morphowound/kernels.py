@@ -89,7 +89,7 @@ NEWTON_MAXITER = 6
 
 
 # ============================================================================ laws (hooks)
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def stress_differences(ar, at, az, p):  # type: ignore[no-untyped-def]
     """(T_tt - T_rr, T_zz - T_rr) [MPa] of W = c1 (I1 - 3) + c2 (I2 - 3) (Eqs 8-9)."""
     c1, c2 = p[P_C1], p[P_C2]
@@ -98,7 +98,7 @@ def stress_differences(ar, at, az, p):  # type: ignore[no-untyped-def]
             (az * az - ar2) * (2.0 * c1 + 2.0 * c2 * at * at))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def growth_linearisation(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
     """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 at fixed kinematics (Eq 24, exact)."""
     k, m, n = p[P_K], p[P_M], p[P_N]
@@ -106,7 +106,7 @@ def growth_linearisation(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-d
     return kappa, m * d_t + n * d_z - (k + m) * p[P_TRES]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def growth_log_rates(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
     """d(ln gamma_i)/dt [1/day] of Eq 24, shape (3, N)."""
     out = np.empty((3, t_rr.size))
@@ -117,7 +117,7 @@ def growth_log_rates(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
 
 
 # ============================================================================ one instant
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
     """The prescribed axial load N_z [N] (Eq 29j and SPEC §8)."""
     kind = seg[S_AXIAL]
@@ -130,7 +130,7 @@ def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def pointwise_stress(d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
     """T_rr [MPa] for which det G does not change at any point (Eq 33a for Eq 24)."""
     t = np.zeros(d_t.size)
@@ -144,7 +144,7 @@ def pointwise_stress(d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluate_row(t, y, p, seg, Q, wts, R0, rate, fields):  # type: ignore[no-untyped-def]
     """Rates dy/dt of one state into ``rate``; T_rr, r, D_t, D_z into ``fields`` (4, N).
 
@@ -190,7 +190,7 @@ def evaluate_row(t, y, p, seg, Q, wts, R0, rate, fields):  # type: ignore[no-unt
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _balance(t, a, lam, gamma, gR, J, r2, d_t, d_z, growth, p, seg, Q, wts):  # type: ignore[no-untyped-def]
     """Radial balance with drag (Eq 29b) and the boundary conditions of the segment.
 
@@ -272,7 +272,7 @@ def _balance(t, a, lam, gamma, gR, J, r2, d_t, d_z, growth, p, seg, Q, wts):  # 
     return t_rr, a_rate, l_rate
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluate(ts, Y, P, seg, Q, wts, R0, out, fields):  # type: ignore[no-untyped-def]
     """Batched right-hand side: rows of Y (B, 3N+2) at times ts (B,) into ``out``.
 
@@ -286,7 +286,7 @@ def evaluate(ts, Y, P, seg, Q, wts, R0, out, fields):  # type: ignore[no-untyped
 
 
 # ============================================================================ Radau IIA
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
     nb, n = Y.shape
     out = np.empty((nb, n))
@@ -296,7 +296,7 @@ def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-untyped-def]
     """f(t, y); the columns of the fast variables (a, lambda: the last two) into Jf (n, 2),
     by forward differences, in one batch of three evaluations."""
@@ -315,7 +315,7 @@ def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-un
     return fp[0].copy()
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _inv2(A):  # type: ignore[no-untyped-def]
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
     inv = np.empty_like(A)
@@ -324,7 +324,7 @@ def _inv2(A):  # type: ignore[no-untyped-def]
     return inv
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _solve_fast(Jf, c, inv, b):  # type: ignore[no-untyped-def]
     """Solve (c M - J) x = b where J is zero but its last two columns Jf (n, 2); M is the
     identity except on the fast rows, whose 2x2 block (c M_f - J_ff) is inverted in ``inv``."""
@@ -337,7 +337,7 @@ def _solve_fast(Jf, c, inv, b):  # type: ignore[no-untyped-def]
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fast_inverse(Jf, c, mass):  # type: ignore[no-untyped-def]
     n = Jf.shape[0]
     A = -Jf[n - 2:, :].astype(np.complex128)
@@ -346,12 +346,12 @@ def _fast_inverse(Jf, c, mass):  # type: ignore[no-untyped-def]
     return _inv2(A)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _rms(x):  # type: ignore[no-untyped-def]
     return np.sqrt(np.sum(x * x) / x.size)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _poly(Z):  # type: ignore[no-untyped-def]
     """Coefficients (n, 3) of the collocation polynomial of a step."""
     n = Z.shape[1]
@@ -361,13 +361,13 @@ def _poly(Z):  # type: ignore[no-untyped-def]
     return Qd
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _dense(Qd, t_old, h, y_old, s):  # type: ignore[no-untyped-def]
     x = (s - t_old) / h
     return y_old + Qd[:, 0] * x + Qd[:, 1] * x * x + Qd[:, 2] * x * x * x
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
     """Gustafsson's predictive step-size factor (Hairer & Wanner IV.8)."""
     if err == 0:
@@ -378,14 +378,14 @@ def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
     return min(1.0, mult) * err**-0.25
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def growth_speed(y, f):  # type: ignore[no-untyped-def]
     """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, SPEC §11)."""
     n3 = y.size - 2
     return np.max(np.abs(np.exp(y[:n3]) * f[:n3]))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore[no-untyped-def]
     """Newton iteration on the algebraic fast variables (mass 0) to a consistent state."""
     n = y.size
@@ -414,7 +414,7 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
           mem, Jf, Zp, f, counters, max_steps):
     """Radau IIA (order 5, L-stable) on [t, t1] for one trajectory, resumable.
