@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ..errors import MorphowoundError, ParameterError
+from ..batch import AVAILABLE, Outcome, Sample, outcome_of, run_samples
+from ..errors import ParameterError
 from ..parameters import Parameters
 from ..parameters._core import _BY_SYMBOL, resolve_name
 from ..protocols import ParameterChange, Protocol
@@ -56,19 +57,14 @@ class RunSummary:
 def summarise(result: Result, outputs: Sequence[str], at: float | None = None
               ) -> dict[str, float]:
     """Reduce a run to scalars: a series name gives its value at the output time ``at``
-    [day] (default: the last output time the run asked for, ``result.times[-1]`` if it got
-    there), NaN if the run did not reach it (it failed, closed or stopped at steady
-    state before); ``steady_state_time`` gives that time [day] (NaN if not reached)."""
-    out: dict[str, float] = {}
-    reached = result.times.size > 0 and (at is None or result.times[-1] == at)
-    for name in outputs:
-        if name == "steady_state_time":
-            out[name] = float(result.steady_state_time)
-        elif not result.success or not reached:
-            out[name] = math.nan
-        else:
-            out[name] = float(result.series[name][-1])
-    return out
+    [day] (default: the run's last output), NaN if the run did not succeed and reach it
+    (it failed, closed or stopped at steady state before); ``steady_state_time`` gives
+    that time [day] (NaN if not reached)."""
+    outputs = _check_outputs(outputs)
+    if at is None:
+        at = float(result.times[-1]) if result.times.size else math.nan
+    outcome = outcome_of(result, np.array([at]), [n for n in outputs if n not in SCALARS])
+    return {n: outcome.scalar(n) for n in outputs}
 
 
 def _check_outputs(outputs: Sequence[str]) -> tuple[str, ...]:
@@ -77,28 +73,18 @@ def _check_outputs(outputs: Sequence[str]) -> tuple[str, ...]:
     outputs = tuple(outputs)
     if not outputs:
         raise ParameterError("outputs must name at least one output")
-    series = [k for k, (_, _) in VARIABLES.items() if k not in (
-        "R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")]
     for name in outputs:
-        if name not in SCALARS and name not in series:
+        if name not in SCALARS and name not in AVAILABLE:
             raise ParameterError(
                 f"output {name!r} is not a scalar output; choose from "
-                f"{', '.join([*series, *SCALARS])}")
+                f"{', '.join([*AVAILABLE, *SCALARS])}")
     return outputs
 
 
-def _run_one(task: tuple[Run, tuple[str, ...], dict[str, Any]]) -> RunSummary:
-    """Run one task (a module-level function, so process pools can pickle it)."""
-    from ..simulation import simulate
-
-    run, outputs, options = task
-    try:
-        result = simulate(run.params, run.protocol, throw=False, **options)
-    except MorphowoundError as exc:  # refused before it ran (e.g. a cut outside the tissue)
-        return RunSummary(dict.fromkeys(outputs, math.nan), "failed", str(exc))
-    times = options.get("times")
-    at = float(times[-1]) if times is not None and len(times) else float(options["until"])
-    return RunSummary(summarise(result, outputs, at), result.status.value, result.message)
+def _run_chunk(chunk: list[Sample], options: dict[str, Any]) -> list[Outcome]:
+    """One executor task: a chunk of samples in one thread of a worker (module level, so
+    process pools and Dask can pickle it)."""
+    return run_samples(chunk, workers=1, **options)
 
 
 def simulate_each(
@@ -108,6 +94,8 @@ def simulate_each(
     until: float = 25.0,
     times: Sequence[float] | None = None,
     executor: Executor | None = None,
+    workers: int | None = None,
+    chunk_size: int = 8,
     progress: Callable[[int, int], None] | None = None,
     **simulate_options: Any,
 ) -> list[RunSummary]:
@@ -122,9 +110,11 @@ def simulate_each(
     until, times
         End time [day] and output times [day], as in :func:`morphowound.simulate`.
     executor : concurrent.futures.Executor, optional
-        Where the runs go (``executor.map``); default: in this process, in order.
+        Where the runs go, ``chunk_size`` samples per task (``executor.map``); default:
+        this process, in ``workers`` threads (every core), through
+        :func:`morphowound.batch.run_samples`.
     progress : callable(done, total), optional
-        Called after each run that finished.
+        Called as runs finish.
     **simulate_options
         Further keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
 
@@ -137,18 +127,27 @@ def simulate_each(
     if "throw" in simulate_options or "progress" in simulate_options:
         raise ParameterError("simulate_each runs every sample to its end: throw and a per-run "
                              "progress are not options here (a failed run gives NaN outputs)")
-    options = dict(simulate_options, until=until, times=times)
-    tasks = [(r if isinstance(r, Run) else Run(r), outputs, options) for r in runs]
-    for i, (r, _, _) in enumerate(tasks):
-        if not isinstance(r.params, Parameters):
-            raise ParameterError(f"runs[{i}] = {r.params!r} is not a Parameters object")
-    mapped = map(_run_one, tasks) if executor is None else executor.map(_run_one, tasks)
-    done: list[RunSummary] = []
-    for summary in mapped:
-        done.append(summary)
-        if progress is not None:
-            progress(len(done), len(tasks))
-    return done
+    samples = []
+    for i, r in enumerate(runs):
+        run = r if isinstance(r, Run) else Run(r)
+        if not isinstance(run.params, Parameters):
+            raise ParameterError(f"runs[{i}] = {run.params!r} is not a Parameters object")
+        samples.append(Sample(run.params, run.protocol))
+    series = [n for n in outputs if n not in SCALARS]
+    options = dict(simulate_options, until=until, times=times, outputs=series)
+    if executor is None:
+        outcomes = run_samples(samples, workers=workers, progress=progress, **options)
+    else:
+        if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+            raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
+        chunks = [samples[i:i + chunk_size] for i in range(0, len(samples), chunk_size)]
+        outcomes = []
+        for part in executor.map(_run_chunk, chunks, [options] * len(chunks)):
+            outcomes += part
+            if progress is not None:
+                progress(len(outcomes), len(samples))
+    return [RunSummary({n: o.scalar(n) for n in outputs}, o.status, o.message)
+            for o in outcomes]
 
 
 def one_at_a_time(

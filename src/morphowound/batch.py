@@ -1,0 +1,230 @@
+"""Many runs at once, on every core: the batch layer under sweeps and parameter studies.
+
+Each sample is integrated by the compiled kernels of :mod:`morphowound.kernels`,
+which release the GIL, so the samples of a batch run in threads in parallel on all
+cores; each has its own step control, grid refinement and events. A sample that
+fails, closes or is refused never stops the others: its outcome says what happened.
+
+* :func:`simulate_many` returns the full :class:`~morphowound.result.Result` of each
+  sample;
+* :func:`run_samples` reduces each to the scalar series at the output times (what a
+  sweep stores), and is what executors (a process pool, Dask) run on chunks of
+  samples.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import MorphowoundError, ParameterError
+from .parameters import Parameters
+from .protocols import Protocol
+from .result import Result
+
+__all__ = ["SERIES", "Outcome", "Sample", "default_workers", "outcome_of", "run_samples",
+           "simulate_many"]
+
+Array = npt.NDArray[np.float64]
+
+#: The scalar series a sweep records by default (those of :class:`Result`) [mm, -, mm3].
+SERIES = ("wound_radius", "outer_radius", "axial_stretch", "thickness", "tissue_volume",
+          "net_volume_change")
+#: Series a sample may be reduced to (every scalar series of a run).
+AVAILABLE = (*SERIES, "contraction_stress", "inner_traction", "outer_traction", "axial_load",
+             "mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")
+
+Progress = Callable[[int, int], None] | None
+
+
+def default_workers() -> int:
+    """Threads per process: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One sample: valid parameters with their protocol, or the reason it is invalid."""
+
+    params: Parameters | None
+    protocol: Protocol | None = None
+    invalid: str | None = None
+
+    def __post_init__(self) -> None:
+        if (self.params is None) == (self.invalid is None):
+            raise ParameterError("a Sample has either params or an invalid message, not both")
+        if self.params is not None and not isinstance(self.params, Parameters):
+            raise ParameterError(f"Sample params = {self.params!r} is not a Parameters object")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How one sample ended and its series at the requested output times.
+
+    ``status``: ``success``, ``closed`` (the wound closed: the series are NaN after it),
+    ``failed`` (the solver failed, or the run was refused, e.g. a cut outside the
+    tissue) or ``invalid`` (the sample's parameters are not valid). ``series`` maps a
+    name to an array over the output times, NaN where the run did not get.
+    """
+
+    status: str
+    message: str
+    series: dict[str, Array] = field(default_factory=dict)
+    steady_state_time: float = math.nan
+
+    def scalar(self, name: str) -> float:
+        """``steady_state_time`` [day], or series ``name`` at the last output time (NaN
+        unless the run succeeded and got there)."""
+        if name == "steady_state_time":
+            return self.steady_state_time
+        if self.status != "success":
+            return math.nan
+        return float(self.series[name][-1])
+
+
+def outcome_of(result: Result, t_out: Array, outputs: Sequence[str]) -> Outcome:
+    """The outcome of a run: ``outputs`` at the times ``t_out`` [day], NaN where it did not
+    get (it closed, failed or stopped at steady state before)."""
+    t_out = np.asarray(t_out, dtype=float)
+    hit = np.isin(result.times, t_out)
+    index = np.searchsorted(t_out, result.times[hit])
+    series = {}
+    for name in outputs:
+        values = np.full(t_out.size, np.nan)
+        values[index] = result.series[name][hit]
+        series[name] = values
+    return Outcome(result.status.value, result.message, series,
+                   float(result.steady_state_time))
+
+
+def _check(outputs: Sequence[str], times: Sequence[float] | Array | None, until: float
+           ) -> Array:
+    for name in outputs:
+        if name not in AVAILABLE:
+            raise ParameterError(f"output {name!r} is not a series of a run; choose from "
+                                 f"{', '.join(AVAILABLE)}")
+    from .simulation import _check_times
+
+    return _check_times(times, until)
+
+
+def _nan_outcome(status: str, message: str, outputs: Sequence[str], n: int) -> Outcome:
+    return Outcome(status, message, {k: np.full(n, np.nan) for k in outputs})
+
+
+def _run_one(sample: Sample, t_out: Array, until: float, outputs: Sequence[str],
+             options: dict[str, Any]) -> Outcome:
+    from .simulation import simulate
+
+    if sample.params is None:
+        return _nan_outcome("invalid", str(sample.invalid), outputs, t_out.size)
+    try:
+        res = simulate(sample.params, sample.protocol, until=until, times=t_out, throw=False,
+                       **options)
+    except MorphowoundError as exc:  # refused when it ran (e.g. a cut outside the tissue)
+        return _nan_outcome("failed", str(exc), outputs, t_out.size)
+    return outcome_of(res, t_out, outputs)
+
+
+def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
+                times: Sequence[float] | Array | None = None,
+                outputs: Sequence[str] = SERIES, workers: int | None = None,
+                progress: Progress = None, **options: Any) -> list[Outcome]:
+    """Run each sample to ``until`` [day] and keep ``outputs`` at ``times`` [day].
+
+    ``workers`` threads (default: every core of this process) integrate the samples
+    in parallel; ``progress(done, total)`` is called as samples finish (from this
+    thread). ``options`` are keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
+    The outcomes come back in the order of ``samples``.
+    """
+    if "throw" in options or "progress" in options:
+        raise ParameterError("a batch runs every sample to its end: throw and progress "
+                             "are not per-run options here")
+    t_out = _check(outputs, times, until)
+    samples = list(samples)
+    for i, s in enumerate(samples):
+        if not isinstance(s, Sample):
+            raise ParameterError(f"samples[{i}] = {s!r} is not a Sample")
+    n_workers = default_workers() if workers is None else int(workers)
+    if n_workers < 1:
+        raise ParameterError(f"workers = {workers!r} must be >= 1")
+    outputs = tuple(outputs)
+
+    def one(s: Sample) -> Outcome:
+        return _run_one(s, t_out, until, outputs, options)
+
+    done: list[Outcome] = []
+    if n_workers == 1 or len(samples) <= 1:
+        mapped: Any = map(one, samples)
+        for o in mapped:
+            done.append(o)
+            if progress is not None:
+                progress(len(done), len(samples))
+        return done
+    with ThreadPoolExecutor(n_workers) as pool:
+        for o in pool.map(one, samples):
+            done.append(o)
+            if progress is not None:
+                progress(len(done), len(samples))
+    return done
+
+
+def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = None, *,
+                  until: float = 25.0, times: Sequence[float] | Array | None = None,
+                  workers: int | None = None, **options: Any
+                  ) -> list[Result | MorphowoundError]:
+    """:func:`morphowound.simulate` for each parameter set, in parallel on all cores.
+
+    Parameters
+    ----------
+    samples : sequence of Parameters
+        The parameter sets.
+    protocol : Protocol, optional
+        The experiments of every run.
+    until, times
+        End time [day] and output times [day], as in :func:`morphowound.simulate`.
+    workers : int, optional
+        Threads (default: every core of this process).
+    **options
+        Further keywords of :func:`morphowound.simulate` (rtol, nodes, method, ...).
+
+    Returns
+    -------
+    list
+        In the order of ``samples``: the :class:`Result` of each run (its ``status``
+        says whether it closed or failed), or the :class:`MorphowoundError` that refused
+        it (e.g. a cut outside the tissue). One sample never stops the others.
+    """
+    from .simulation import simulate
+
+    if "throw" in options:
+        raise ParameterError("simulate_many never raises for one sample: no throw option")
+    samples = list(samples)
+    for i, p in enumerate(samples):
+        if not isinstance(p, Parameters):
+            raise ParameterError(f"samples[{i}] = {p!r} is not a Parameters object")
+    t_out = _check((), times, until)
+
+    def one(p: Parameters) -> Result | MorphowoundError:
+        try:
+            return simulate(p, protocol, until=until, times=t_out, throw=False, **options)
+        except MorphowoundError as exc:
+            return exc
+
+    n_workers = default_workers() if workers is None else int(workers)
+    if n_workers < 1:
+        raise ParameterError(f"workers = {workers!r} must be >= 1")
+    if n_workers == 1:
+        return [one(p) for p in samples]
+    with ThreadPoolExecutor(n_workers) as pool:
+        return list(pool.map(one, samples))
