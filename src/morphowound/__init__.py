@@ -10,6 +10,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from .batch import simulate_many
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import (
     Parameters,
@@ -22,6 +23,7 @@ from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
+from .sweeps import sweep
 
 __all__ = [
     "AxialCondition",
@@ -42,5 +44,7 @@ __all__ = [
     "parameters",
     "save_parameters",
     "simulate",
+    "simulate_many",
     "solve_reference_state",
+    "sweep",
 ]

@@ -29,8 +29,8 @@ from .parameters import Parameters
 from .protocols import Protocol
 from .result import Result
 
-__all__ = ["SERIES", "Outcome", "Sample", "default_workers", "outcome_of", "run_samples",
-           "simulate_many"]
+__all__ = ["SERIES", "Outcome", "Sample", "default_workers", "outcome_of", "run_chunk",
+           "run_samples", "simulate_many"]
 
 Array = npt.NDArray[np.float64]
 
@@ -177,6 +177,13 @@ def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
             if progress is not None:
                 progress(len(done), len(samples))
     return done
+
+
+def run_chunk(chunk: Sequence[Sample], options: dict[str, Any]) -> list[Outcome]:
+    """One executor task: a chunk of samples on one thread of a worker process (module
+    level, so that process pools and Dask can pickle it; a worker's own cores are used by
+    running several such tasks)."""
+    return run_samples(chunk, workers=1, **options)
 
 
 def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = None, *,

@@ -448,5 +448,100 @@ def figures(out: str, fmt: str, only: str | None, quick: bool, dpi: float) -> No
                f"(index: {Path(out) / 'index.md'})")
 
 
+@main.command("sweep")
+@click.argument("samples", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(), metavar="PATH.zarr",
+              help="Zarr store, written as chunks finish; the same command resumes an "
+                   "interrupted sweep.")
+@params_option
+@set_option
+@click.option("--until", type=float, default=25.0, show_default=True, help="End time [day].")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="Output times [day] (default: every day).")
+@click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml", help="The experiments of every run (docs/protocols.md).")
+@click.option("--outputs", default=None, metavar="NAME,...",
+              help="Series to record (default: wound_radius, outer_radius, axial_stretch, "
+                   "thickness, tissue_volume, net_volume_change).")
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="Start a local Dask cluster of N worker processes (default: this process, "
+                   "on every core).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786 (docs/sweeps.md).")
+@click.option("--chunk-size", type=int, default=None, help="Samples per task.")
+@click.option("--export", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
+              help="Also write the finished sweep to a NetCDF file.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@_guard
+def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequence[str],
+                  until: float, times: str | None, protocol_file: str | None,
+                  outputs: str | None, workers: int | None, scheduler: str | None,
+                  chunk_size: int | None, export: str | None, as_json: bool) -> None:
+    """Run every sample of SAMPLES (a CSV of parameter values, one row per sample, or a
+    TOML design: method, number, seed, ranges) and store the series per sample and time.
+
+    Exit status 0 when the sweep completed, whatever single samples did (their status
+    and message are in the store); 2 for bad input.
+    """
+    import contextlib
+    import time as _time
+
+    from .batch import SERIES
+    from .designs import read_design
+    from .sweeps import sweep
+
+    start = _time.perf_counter()
+    if workers is not None and scheduler is not None:
+        raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
+                             "not both")
+    if workers is not None and workers < 1:
+        raise ParameterError(f"--workers = {workers} must be >= 1")
+    design = read_design(samples)
+    base = _params(params_file, sets)
+    protocol = _protocol(protocol_file, (), (), None, False) if protocol_file else None
+    names = tuple(x.strip() for x in outputs.split(",") if x.strip()) if outputs else SERIES
+    kwargs: dict[str, Any] = dict(base=base, until=until, times=_parse_times(times),
+                                  outputs=names, store=out, chunk_size=chunk_size)
+    with contextlib.ExitStack() as stack:
+        if workers is not None or scheduler is not None:
+            from distributed import Client, LocalCluster
+
+            if scheduler is not None:
+                client = stack.enter_context(Client(scheduler))
+            else:
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=workers, threads_per_worker=1, dashboard_address=None))
+                client = stack.enter_context(Client(cluster))
+            kwargs["executor"] = client.get_executor()
+        show_bar = sys.stderr.isatty() and not as_json
+        if show_bar:
+            bar: Any = stack.enter_context(click.progressbar(length=len(design), label="sweep",
+                                                             file=sys.stderr))
+            state = {"done": 0}
+
+            def progress(done: int, total: int) -> None:
+                bar.update(done - state["done"])
+                state["done"] = done
+
+            kwargs["progress"] = progress
+        ds = sweep(design, protocol, **kwargs)
+    if export:
+        atomic_write(export, lambda tmp: ds.drop_vars("done").to_netcdf(tmp, engine="h5netcdf"))
+    status = [str(s) for s in ds.status.values]
+    summary = {"samples": len(status), "computed": int(ds.attrs["samples_computed"]),
+               "reused": int(ds.attrs["samples_reused"]),
+               "failed": sum(s in ("failed", "invalid") for s in status),
+               "closed": status.count("closed"), "invalid": status.count("invalid"),
+               "seconds": _time.perf_counter() - start, "out": out}
+    if as_json:
+        click.echo(json.dumps(summary))
+    else:
+        click.echo(f"{summary['samples']} samples: {summary['computed']} computed, "
+                   f"{summary['reused']} reused from {out}; {summary['failed']} failed or "
+                   f"invalid, {summary['closed']} closed; {summary['seconds']:.1f} s")
+        if export:
+            click.echo(f"wrote {export}")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

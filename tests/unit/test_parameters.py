@@ -491,3 +491,36 @@ def test_shipped_files_only_use_known_names() -> None:
         for key in {**data.get("values", {}), **data.get("options", {})}:
             resolve_name(key)  # raises on an unknown key
         assert data.get("source", "").startswith("Bowden2016")
+
+
+# Physical ranges of Table 1 as numbers (low, high); None where the paper gives no bound
+# ("k > 0" has no upper bound, "q = O(1e-3)" and "a_R > A" are not numeric ranges).
+PHYSICAL = {
+    "k": (0.0, None),
+    "m": (0.0, None),
+    "n": (0.0, None),
+    "f": (0.0, 1.325),
+    "t_c": (2.0, 5.0),
+    "t_m": (5.0, 14.0),
+    "q": (None, None),
+    "mu": (0.02, 0.52),
+    "eta": (None, None),
+    "A": (0.0, None),
+    "a_R": (None, None),
+    "B": (None, None),
+    "L": (0.0, None),
+    "c2": (None, None),
+}
+
+
+@pytest.mark.parametrize("info", PARAMETERS, ids=lambda i: i.symbol)
+def test_numeric_physical_ranges_are_table1(info) -> None:
+    assert (info.physical_low, info.physical_high) == PHYSICAL[info.symbol]
+    lo, hi = info.physical_low, info.physical_high
+    if lo is not None and hi is not None:
+        assert lo < hi
+        info.check(lo)  # both ends are values the code accepts
+        info.check(hi)
+        assert lo <= info.default <= hi  # the default lies in the paper's range
+    if lo is not None or hi is not None:
+        assert info.physical_range  # a numeric range comes with the paper's text

@@ -75,7 +75,7 @@ def test_a_thread_pool_gives_exactly_the_values_of_the_serial_runs():
         chunked = simulate_each(runs, outputs, until=25.0, times=T25, executor=pool,
                                 chunk_size=3)
     assert calls == [(1, 4), (2, 4), (3, 4), (4, 4)]
-    assert [s.values for s in chunked][0] == [s.values for s in serial][0]
+    assert chunked[0].values == serial[0].values
     assert [s.status for s in threaded] == [s.status for s in serial]
     assert [s.message for s in threaded] == [s.message for s in serial]
     values = [[s.values[o] for o in outputs] for s in serial]

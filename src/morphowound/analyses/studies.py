@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ..batch import AVAILABLE, Outcome, Sample, outcome_of, run_samples
+from ..batch import AVAILABLE, Sample, outcome_of, run_chunk, run_samples
 from ..errors import ParameterError
 from ..parameters import Parameters
 from ..parameters._core import _BY_SYMBOL, resolve_name
@@ -81,12 +81,6 @@ def _check_outputs(outputs: Sequence[str]) -> tuple[str, ...]:
     return outputs
 
 
-def _run_chunk(chunk: list[Sample], options: dict[str, Any]) -> list[Outcome]:
-    """One executor task: a chunk of samples in one thread of a worker (module level, so
-    process pools and Dask can pickle it)."""
-    return run_samples(chunk, workers=1, **options)
-
-
 def simulate_each(
     runs: Sequence[Run | Parameters],
     outputs: Sequence[str],
@@ -142,7 +136,7 @@ def simulate_each(
             raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
         chunks = [samples[i:i + chunk_size] for i in range(0, len(samples), chunk_size)]
         outcomes = []
-        for part in executor.map(_run_chunk, chunks, [options] * len(chunks)):
+        for part in executor.map(run_chunk, chunks, [options] * len(chunks)):
             outcomes += part
             if progress is not None:
                 progress(len(outcomes), len(samples))

@@ -31,7 +31,11 @@ class ParameterInfo:
     """Metadata of one numeric parameter.
 
     ``low``/``high`` bound the values the code accepts (``*_open`` excludes the
-    bound itself); ``physical_range`` is the paper's range, for information.
+    bound itself); ``physical_range`` is the paper's range, as text, for information.
+    ``physical_low``/``physical_high`` are that range as numbers [same unit], ``None``
+    where the paper gives no numeric bound (``k > 0`` has no upper bound; ``q =
+    O(1e-3)`` and ``a_R > A`` give none). They are the default ranges of a sampled
+    design (:mod:`morphowound.designs`), which needs both.
     """
 
     symbol: str
@@ -45,6 +49,8 @@ class ParameterInfo:
     high_open: bool = False
     physical_range: str = ""
     source: str = "Bowden2016, Table 1"
+    physical_low: float | None = None
+    physical_high: float | None = None
 
     def range_text(self) -> str:
         lo = "(" if self.low_open else "["
@@ -77,45 +83,63 @@ class OptionInfo:
 PARAMETERS: tuple[ParameterInfo, ...] = (
     ParameterInfo("k", "radial_growth_rate", "MPa-1 day-1", 0.2,
                   "Radial growth sensitivity to stress (Eq 24a)", low=0.0,
-                  physical_range="k > 0"),
+                  # Table 1 "k > 0": a lower bound only
+                  physical_range="k > 0", physical_low=0.0),
     ParameterInfo("m", "circumferential_growth_rate", "MPa-1 day-1", 0.1,
                   "Circumferential growth sensitivity to stress (Eq 24b)", low=0.0,
-                  physical_range="m > 0", source="Bowden2016, Table 1 and Sec 3.4"),
+                  # Table 1 "m > 0": a lower bound only
+                  physical_range="m > 0", source="Bowden2016, Table 1 and Sec 3.4",
+                  physical_low=0.0),
     ParameterInfo("n", "axial_growth_rate", "MPa-1 day-1", 0.1,
                   "Axial growth sensitivity to stress (Eq 24c)", low=0.0,
-                  physical_range="n > 0", source="Bowden2016, Table 1 and Sec 3.4"),
+                  # Table 1 "n > 0": a lower bound only
+                  physical_range="n > 0", source="Bowden2016, Table 1 and Sec 3.4",
+                  physical_low=0.0),
     ParameterInfo("f", "contraction_coefficient", "MPa mm-1", 0.2,
                   "Contraction coefficient: edge traction f*a*H(t) (Eq 27)", low=0.0,
-                  physical_range="0 < f < 1.325"),
+                  # Table 1 "0 < f < 1.325" (Uhal et al 1998; Wrobel et al 2002)
+                  physical_range="0 < f < 1.325", physical_low=0.0, physical_high=1.325),
     ParameterInfo("t_c", "contraction_onset", "day", 2.0,
                   "Time at which contraction starts (Eq 28)", low=0.0,
-                  physical_range="2-5"),
+                  # Table 1 "2 - 5" days and Sec 1 (Monaco and Lawrence 2003)
+                  physical_range="2-5", physical_low=2.0, physical_high=5.0),
     ParameterInfo("t_m", "contraction_maximum", "day", 14.0,
                   "Time at which contraction reaches its maximum (Eq 28)", low=0.0,
-                  low_open=True, physical_range="5-14"),
+                  # Table 1 "5 - 14" days (Monaco and Lawrence 2003)
+                  low_open=True, physical_range="5-14", physical_low=5.0, physical_high=14.0),
     ParameterInfo("q", "drag_coefficient", "MPa day mm-2", 0.002,
                   "Friction of the dermis on the subdermis (Eq 25)", low=0.0,
+                  # Table 1 "q = O(1e-3)", an order of magnitude (Sec 2.9): no numeric range
                   physical_range="O(1e-3)"),
     ParameterInfo("mu", "shear_modulus", "MPa", 0.2,
                   "Shear modulus of the dermis (Eq 8)", low=0.0, low_open=True,
-                  physical_range="0.02 < mu < 0.52 (literature 0.006-20)"),
+                  # Table 1 "0.02 < mu < 0.52" (Sec 2.5, Fig 4: residual stress 0.005-0.1
+                  # MPa); the wider literature range 0.006-20 MPa (Sec 2.5) is not used
+                  physical_range="0.02 < mu < 0.52 (literature 0.006-20)",
+                  physical_low=0.02, physical_high=0.52),
     ParameterInfo("eta", "axial_load_coefficient", "N", 10.0,
                   "Epidermal spring constant of the axial load (Eq 29j)", low=0.0),
+    # (eta: Table 1 gives no physical range)
     ParameterInfo("A", "initial_wound_radius", "mm", 4.0,
                   "Radius of the wound as cut, in the intact skin S1", low=0.0, low_open=True,
-                  physical_range="A > 0"),
+                  # Table 1 "A > 0": a lower bound only
+                  physical_range="A > 0", physical_low=0.0),
     ParameterInfo("a_R", "recoiled_wound_radius", "mm", 4.4,
                   "Radius of the wound after recoil, S2 (must exceed A)", low=0.0, low_open=True,
+                  # Table 1 "a_R > A": a relation, no numeric bound
                   physical_range="a_R > A"),
     ParameterInfo("B", "domain_radius", "mm", 20.0,
                   "Outer radius of the modelled annulus in S1 (must exceed a_R)", low=0.0,
+                  # Table 1 "B > a_R": a relation, no numeric bound
                   low_open=True, physical_range="B > a_R"),
     ParameterInfo("L", "thickness", "mm", 0.1,
                   "Dermal thickness in vivo (S1)", low=0.0, low_open=True,
-                  physical_range="L > 0"),
+                  # Table 1 "L > 0": a lower bound only
+                  physical_range="L > 0", physical_low=0.0),
     ParameterInfo("c2", "mooney_rivlin_c2", "MPa", 0.0,
                   "Second Mooney-Rivlin constant; c1 = mu/2 - c2 (used only with "
                   "material = mooney_rivlin)", low=0.0, source="morphowound extension"),
+    # (c2: not in the paper, no physical range)
 )
 
 OPTIONS: tuple[OptionInfo, ...] = (

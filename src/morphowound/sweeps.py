@@ -1,0 +1,357 @@
+"""Parameter sweeps: many samples, one Dataset, streamed to a Zarr store, resumable.
+
+:func:`sweep` runs a design (:mod:`morphowound.designs`: a list, a grid, a seeded
+random, Latin-hypercube or Sobol' design) or a list of parameter sets, and returns
+one :class:`xarray.Dataset` with dimensions ``sample`` and ``time``:
+
+* the scalar series of each run at the output times (wound radius [mm], outer
+  radius [mm], axial stretch [-], thickness [mm], tissue volume and net volume
+  change [mm3]; ``steady_state_time`` [day] when the protocol halts);
+* the design's parameters as coordinates on ``sample``;
+* ``status`` (``success``, ``closed``, ``failed``, ``invalid``) and ``message``.
+
+The work is cut into chunks of samples. By default they run in this process, on
+every core (:func:`morphowound.batch.run_samples`); ``executor`` sends them to any
+:class:`concurrent.futures.Executor`, e.g. a Dask ``Client.get_executor()``. With a
+``store`` each chunk is written to the Zarr store as soon as it is done (its data
+first, then its ``done`` flags), so an interrupted sweep, even a killed process,
+resumes with the same call and recomputes nothing already finished. A store made by
+another sweep (other design, protocol, times or options) is refused, never mixed in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time as _time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, Future
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import __version__
+from .batch import SERIES, Outcome, Sample, default_workers, run_chunk, run_samples
+from .errors import ParameterError
+from .parameters import Parameters, load_parameters
+from .protocols import Halt, Protocol
+from .result import VARIABLES
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from .designs import Design
+
+__all__ = ["SweepStoreError", "sweep"]
+
+STATUS = ("success", "closed", "failed", "invalid")
+
+
+class SweepStoreError(ParameterError):
+    """A store that belongs to another sweep, or is not a sweep store."""
+
+
+def _design_of(samples: Design | Sequence[Parameters | Mapping[str, Any]]) -> Design:
+    from .designs import Design
+
+    if isinstance(samples, Design):
+        return samples
+    if isinstance(samples, (str, bytes)) or not isinstance(samples, Sequence):
+        raise ParameterError(f"samples = {samples!r}: give a Design, or a list of parameter "
+                             "sets or of {name: value} rows")
+    if all(isinstance(s, Mapping) for s in samples):
+        return Design.from_list(list(samples))  # type: ignore[arg-type]
+    raise ParameterError("samples: a list must hold only {name: value} rows (a Design); "
+                         "for Parameters objects use the params= list of sweep()")
+
+
+def _samples(design: Design | None, base: Parameters, params: Sequence[Parameters] | None,
+             protocol: Protocol | None) -> list[Sample]:
+    if params is not None:
+        return [Sample(p, protocol) for p in params]
+    assert design is not None
+    out = []
+    for p in design.to_parameters(base):
+        if isinstance(p, Parameters):
+            out.append(Sample(p, protocol))
+        else:
+            out.append(Sample(None, invalid=str(p)))
+    return out
+
+
+def _fingerprint(design_fp: str, protocol: Protocol | None, t_out: np.ndarray, until: float,
+                 outputs: Sequence[str], base: Parameters, options: Mapping[str, Any]) -> str:
+    data = {"design": design_fp, "protocol": (protocol or Protocol()).as_dict(),
+            "times": [float(t).hex() for t in t_out], "until": float(until).hex(),
+            "outputs": list(outputs), "base": base.to_dict(),
+            "options": {k: repr(v) for k, v in sorted(options.items())}}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _template(n: int, t_out: np.ndarray, outputs: Sequence[str], with_steady: bool,
+              coords: dict[str, tuple[str, np.ndarray, dict[str, str]]],
+              attrs: dict[str, Any]) -> xr.Dataset:
+    import xarray as xr
+
+    ds = xr.Dataset(coords={"sample": ("sample", np.arange(n), {"long_name": "sample index",
+                                                                "units": "1"}),
+                            "time": ("time", t_out, {"units": "day", "long_name": "time"})})
+    for name, (dim, values, meta) in coords.items():
+        ds = ds.assign_coords({name: (dim, values, meta)})
+    for name in outputs:
+        units, long = VARIABLES[name]
+        ds[name] = (("sample", "time"), np.full((n, t_out.size), np.nan),
+                    {"units": units, "long_name": long})
+    if with_steady:
+        ds["steady_state_time"] = ("sample", np.full(n, np.nan),
+                                   {"units": "day", "long_name": "time at which remodelling "
+                                                                 "reached steady state"})
+    ds["status"] = ("sample", np.array([""] * n, dtype=object),
+                    {"long_name": "how the run ended: " + ", ".join(STATUS), "units": "1"})
+    ds["message"] = ("sample", np.array([""] * n, dtype=object),
+                     {"long_name": "why the run ended so", "units": "1"})
+    ds["done"] = ("sample", np.zeros(n, dtype=bool),
+                  {"long_name": "the sample has been computed", "units": "1"})
+    ds.attrs.update(attrs)
+    return ds
+
+
+def _chunk_dataset(outcomes: list[Outcome], outputs: Sequence[str], with_steady: bool,
+                   n_times: int) -> xr.Dataset:
+    import xarray as xr
+
+    part = xr.Dataset()
+    for name in outputs:
+        part[name] = (("sample", "time"), np.array([o.series[name] for o in outcomes])
+                      .reshape(len(outcomes), n_times))
+    if with_steady:
+        part["steady_state_time"] = ("sample", [o.steady_state_time for o in outcomes])
+    part["status"] = ("sample", np.array([o.status for o in outcomes], dtype=object))
+    part["message"] = ("sample", np.array([o.message for o in outcomes], dtype=object))
+    return part
+
+
+class _Store:
+    """The Zarr store of a sweep: created from the template, or reopened to resume."""
+
+    def __init__(self, path: Path, template: xr.Dataset, chunk: int) -> None:
+        import xarray as xr
+
+        self.path = path
+        fp = template.attrs["sweep_fingerprint"]
+        if path.exists():
+            try:
+                with xr.open_zarr(path, consolidated=False) as old:
+                    old_fp = old.attrs.get("sweep_fingerprint")
+                    done = old["done"].values.astype(bool)
+            except Exception as exc:  # not a zarr store, or not ours
+                raise SweepStoreError(f"store {path} exists but is not a morphowound sweep store "
+                                      f"({type(exc).__name__}: {exc}); choose another path"
+                                      ) from None
+            if old_fp != fp:
+                raise SweepStoreError(
+                    f"store {path} holds another sweep (its design, protocol, times, outputs or "
+                    "options differ); refusing to mix them: choose another path or delete it")
+            self.done = done
+        else:
+            encoding = {v: {"chunks": (chunk, *template[v].shape[1:])}
+                        for v in template.data_vars}
+            path.parent.mkdir(parents=True, exist_ok=True)
+            template.to_zarr(path, mode="w", encoding=encoding, consolidated=False)
+            self.done = np.zeros(template.sizes["sample"], dtype=bool)
+
+    def write(self, start: int, part: xr.Dataset) -> None:
+        """The chunk's data first, then its ``done`` flags: a kill between the two leaves the
+        chunk marked undone, so it is recomputed on resume."""
+        import xarray as xr
+
+        region = {"sample": slice(start, start + part.sizes["sample"])}
+        part.to_zarr(self.path, region=region, mode="r+", consolidated=False)
+        flags = xr.Dataset({"done": ("sample", np.ones(part.sizes["sample"], dtype=bool))})
+        flags.to_zarr(self.path, region=region, mode="r+", consolidated=False)
+        self.done[region["sample"]] = True
+
+    def load(self) -> xr.Dataset:
+        import xarray as xr
+
+        with xr.open_zarr(self.path, consolidated=False) as ds:
+            return ds.load()
+
+
+def _coords(design: Design | None, params: Sequence[Parameters] | None
+            ) -> dict[str, tuple[str, np.ndarray, dict[str, str]]]:
+    from .parameters._core import _BY_SYMBOL
+
+    out: dict[str, tuple[str, np.ndarray, dict[str, str]]] = {}
+    if design is not None:
+        for name in design.names:
+            column = [design.sample(i)[name] for i in range(len(design))]
+            if name in _BY_SYMBOL:
+                info = _BY_SYMBOL[name]
+                out[name] = ("sample", np.asarray(column, dtype=float),
+                             {"units": info.unit, "long_name": info.description})
+            else:
+                out[name] = ("sample", np.asarray([str(c) for c in column], dtype=object),
+                             {"units": "1", "long_name": f"option {name}"})
+        return out
+    assert params is not None
+    values = [p.values() for p in params]
+    for name in values[0] if values else ():
+        varied = np.array([v[name] for v in values], dtype=float)
+        if np.unique(varied).size > 1:
+            info = _BY_SYMBOL[name]
+            out[name] = ("sample", varied, {"units": info.unit, "long_name": info.description})
+    return out
+
+
+def sweep(
+    samples: Design | Sequence[Mapping[str, Any]] | None = None,
+    protocol: Protocol | None = None,
+    *,
+    params: Sequence[Parameters] | None = None,
+    base: Parameters | None = None,
+    until: float = 25.0,
+    times: Sequence[float] | None = None,
+    outputs: Sequence[str] = SERIES,
+    executor: Executor | None = None,
+    store: str | Path | None = None,
+    chunk_size: int | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **simulate_options: Any,
+) -> xr.Dataset:
+    """Run every sample of a design and collect the series in one Dataset.
+
+    Parameters
+    ----------
+    samples : Design or list of {name: value}
+        The samples (:mod:`morphowound.designs`), applied to ``base``.
+    protocol : Protocol, optional
+        The experiments of every run (with a :class:`Halt`, ``steady_state_time`` [day] is
+        recorded).
+    params : list of Parameters, optional
+        Instead of ``samples``: the parameter sets themselves.
+    base : Parameters, optional
+        What the design's values override (default: the ``bowden2016`` set).
+    until, times
+        End time [day] and output times [day] (default: every day).
+    outputs : sequence of str
+        Series to record (default: :data:`morphowound.batch.SERIES`).
+    executor : concurrent.futures.Executor, optional
+        Where chunks of samples run (e.g. ``distributed.Client(...).get_executor()``);
+        default this process, on ``workers`` threads (every core).
+    store : path, optional
+        A Zarr directory written as chunks finish; rerunning the same sweep resumes.
+    chunk_size : int, optional
+        Samples per chunk (default: about 4 chunks per worker, at most 64 samples).
+    progress : callable(done, total), optional
+        Called as chunks finish, with the samples done (reused ones included).
+    **simulate_options
+        Further keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ``sample``, ``time``; attributes ``samples_computed``, ``samples_reused``,
+        ``seconds`` [s] and the sweep's provenance.
+    """
+    from .simulation import _check_times
+
+    start_clock = _time.perf_counter()
+    if (samples is None) == (params is None):
+        raise ParameterError("give either samples (a Design or rows) or params (a list of "
+                             "Parameters), not both")
+    design = _design_of(samples) if samples is not None else None
+    if params is not None:
+        params = list(params)
+        for i, p in enumerate(params):
+            if not isinstance(p, Parameters):
+                raise ParameterError(f"params[{i}] = {p!r} is not a Parameters object")
+    base = base if base is not None else load_parameters()
+    if not isinstance(base, Parameters):
+        raise ParameterError(f"base = {base!r} is not a Parameters object")
+    if protocol is not None and not isinstance(protocol, Protocol):
+        raise ParameterError(f"protocol = {protocol!r} is not a Protocol")
+    t_out = _check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
+                         until)
+    outputs = tuple(outputs)
+    from .batch import AVAILABLE
+
+    for name in outputs:
+        if name not in AVAILABLE:
+            raise ParameterError(f"output {name!r} is not a series of a run; choose from "
+                                 f"{', '.join(AVAILABLE)}")
+    n_workers = default_workers() if workers is None else int(workers)
+    if n_workers < 1:
+        raise ParameterError(f"workers = {workers!r} must be >= 1")
+    all_samples = _samples(design, base, params, protocol)
+    n = len(all_samples)
+    if n == 0:
+        raise ParameterError("the sweep has no samples")
+    if chunk_size is None:
+        chunk_size = max(1, min(64, math.ceil(n / (4 * n_workers))))
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
+    with_steady = protocol is not None and any(isinstance(s, Halt) for s in protocol.steps)
+    design_fp = design.fingerprint() if design is not None else hashlib.sha256(
+        json.dumps([p.to_dict() for p in params or []], sort_keys=True).encode()).hexdigest()
+    fp = _fingerprint(design_fp, protocol, t_out, until, outputs, base, simulate_options)
+    attrs = {
+        "title": "morphowound parameter sweep",
+        "source": f"morphowound {__version__}",
+        "references": "Bowden, Byrne, Maini & Moulton (2016), Biomech Model Mechanobiol "
+                      "15:663-681, doi:10.1007/s10237-015-0716-7",
+        "sweep_fingerprint": fp,
+        "design_method": design.method if design is not None else "list",
+        "design_seed": -1 if design is None or design.seed is None else int(design.seed),
+        "base_parameters": json.dumps(base.to_dict()),
+        "protocol": json.dumps((protocol or Protocol()).as_dict()),
+        "until_day": float(until),
+        "simulate_options": json.dumps({k: repr(v) for k, v in simulate_options.items()}),
+    }
+    template = _template(n, t_out, outputs, with_steady, _coords(design, params), attrs)
+    zstore = _Store(Path(store), template, chunk_size) if store is not None else None
+    done = zstore.done.copy() if zstore is not None else np.zeros(n, dtype=bool)
+    reused = int(done.sum())
+    chunks = [(i, all_samples[i:i + chunk_size]) for i in range(0, n, chunk_size)
+              if not done[i:i + chunk_size].all()]
+    options = dict(simulate_options, until=until, times=t_out, outputs=outputs)
+    result = template.copy(deep=True) if zstore is None else None
+    finished = reused
+
+    def record(start: int, outcomes: list[Outcome]) -> None:
+        nonlocal finished
+        part = _chunk_dataset(outcomes, outputs, with_steady, t_out.size)
+        if zstore is not None:
+            zstore.write(start, part)
+        else:
+            assert result is not None
+            sl = slice(start, start + len(outcomes))
+            for name in part.data_vars:
+                result[name][sl] = part[name].values
+            result["done"][sl] = True
+        finished += len(outcomes)
+        if progress is not None:
+            progress(finished, n)
+
+    if executor is None:
+        for start, chunk in chunks:
+            record(start, run_samples(chunk, workers=n_workers, **options))
+    else:
+        futures: dict[Future[list[Outcome]], int] = {
+            executor.submit(run_chunk, chunk, options): start for start, chunk in chunks}
+        from concurrent.futures import as_completed
+
+        try:
+            for fut in as_completed(futures):
+                record(futures[fut], fut.result())
+        finally:
+            for fut in futures:
+                fut.cancel()
+    out = zstore.load() if zstore is not None else result
+    assert out is not None
+    out.attrs.update(samples_computed=n - reused, samples_reused=reused,
+                     seconds=_time.perf_counter() - start_clock)
+    return out
