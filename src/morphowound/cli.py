@@ -223,7 +223,6 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
                    "no output file written", err=True)
         sys.exit(1)
-    ds = result.to_xarray()
     written: list[str] = []
     if out:
         result.to_netcdf(out)
@@ -233,12 +232,12 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     if plot:
         from .figures.healing import plot_healing_curve
 
-        _save(plot_healing_curve(ds), plot)
+        _save(plot_healing_curve(result.to_xarray()), plot)
         written.append(plot)
     if as_json:
-        click.echo(json.dumps(_summary_json(ds, result), allow_nan=False))
+        click.echo(json.dumps(_summary_json(result), allow_nan=False))
     else:
-        click.echo(_summary_table(ds, result, until))
+        click.echo(_summary_table(result, until))
         for path in written:
             click.echo(f"wrote {path}")
     if not result.success:
@@ -257,12 +256,14 @@ def _num(v: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
+def _summary_json(result: Any) -> dict[str, Any]:
+    """The run as plain JSON values (from the Result itself: no xarray import needed)."""
     def col(name: str) -> list[float | None]:
-        return [_num(v) for v in ds[name].values]
+        values = result.times if name == "time" else result.series[name]
+        return [_num(v) for v in values]
 
     def edge(name: str) -> list[float | None]:
-        return [_num(v) for v in ds[name].values[:, 0]]  # node 0 is the wound edge
+        return [_num(v) for v in result.fields[name][:, 0]]  # node 0 is the wound edge
 
     return {
         "times": col("time"),
@@ -279,7 +280,7 @@ def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
         "edge_T_rr": edge("T_rr"),
         "edge_T_tt": edge("T_tt"),
         "edge_T_zz": edge("T_zz"),
-        "T_res": _num(ds.attrs["T_res_MPa"]),
+        "T_res": _num(result.reference.T_res),
         "steady_state_time": _num(result.steady_state_time),
         "protocol": result.protocol.as_dict(),
         "status": result.status.value,
@@ -287,13 +288,13 @@ def _summary_json(ds: Any, result: Any) -> dict[str, Any]:
     }
 
 
-def _summary_table(ds: Any, result: Any, until: float | None = None) -> str:
-    a = ds.wound_radius.values
-    t = ds.time.values
-    lines = [f"residual tension T_res = {ds.attrs['T_res_MPa']:.6g} MPa", "",
+def _summary_table(result: Any, until: float | None = None) -> str:
+    a = result.series["wound_radius"]
+    t = result.times
+    lines = [f"residual tension T_res = {result.reference.T_res:.6g} MPa", "",
              f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
              f"{'l [mm]':>9}"]
-    a0 = json.loads(ds.attrs["reference_state"])["A"]  # the wound as cut [mm]
+    a0 = result.reference.A  # the wound as cut [mm]
     marks = {0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0}
     for step in result.protocol.steps:  # the output times at the switches, too
         marks |= set(step.times())
@@ -307,7 +308,8 @@ def _summary_table(ds: Any, result: Any, until: float | None = None) -> str:
         shown.add(i)
         closed = 100.0 * (1.0 - (a[i] / a0) ** 2)
         lines.append(f"{t[i]:>10.3g} {a[i]:>10.5f} {closed:>11.2f} "
-                     f"{ds.net_volume_change.values[i]:>10.4f} {ds.thickness.values[i]:>9.5f}")
+                     f"{result.series['net_volume_change'][i]:>10.4f} "
+                     f"{result.series['thickness'][i]:>9.5f}")
     lines.append("")
     lines.append("closed [%]: wound area closed relative to the cut (1 - (a/A)^2)")
     steps = result.protocol.steps

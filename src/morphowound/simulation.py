@@ -22,8 +22,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from .errors import ParameterError, SolverError
 from .grid import Grid
@@ -445,6 +443,8 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
 def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
                    ) -> _SegmentRun:
     """The segment with SciPy's BDF on the same right-hand side (an independent check)."""
+    from scipy.integrate import solve_ivp  # imported here: the CLI starts without SciPy
+
     K = _kernels()
     n = y0.size
     segv = seg.vector()
@@ -519,6 +519,8 @@ def _cut(setup: _Setup, seg: Segment, grid: Grid, y: Array) -> tuple[Grid, Array
             f"its current radii are {a:.6g} to {b:.6g} mm")
     if a >= radius:  # no dermis inside the cut: the cut frees the edge only
         return grid, y
+    from scipy.optimize import brentq
+
     R_cut = brentq(lambda s: float(grid.interpolate(r, np.array([s]))[0]) - radius,
                    grid.A0, grid.B0, xtol=1e-14, rtol=1e-15)
     new = Grid(grid.n, R_cut, grid.B0, grid.cluster)
