@@ -22,8 +22,10 @@ from scipy.integrate import quad
 from scipy.optimize import brentq, fsolve
 
 import morphowound as mw
+from morphowound import closed_forms as cf
+from morphowound import reference_state
 from morphowound.grid import Grid
-from morphowound.materials import NeoHookean
+from morphowound.materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
 from morphowound.mechanics import quasi_static_stress
 
 # -- independent implementation of Eqs 16-20 -------------------------------------------
@@ -252,3 +254,210 @@ def test_imposed_residual_stress_round_trips(ref) -> None:
     assert got.a_R == pytest.approx(4.4, rel=1e-10)
     assert got.lambda_2 == pytest.approx(ref.lambda_2, rel=1e-10)
     assert pytest.approx(ref.B0, rel=1e-10) == got.B0
+
+
+# -- the Newton path and its bracketing fallback (reference_state "Numerics") ------------
+
+
+class Yeoh(StrainEnergy):
+    """W = c1 (I1 - 3) + c2 (I1 - 3)^2: a user law with only principal_terms (generic path)."""
+
+    def __init__(self, c1: float, c2: float) -> None:
+        self.c1, self.c2 = c1, c2
+
+    def energy(self, ar, at, az):  # type: ignore[no-untyped-def]
+        i1 = ar**2 + at**2 + az**2 - 3.0
+        return self.c1 * i1 + self.c2 * i1**2
+
+    def principal_terms(self, ar, at, az):  # type: ignore[no-untyped-def]
+        factor = 2.0 * (self.c1 + 2.0 * self.c2 * (ar**2 + at**2 + az**2 - 3.0))
+        return factor * ar**2, factor * at**2, factor * az**2
+
+
+class Gent(StrainEnergy):
+    """W = -(mu J_m / 2) ln(1 - (I1 - 3)/J_m), as in examples/custom_laws.py: it locks."""
+
+    def __init__(self, mu: float, J_m: float) -> None:
+        self.mu, self.J_m = mu, J_m
+
+    def energy(self, ar, at, az):  # type: ignore[no-untyped-def]
+        i1 = ar**2 + at**2 + az**2
+        return -0.5 * self.mu * self.J_m * np.log(1.0 - (i1 - 3.0) / self.J_m)
+
+    def principal_terms(self, ar, at, az):  # type: ignore[no-untyped-def]
+        factor = self.mu / (1.0 - (ar**2 + at**2 + az**2 - 3.0) / self.J_m)
+        return factor * ar**2, factor * at**2, factor * az**2
+
+
+class NaNLaw(StrainEnergy):
+    """A broken user law: every stress is NaN."""
+
+    def energy(self, ar, at, az):  # type: ignore[no-untyped-def]
+        return ar * np.nan
+
+    def principal_terms(self, ar, at, az):  # type: ignore[no-untyped-def]
+        return ar * np.nan, at * np.nan, az * np.nan
+
+
+STATE_KEYS = ("A0", "B0", "L0", "lambda_1", "lambda_2", "b_R", "a_R", "T_res", "stretch")
+CASES = {
+    "neo-Hookean": (mw.parameters(), None),
+    "Mooney-Rivlin": (mw.parameters(material="mooney_rivlin", c2=0.05), None),
+    "Yeoh (user law)": (mw.parameters(), Yeoh(0.1, 0.5)),
+    "imposed T_res": (mw.parameters(residual_stress=0.0376), None),
+    "imposed, Mooney-Rivlin": (
+        mw.parameters(residual_stress=0.0376, material="mooney_rivlin", c2=0.05), None),
+    "imposed, Yeoh": (mw.parameters(residual_stress=0.0376), Yeoh(0.1, 0.5)),
+}
+
+
+def assert_same_state(got: mw.ReferenceState, want: mw.ReferenceState, mu: float) -> None:
+    # Both paths converge to the same root of the same discrete equations: 1e-12 relative.
+    # T_res gets an absolute floor of 1e-14 mu, what a few ulps of s change it by where
+    # T_res is tiny (T_res ~ 6 mu (s - 1), so one ulp of s is 1e-12 relative at s - 1 ~ 1e-4).
+    for key in STATE_KEYS:
+        floor = 1e-14 * mu if key == "T_res" else 0.0
+        assert getattr(got, key) == pytest.approx(getattr(want, key), rel=1e-12, abs=floor), key
+
+
+@pytest.fixture
+def bracketing_calls(monkeypatch) -> list[int]:
+    """Count the calls of the bracketing fallback."""
+    calls: list[int] = []
+    original = reference_state._bracketed_state
+
+    def spy(params, material):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return original(params, material)
+
+    monkeypatch.setattr(reference_state, "_bracketed_state", spy)
+    return calls
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_newton_path_is_taken_and_matches_bracketing(case: str, bracketing_calls) -> None:
+    p, material = CASES[case]
+    m = material or material_from_parameters(p)
+    fast = reference_state._solve_reference_state(p, m)
+    assert bracketing_calls == []  # converged without the fallback
+    slow = reference_state._solve_reference_state(p, m, newton=False)
+    assert bracketing_calls == [1]
+    assert_same_state(fast, slow, p.mu)
+
+
+def test_newton_cost(monkeypatch) -> None:
+    # The point of the Newton path: the neo-Hookean closed-form start is the discrete root to
+    # ~1e-14, so one vectorised evaluation (3 trial states: the point and its 2 difference
+    # steps) finishes it; other laws take a few (measured 4 for Mooney-Rivlin c2 = 0.05).
+    # The bracketing solve takes ~180 (reference_state "Numerics").
+    rows: list[int] = []
+    original = reference_state._RecoilBatch.__call__
+
+    def counting(self, s, a, lam):  # type: ignore[no-untyped-def]
+        rows.append(len(s))
+        return original(self, s, a, lam)
+
+    monkeypatch.setattr(reference_state._RecoilBatch, "__call__", counting)
+    reference_state._solve_reference_state(mw.parameters())
+    assert rows == [3]
+    rows.clear()
+    reference_state._solve_reference_state(mw.parameters(material="mooney_rivlin", c2=0.05))
+    assert 1 <= len(rows) <= 6
+
+
+@pytest.mark.parametrize("case", ["neo-Hookean", "Yeoh (user law)", "imposed T_res"])
+@pytest.mark.parametrize(
+    "start, maxiter",
+    [((1.5, 3.0), 1), ((1.03, -1.0), reference_state._MAXITER), ((40.0, 0.01), 1)],
+    ids=["far-one-iteration", "non-finite-start", "very-far-one-iteration"],
+)
+def test_fallback_engages_from_a_bad_start(case: str, start, maxiter: int, bracketing_calls):
+    # A start from which Newton cannot converge (one iteration from far away, or a start where
+    # the deformation folds over, lambda_2 < 0): Newton gives up, the bracketing solve runs and
+    # the result is the Newton root of a good start.
+    p, material = CASES[case]
+    m = material or material_from_parameters(p)
+    assert reference_state._newton_state(p, m, start=start, maxiter=maxiter) is None
+    got = reference_state._solve_reference_state(p, m, start=start, maxiter=maxiter)
+    assert bracketing_calls == [1]
+    assert_same_state(got, reference_state._solve_reference_state(p, m), p.mu)
+
+
+def test_newton_recovers_from_a_moderately_bad_start() -> None:
+    # The damped iteration is not only local: from s = 1.3, lambda_2 = 0.7 (s - 1 ten times
+    # too large) it still reaches the root within the default iteration budget.
+    p = mw.parameters()
+    m = material_from_parameters(p)
+    got = reference_state._newton_state(p, m, start=(1.3, 0.7))
+    assert got is not None
+    assert_same_state(got, reference_state._solve_reference_state(p, m, newton=False), p.mu)
+
+
+def test_no_equilibrium_message_is_unchanged() -> None:
+    # Newton fails (there is no root), the bracketing solve owns the message.
+    with pytest.raises(mw.ParameterError, match=(
+        r"^no recoiled equilibrium exists for A = 4.0 mm, a_R = 12.0 mm, B = 20.0 mm; tested "
+        r"range: 1.001 <= a_R/A <= 1.5 and 2 <= B/a_R <= 100$"
+    )):
+        mw.solve_reference_state(mw.parameters(A=4.0, a_R=12.0, B=20.0))
+
+
+@pytest.mark.parametrize("residual_stress", ["computed", 0.0376])
+def test_non_finite_strain_energy_is_a_clear_solver_error(residual_stress) -> None:
+    # Before: scipy's "ValueError: The function value at x=... is NaN". Now a SolverError that
+    # names the quantity, the trial point and the law; never a NaN result.
+    p = mw.parameters(residual_stress=residual_stress)
+    with pytest.raises(mw.SolverError, match=r"is NaN \(the strain energy NaNLaw gives no finite"):
+        mw.solve_reference_state(p, material=NaNLaw())
+
+
+@pytest.mark.parametrize("residual_stress", ["computed", 0.0376])
+@pytest.mark.parametrize("J_m", [0.5, 5.0, 50.0])
+def test_locking_gent_law_solves(J_m: float, residual_stress) -> None:
+    # The Gent law is undefined beyond I1 - 3 = J_m. The bracketing search probes s = 2, 4, ...
+    # where it is, and failed (scipy ValueError, or "no sign change", or a sign change across
+    # the singularity reported as a root); Newton from the neo-Hookean start stays near the
+    # root. Check Eqs 16, 19, 20 on the bracketing path's own residual (independent grid).
+    p = mw.parameters(residual_stress=residual_stress)
+    law = Gent(p.mu, J_m)
+    got = mw.solve_reference_state(p, material=law)
+    t_out, n_z, b_R = reference_state._s2_residuals(
+        law, Grid(48, got.A0, got.B0), got.a_R, got.lambda_2)
+    assert abs(t_out - got.T_res) <= 1e-12 * p.mu
+    assert abs(n_z) <= 1e-12 * p.mu * b_R**2
+    assert got.b_R == pytest.approx(b_R, rel=1e-13)
+    assert got.T_res == pytest.approx(reference_state.intact_tension(law, got.stretch), rel=1e-15)
+    if residual_stress == "computed":
+        assert got.a_R == p.a_R
+    else:
+        assert got.T_res == pytest.approx(0.0376, rel=1e-12)
+
+
+@pytest.mark.parametrize("s, a, lam", [(1.03, 4.4, 0.94), (1.3, 5.0, 0.6), (1.001, 4.01, 0.999)])
+def test_neo_hookean_start_is_the_closed_form(s: float, a: float, lam: float) -> None:
+    # The scalar residuals that give the Newton start are Eq 20 (closed_forms.recoil_residual)
+    # and Eq 19 (closed_forms.ungrown_axial_load) divided by 2 pi mu b^2.
+    A, B, mu = 4.0, 20.0, 0.2
+    g20, g19 = reference_state._neo_hookean_recoil(A, B, s, a, lam)
+    b2 = a**2 + ((B / s) ** 2 - (A / s) ** 2) / lam
+    assert g20 == pytest.approx(float(cf.recoil_residual(s, lam, A, B, a)), rel=1e-12, abs=1e-15)
+    n_z = float(cf.ungrown_axial_load(A / s, B / s, a, lam, mu))
+    assert g19 == pytest.approx(n_z / (2 * math.pi * mu * b2), rel=1e-12, abs=1e-15)
+
+
+def test_batched_residuals_equal_the_bracketing_residuals() -> None:
+    # The vectorised S2 evaluation on the scaled grid of s = 1 against _s2_residuals on the
+    # grid built for each s (the bracketing path): the same discrete equations, to round-off.
+    law = MooneyRivlin(0.2, 0.05)
+    batch = reference_state._RecoilBatch(law, 4.0, 20.0)
+    s = np.array([1.0001, 1.03, 1.4])
+    a = np.array([4.01, 4.4, 6.0])
+    lam = np.array([0.999, 0.94, 0.5])
+    t_out, n_z = batch(s, a, lam)
+    for k in range(3):
+        t_ref, n_ref, b_ref = reference_state._s2_residuals(
+            law, reference_state._trial_grid(4.0, 20.0, s[k]), a[k], lam[k])
+        assert t_out[k] == pytest.approx(t_ref, rel=1e-13, abs=1e-16)
+        # N_z is a difference of terms of size 2 pi mu b^2: compare on that scale.
+        assert abs(n_z[k] - n_ref) <= 1e-14 * 2 * math.pi * 0.2 * b_ref**2
+        assert batch.outer_radius(s[k], a[k], lam[k]) == pytest.approx(b_ref, rel=1e-14)

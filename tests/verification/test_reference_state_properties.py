@@ -3,7 +3,9 @@ r"""Property tests of the reference state over the physical parameter range.
 Ranges (SPEC §4 and the solver's documented domain): mu in [0.006, 20] MPa (the literature
 range quoted in Table 1), a_R/A in [1.001, 1.5], B/a_R in [2, 100], A in [0.5, 10] mm.
 The boundary conditions are checked with the closed form of Eq 18 and an adaptive
-quadrature of Eq 19, both independent of the package's grid.
+quadrature of Eq 19, both independent of the package's grid. The last tests check the
+solver's two paths against each other: Newton from the closed-form start and the nested
+bracketing fallback (reference_state "Numerics") give the same state to 1e-12.
 """
 
 from __future__ import annotations
@@ -11,14 +13,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
 import morphowound as mw
+from morphowound import reference_state
+from morphowound.materials import material_from_parameters
 
-# Each example costs ~20 ms (solve) + ~5 ms (quadrature); 150 examples per property keep
-# the whole file near 20 s on one core.
+# Each example costs ~0.3 ms (solve, Newton path) + ~5 ms (quadrature), or ~8 ms where the
+# bracketing path is compared; 150 examples per property keep the file near 5 s on one core.
 EXAMPLES = 150
 
 mu_st = st.floats(0.006, 20.0)
@@ -116,3 +120,74 @@ def test_scale_invariance(recoil: float, domain: float, A: float, factor: float)
     np.testing.assert_allclose(
         [b.lambda_2, b.B0 / factor, b.b_R / factor], [a.lambda_2, a.B0, a.b_R], rtol=1e-10
     )
+
+
+# -- the Newton path against the bracketing fallback (reference_state "Numerics") ------------
+
+STATE_KEYS = ("A0", "B0", "L0", "lambda_1", "lambda_2", "b_R", "a_R", "T_res", "stretch")
+c2_fraction_st = st.floats(0.0, 0.5)  # c2 / mu for Mooney-Rivlin (c1 = mu/2 - c2 >= 0)
+material_st = st.sampled_from(["neo_hookean", "mooney_rivlin"])
+
+
+def _assert_same_state(got: mw.ReferenceState, want: mw.ReferenceState, mu: float) -> None:
+    # Same root of the same discrete equations: 1e-12 relative (measured at most 2e-13 over
+    # the range). T_res has an absolute floor of 1e-14 mu: T_res ~ 6 mu (s - 1), so where s - 1
+    # is ~1e-4 one ulp of s (all that separates the two roots) is ~1e-12 of T_res.
+    for key in STATE_KEYS:
+        floor = 1e-14 * mu if key == "T_res" else 0.0
+        assert math.isclose(getattr(got, key), getattr(want, key), rel_tol=1e-12, abs_tol=floor), (
+            key, getattr(got, key), getattr(want, key))
+
+
+# Each example costs ~8 ms (the bracketing solve) + ~0.3 ms (Newton).
+@settings(max_examples=EXAMPLES, deadline=None)
+@given(mu=mu_st, recoil=recoil_st, domain=domain_st, A=A_st, L=st.floats(0.01, 2.0),
+       material=material_st, c2=c2_fraction_st)
+def test_newton_agrees_with_bracketing(
+    mu: float, recoil: float, domain: float, A: float, L: float, material: str, c2: float
+) -> None:
+    p = _params(mu, recoil, domain, A).with_values(L=L, material=material, c2=c2 * mu)
+    law = material_from_parameters(p)
+    fast = reference_state._newton_state(p, law)
+    assert fast is not None  # Newton converged on its own: no fallback
+    _assert_same_state(fast, reference_state._solve_reference_state(p, law, newton=False), mu)
+
+
+@settings(max_examples=EXAMPLES, deadline=None)
+@given(mu=mu_st, recoil=recoil_st, domain=st.floats(2.0, 10.0), A=A_st,
+       material=material_st, c2=c2_fraction_st, tension=st.floats(0.005, 0.5))
+def test_newton_agrees_with_bracketing_for_imposed_tension(
+    mu: float, recoil: float, domain: float, A: float, material: str, c2: float, tension: float
+) -> None:
+    # Option residual_stress = T_res (tension * mu) [MPa]. B/A is kept <= ~15 here: beyond,
+    # the fallback (mechanics.solve_equilibrium, unscaled axial tolerance 1e-13 N) itself often
+    # fails to converge where the Newton path does not. Some corners have no recoiled
+    # equilibrium at all (e.g. c2 = mu/2, T_res = mu/2, B/a_R = 2: the two conditions do not
+    # meet); there both paths fail and the example is discarded.
+    p = _params(mu, recoil, domain, A).with_values(
+        material=material, c2=c2 * mu, residual_stress=tension * mu)
+    law = material_from_parameters(p)
+    try:
+        slow = reference_state._solve_reference_state(p, law, newton=False)
+    except mw.SolverError:
+        assume(False)
+    fast = reference_state._newton_state(p, law)
+    assert fast is not None
+    _assert_same_state(fast, slow, mu)
+
+
+@settings(max_examples=30, deadline=None)
+@given(mu=mu_st, recoil=recoil_st, domain=domain_st, A=A_st,
+       s_factor=st.floats(0.2, 5.0), lam_factor=st.floats(0.8, 1.25))
+def test_fallback_from_a_bad_start_gives_the_newton_root(
+    mu: float, recoil: float, domain: float, A: float, s_factor: float, lam_factor: float
+) -> None:
+    # Start Newton at (1 + s_factor (s - 1), lam_factor lambda_2) with one iteration only: it
+    # cannot converge, the bracketing fallback takes over and lands on the same root.
+    p = _params(mu, recoil, domain, A)
+    law = material_from_parameters(p)
+    good = reference_state._solve_reference_state(p, law)
+    start = (1.0 + s_factor * (good.stretch - 1.0), lam_factor * good.lambda_2)
+    assert reference_state._newton_state(p, law, start=start, maxiter=1) is None
+    got = reference_state._solve_reference_state(p, law, start=start, maxiter=1)
+    _assert_same_state(got, good, mu)
