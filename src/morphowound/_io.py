@@ -1,32 +1,107 @@
-"""Atomic file output: write to a temporary file beside the target, then rename."""
+"""Atomic file output: write to a temporary file beside the target, fsync, then rename.
+
+The temporary file is named ``.<target name>.mwtmp-<pid>-<random><suffix>``, so a
+process killed while writing leaves a file that the next write to the same target
+recognises (its process is gone) and removes.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import os
-import tempfile
+import secrets
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["atomic_write"]
+
+_MARK = ".mwtmp-"
+_umask_lock = threading.Lock()
+
+
+def _umask() -> int:
+    """The process umask, read without changing it (Linux), else under a lock."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    with _umask_lock:  # pragma: no cover - not Linux
+        mask = os.umask(0o22)
+        os.umask(mask)
+        return mask
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: leave its file alone
+        return True
+    return True
+
+
+def _remove_stale(folder: Path, name: str) -> None:
+    """Remove temporaries of earlier writes to ``name`` whose process no longer runs."""
+    prefix = f".{name}{_MARK}"
+    with contextlib.suppress(OSError):
+        for entry in folder.iterdir():
+            if not entry.name.startswith(prefix):
+                continue
+            try:
+                pid = int(entry.name[len(prefix):].split("-", 1)[0])
+            except ValueError:
+                continue
+            if pid != os.getpid() and not _alive(pid):
+                with contextlib.suppress(OSError):
+                    entry.unlink()
+
+
+def _fsync_dir(folder: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
 
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> Path:
     """Call ``write(tmp_path)`` and move the file to ``path`` only if it succeeds.
 
     A failure leaves no file at ``path`` (an older file there stays as it was) and no
-    temporary file behind. The result gets the usual permissions (0666 less umask).
+    temporary file behind; an I/O error names ``path``, not the temporary file. The
+    data is flushed to disk before the rename. The result gets the usual permissions
+    (0666 less the umask).
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".",
-                               prefix=f".{target.name}.", suffix=target.suffix or ".tmp")
-    os.close(fd)
+    if not target.name:
+        raise OSError(f"cannot write to {str(path)!r}: not a file name")
+    folder = target.parent if str(target.parent) else Path(".")
+    _remove_stale(folder, target.name)
+    tmp = folder / (f".{target.name}{_MARK}{os.getpid()}-{secrets.token_hex(4)}"
+                    f"{target.suffix or '.tmp'}")
     try:
-        write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        os.close(fd)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write {target}: {exc.strerror}", str(target)) from None
+    try:
+        write(str(tmp))
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        if isinstance(exc, OSError) and exc.filename == str(tmp):
+            raise OSError(exc.errno, f"cannot write {target}: {exc.strerror}",
+                          str(target)) from None
         raise
+    _fsync_dir(folder)
     return target

@@ -58,7 +58,7 @@ def test_heal_json_keys_and_files(runner, tmp_path):
         assert len(data[key]) == 4
     assert data["status"] == "success" and data["T_res"] > 0
     assert nc.stat().st_size > 0 and png.stat().st_size > 0
-    assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temporary files
+    assert not list(tmp_path.glob(".*"))  # atomic writes leave no temporary files
     plot = runner.invoke(main, ["plot", str(nc), "--out", str(tmp_path / "p")])
     assert plot.exit_code == 0, plot.output
     assert (tmp_path / "p_fig9.png").exists() and (tmp_path / "p_fig10.png").exists()
