@@ -28,10 +28,26 @@ if TYPE_CHECKING:
 __all__ = ["main"]
 
 
+def _overrides(sets: Sequence[str]) -> dict[str, Any]:
+    """--set NAME=VALUE pairs; a parameter set twice (by any of its names) is refused."""
+    from .parameters import resolve_name
+
+    out: dict[str, Any] = {}
+    seen: dict[str, str] = {}
+    for text in sets:
+        key, value = parse_assignment(text)
+        field = resolve_name(key)
+        if field in seen:
+            raise ParameterError(f"--set gives {field} twice ({seen[field]} and {text}); give "
+                                 "it once")
+        seen[field] = text
+        out[key] = value
+    return out
+
+
 def _params(params_file: str | None, sets: Sequence[str]) -> Parameters:
     base = load_parameters(params_file) if params_file else load_parameters()
-    overrides = dict(parse_assignment(s) for s in sets)
-    return base.with_values(**overrides)
+    return base.with_values(**_overrides(sets))
 
 
 def _guard(fn: Callable[..., None]) -> Callable[..., None]:
@@ -135,6 +151,31 @@ def _protocol(protocol_file: str | None, loads: Sequence[str], cuts: Sequence[st
                                  reheal=True if reheal else None, base=base, changes=changes)
 
 
+IMAGE_FORMATS = ("png", "pdf", "svg")
+
+
+def _check_output(path: str | None, option: str, suffixes: Sequence[str]) -> None:
+    """Refuse an output path before any work: empty, unsupported suffix, missing or
+    unwritable folder (so that a refused or failed command writes nothing)."""
+    import os
+
+    if path is None:
+        return
+    if not path.strip():
+        raise ParameterError(f"{option} is empty; give a file name")
+    target = Path(path)
+    if target.suffix.lower().lstrip(".") not in suffixes:
+        raise ParameterError(f"{option} {path}: the file must end in "
+                             f"{', '.join('.' + s for s in suffixes)}")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise ParameterError(f"{option} {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise ParameterError(f"{option} {path}: the folder {folder} is not writable")
+    if target.is_dir():
+        raise ParameterError(f"{option} {path} is a folder; give a file name")
+
+
 def _protocol_path(out: str) -> Path:
     """``run.nc`` -> ``run.protocol.toml`` (the resolved protocol beside the NetCDF file)."""
     return Path(out).with_suffix(".protocol.toml")
@@ -195,6 +236,8 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     """
     from .simulation import simulate
 
+    _check_output(out, "--out", ("nc",))
+    _check_output(plot, "--plot", IMAGE_FORMATS)
     p = _params(params_file, sets)
     t_out = _parse_times(times)
     protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal, changes)
@@ -358,16 +401,16 @@ def _describe_step(step: Any) -> str:
 @_guard
 def plot(path: str, out: str | None, times: str) -> None:
     """Draw Fig 9- and Fig 10-style figures from a saved result (NetCDF)."""
-    import xarray as xr
-
     from .figures.healing import plot_fields, plot_healing_curve
+    from .result import read_result_dataset
 
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        ds.load()
     prefix = out or str(Path(path).with_suffix(""))
+    _check_output(f"{prefix}_fig9.png", "--out", ("png",))
+    ds = read_result_dataset(path)
     ts = _parse_times(times) or [2.0, 14.0, 25.0]
-    _save(plot_healing_curve(ds), f"{prefix}_fig9.png")
-    _save(plot_fields(ds, ts), f"{prefix}_fig10.png")
+    figures = (plot_healing_curve(ds), plot_fields(ds, ts))  # both drawn before any file
+    _save(figures[0], f"{prefix}_fig9.png")
+    _save(figures[1], f"{prefix}_fig10.png")
     click.echo(f"wrote {prefix}_fig9.png and {prefix}_fig10.png")
 
 
@@ -400,7 +443,7 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
     p = None
     if params_file or sets:
         base = load_parameters(params_file) if params_file else paper_parameters(number)
-        p = base.with_values(**dict(parse_assignment(s) for s in sets))
+        p = base.with_values(**_overrides(sets))
     ds = figure_data(number, p)
     fig = FIGURES[number].plot(ds)
     _save(fig, out)

@@ -32,7 +32,11 @@ if TYPE_CHECKING:
     from .protocols import Protocol
     from .reference_state import ReferenceState
 
-__all__ = ["VARIABLES", "Result", "Status"]
+__all__ = ["FORMAT", "VARIABLES", "Result", "Status", "read_result_dataset"]
+
+#: The format of a saved run (NetCDF attribute ``format``); bumped when the layout changes.
+FORMAT = "morphowound.result/1"
+_FORMAT_NAME, _FORMAT_VERSION = FORMAT.split("/")
 
 Array = npt.NDArray[np.float64]
 
@@ -144,6 +148,7 @@ class Result:
         p = self.params
         ds.attrs.update(
             title="morphowound run",
+            format=FORMAT,
             source=f"morphowound {__version__}",
             references="Bowden, Byrne, Maini & Moulton (2016), Biomech Model Mechanobiol "
                        "15:663-681, doi:10.1007/s10237-015-0716-7",
@@ -166,3 +171,36 @@ class Result:
         """Write the Dataset to NetCDF-4 atomically (a temporary file, then a rename)."""
         ds = self.to_xarray()
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def read_result_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
+    """A saved run (:meth:`Result.to_netcdf`), checked before use.
+
+    Raises :class:`~morphowound.ParameterError` naming the file when it is not NetCDF,
+    not a morphowound result, of a newer format, misses a variable or has no times.
+    """
+    import xarray as xr
+
+    from .errors import ParameterError
+
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds.load()
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"{path}: not a NetCDF-4 file written by morphowound "
+                             f"({type(exc).__name__}: {exc})") from None
+    fmt = str(ds.attrs.get("format", ""))
+    name, _, version = fmt.partition("/")
+    if name != _FORMAT_NAME:
+        raise ParameterError(f"{path}: not a morphowound result (attribute format = "
+                             f"{fmt or 'missing'!r}; expected {FORMAT!r}; results written by "
+                             "morphowound heal --out or Result.to_netcdf)")
+    if not version.isdigit() or int(version) > int(_FORMAT_VERSION):
+        raise ParameterError(f"{path}: result format {fmt!r} is newer than this morphowound "
+                             f"reads ({FORMAT!r}); upgrade morphowound")
+    missing = [v for v in VARIABLES if v not in ds.variables]
+    if missing:
+        raise ParameterError(f"{path}: the result misses the variables {', '.join(missing)}")
+    if ds.sizes.get("time", 0) == 0:
+        raise ParameterError(f"{path}: the result has no output times")
+    return ds

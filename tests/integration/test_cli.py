@@ -324,3 +324,48 @@ def test_figure_set_overrides_start_from_the_papers_parameters_for_it(runner, tm
         a25 = float(ds.wound_radius.sel(time=25.0))
     expected = mw.simulate(mw.parameters("bowden2016_equal_rates", mu=0.3), times=[25.0])
     assert a25 == pytest.approx(float(expected.wound_radius[-1]), rel=1e-12)
+
+
+@pytest.mark.parametrize(("setup", "args", "words"), [
+    (None, ["reference", "--set", "mu=0.3", "--set", "shear_modulus=0.4"], ["mu", "twice"]),
+    (None, ["reference", "--set", "mu=0.3", "--set", "mu=0.4"], ["mu", "twice"]),
+    ("[values]\nmu = 0.3\nshear_modulus = 0.4\n", ["reference", "--params", "{f}"],
+     ["p.toml", "mu", "twice"]),
+    ('values = "x"\n', ["reference", "--params", "{f}"], ["p.toml", "values", "table"]),
+    (b"\xff\xfe[values]", ["reference", "--params", "{f}"], ["p.toml", "UTF-8"]),
+    (None, ["heal", "--out", ""], ["--out", "empty"]),
+    (None, ["heal", "--out", "{d}/r.nc", "--plot", "{d}/r.xyz"], ["--plot", ".png"]),
+    (None, ["heal", "--out", "{d}/missing/r.nc"], ["does not exist"]),
+    (None, ["heal", "--out", "{d}/r.txt"], [".nc"]),
+])
+def test_bad_input_is_refused_before_any_work_and_writes_nothing(runner, tmp_path, setup, args,
+                                                                 words):
+    f = tmp_path / "p.toml"
+    if setup is not None:
+        f.write_bytes(setup if isinstance(setup, bytes) else setup.encode())
+    before = set(tmp_path.iterdir())
+    out = runner.invoke(main, [a.format(f=f, d=tmp_path) for a in args])
+    assert out.exit_code == 2, out.output
+    assert "Traceback" not in out.output and all(w in out.output for w in words), out.output
+    assert set(tmp_path.iterdir()) == before  # nothing written, no temporaries
+
+
+def test_plot_checks_its_input_and_draws_nothing_on_bad_input(runner, tmp_path):
+    import xarray as xr
+
+    nc = tmp_path / "run.nc"
+    assert runner.invoke(main, ["heal", "--times", "0,2,14,25", "--out", str(nc)]).exit_code == 0
+    foreign = tmp_path / "other.nc"
+    xr.Dataset({"x": ("t", [1.0])}).to_netcdf(foreign, engine="h5netcdf")
+    newer = tmp_path / "newer.nc"
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        ds.load().assign_attrs(format="morphowound.result/99").to_netcdf(newer, engine="h5netcdf")
+    text = tmp_path / "t.nc"
+    text.write_text("not netcdf")
+    for path, extra, word in ((foreign, [], "not a morphowound result"),
+                              (newer, [], "newer"), (text, [], "not a NetCDF-4 file"),
+                              (nc, ["--times", "100"], "[0, 25]")):
+        before = set(tmp_path.iterdir())
+        out = runner.invoke(main, ["plot", str(path), "--out", str(tmp_path / "p"), *extra])
+        assert out.exit_code == 2 and word in out.output and "Traceback" not in out.output
+        assert set(tmp_path.iterdir()) == before

@@ -54,9 +54,10 @@ def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
     """
     text: str
     name: str
-    if isinstance(source, str) and source in available_parameter_sets():
+    shipped = isinstance(source, str) and source in available_parameter_sets()
+    if shipped:
         text = resources.files(__package__).joinpath("sets", f"{source}.toml").read_text()
-        name = source
+        name = str(source)
     else:
         path = Path(source)
         if not path.is_file():
@@ -64,13 +65,25 @@ def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
                 f"parameter set {str(source)!r} is neither a file nor a shipped set; "
                 f"shipped sets: {', '.join(available_parameter_sets())}"
             )
-        text = path.read_text()
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise ParameterError(f"parameter file {str(source)!r} is not UTF-8 text (byte "
+                                 f"{exc.start}); a parameter file is TOML") from None
+        except OSError as exc:
+            raise ParameterError(f"cannot read parameter file {str(source)!r}: "
+                                 f"{exc.strerror or exc}") from None
         name = path.stem
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"cannot read parameter file {str(source)!r}: {exc}") from None
-    return Parameters.from_dict(data, name=str(data.get("name", name)))
+    try:
+        return Parameters.from_dict(data, name=str(data.get("name", name)))
+    except ParameterError as exc:
+        if shipped:
+            raise
+        raise ParameterError(f"parameter file {str(source)!r}: {exc}") from None
 
 
 def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: Any) -> Parameters:

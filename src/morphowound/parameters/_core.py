@@ -355,8 +355,21 @@ class Parameters:
                 "name, description, source"
             )
         fields: dict[str, Any] = {}
-        for key, value in {**data.get("values", {}), **data.get("options", {})}.items():
-            fields[resolve_name(key)] = value
+        given: dict[str, str] = {}
+        for table in ("values", "options"):
+            part = data.get(table, {})
+            if not isinstance(part, Mapping):
+                raise ParameterError(
+                    f"{table} must be a table of name = value entries ([{table}]), got "
+                    f"{type(part).__name__} {part!r}")
+            for key, value in part.items():
+                field_name = resolve_name(str(key))
+                if field_name in given:
+                    raise ParameterError(
+                        f"{field_name} is given twice, as {given[field_name]!r} and {key!r}; "
+                        "give it once")
+                given[field_name] = str(key)
+                fields[field_name] = value
         return cls(**fields, name=name or str(data.get("name", "custom")))
 
     def __repr__(self) -> str:
