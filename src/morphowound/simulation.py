@@ -150,15 +150,32 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
                   None if builtin_material else material, None if builtin_law else law)
 
 
+MAX_UNTIL = 36500.0  # day: a century of remodelling; beyond it a run would not end in time
+MAX_OUTPUTS = 100_000  # output times per run
+DEFAULT_OUTPUTS = 400  # the default output spacing is 0.25 day, or until/400 for long runs
+MEMORY_BUDGET = 2 * 1024**3  # bytes of output fields a run may hold
+
+
 def _check_times(times: Sequence[float] | Array | None, until: float) -> Array:
-    if isinstance(until, bool) or not isinstance(until, (int, float)) or not (
-            math.isfinite(until) and until > 0):
-        raise ParameterError(f"until = {until!r} day must be a finite time > 0")
+    """The output times [day]: checked (type, finiteness, order, count), or the default."""
+    if isinstance(until, bool) or not isinstance(until, (int, float, np.floating, np.integer)
+                                                 ) or not (math.isfinite(until) and until > 0):
+        raise ParameterError(f"until = {until!r} must be a finite time > 0 [day]")
+    if until > MAX_UNTIL:
+        raise ParameterError(f"until = {until!r} day is beyond the {MAX_UNTIL:g}-day limit "
+                             "(a century: the tissue is at steady state long before)")
     if times is None:
-        return np.linspace(0.0, until, max(round(until * 4), 1) + 1)
-    t = np.asarray(times, dtype=float)
+        return np.linspace(0.0, until, min(max(round(until * 4), 1), DEFAULT_OUTPUTS) + 1)
+    if isinstance(times, (str, bytes)):
+        raise ParameterError(f"times = {times!r} must be a sequence of numbers [day]")
+    try:
+        t = np.asarray(times, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"times = {times!r} must be a sequence of numbers [day]") from None
     if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
         raise ParameterError("times must be a non-empty list of finite times [day]")
+    if t.size > MAX_OUTPUTS:
+        raise ParameterError(f"times has {t.size} entries; at most {MAX_OUTPUTS} output times")
     if np.any(np.diff(t) <= 0) or t[0] < 0 or t[-1] > until:
         raise ParameterError(
             f"times must increase strictly within [0, until = {until}] day; got {t.tolist()}")
@@ -227,9 +244,9 @@ def simulate(
         ``auto``: compiled for the built-in laws, interpreted for user-defined ones.
         Both run the same code and take the same steps.
     """
+    _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
     t_out = _check_times(times, until)
-    if not (0 < rtol < 1 and atol > 0):
-        raise ParameterError(f"need 0 < rtol < 1 and atol > 0; got rtol = {rtol}, atol = {atol}")
+    _check_memory(t_out.size, nodes, resolution)
     if resolution not in ("adaptive", "fixed"):
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
     segments = compile_protocol(params, protocol, until)
@@ -284,6 +301,49 @@ def simulate(
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)
     return result
+
+
+def _real(name: str, value: Any, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterError(f"{name} = {value!r} must be a number [{unit}]")
+    return float(value)
+
+
+def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rtol: Any,
+                     atol: Any, nodes: Any, cluster: Any) -> None:
+    """Types and ranges of simulate's arguments, before any work (each refusal names it)."""
+    if not isinstance(params, Parameters):
+        hint = (f" (for a shipped set: mw.parameters({params!r}))" if isinstance(params, str)
+                else " (from mw.parameters())")
+        raise ParameterError(f"params = {params!r} must be a Parameters object{hint}")
+    if protocol is not None and not isinstance(protocol, Protocol):
+        raise ParameterError(f"protocol = {protocol!r} must be a Protocol or None")
+    if growth is not None and not isinstance(growth, GrowthLaw):
+        raise ParameterError(f"growth = {growth!r} must be a GrowthLaw object or None")
+    if material is not None and not isinstance(material, StrainEnergy):
+        raise ParameterError(f"material = {material!r} must be a StrainEnergy object or None")
+    r, a = _real("rtol", rtol, "-"), _real("atol", atol, "state units")
+    if not 1e-13 <= r <= 1e-2:
+        raise ParameterError(f"rtol = {rtol!r} must lie in [1e-13, 1e-2]")
+    if not (math.isfinite(a) and 0 < a <= 1e-2):
+        raise ParameterError(f"atol = {atol!r} must lie in (0, 1e-2]")
+    if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not (
+            8 <= nodes <= MAX_NODES):
+        raise ParameterError(f"nodes = {nodes!r} must be an integer in [8, {MAX_NODES}]")
+    if cluster is not None:
+        c = _real("cluster", cluster, "mm")
+        if not (math.isfinite(c) and 0 < c <= 100):
+            raise ParameterError(f"cluster = {cluster!r} mm must be None or in (0, 100] mm")
+
+
+def _check_memory(n_times: int, nodes: int, resolution: str) -> None:
+    """Refuse a run whose output fields would exceed :data:`MEMORY_BUDGET`."""
+    width = MAX_NODES if resolution == "adaptive" else nodes
+    need = n_times * width * 9 * 8 * 2  # 9 fields, float64, and the states they come from
+    if need > MEMORY_BUDGET:
+        raise ParameterError(
+            f"{n_times} output times would need about {need / 1024**3:.1f} GB of fields (the "
+            f"budget is {MEMORY_BUDGET / 1024**3:g} GB); ask for fewer times")
 
 
 def _check_supported(params: Parameters, segments: list[Segment],

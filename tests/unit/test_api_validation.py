@@ -1,0 +1,43 @@
+"""simulate refuses bad arguments before any work, naming the argument (issue 10)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import morphowound as mw
+
+P = mw.parameters()
+
+
+@pytest.mark.parametrize(("args", "kwargs", "words"), [
+    (("bowden2016",), {}, ["params", "mw.parameters('bowden2016')"]),
+    ((None,), {}, ["params", "Parameters"]),
+    ((P, "x"), {}, ["protocol", "'x'"]),
+    ((P,), {"growth": "x"}, ["growth", "GrowthLaw"]),
+    ((P,), {"material": "x"}, ["material", "StrainEnergy"]),
+    ((P,), {"until": "abc"}, ["until", "'abc'"]),
+    ((P,), {"until": 1e300}, ["until", "limit"]),
+    ((P,), {"until": float("nan")}, ["until"]),
+    ((P,), {"rtol": None}, ["rtol", "None"]),
+    ((P,), {"rtol": 0.5}, ["rtol", "1e-2"]),
+    ((P,), {"atol": float("inf")}, ["atol", "inf"]),
+    ((P,), {"nodes": 10**6}, ["nodes", "160"]),
+    ((P,), {"nodes": 3.5}, ["nodes"]),
+    ((P,), {"cluster": -1.0}, ["cluster"]),
+    ((P,), {"times": "1,2"}, ["times"]),
+    ((P,), {"times": [1.0, "a"]}, ["times"]),
+    ((P,), {"times": np.linspace(0, 25, 200_001)}, ["times", "100000"]),
+    ((P,), {"until": 30000.0, "times": np.linspace(0, 30000, 99_000)}, ["GB", "budget"]),
+])
+def test_bad_arguments_are_refused_naming_them(args, kwargs, words):
+    with pytest.raises(mw.ParameterError) as info:
+        mw.simulate(*args, **kwargs)
+    assert all(w in str(info.value) for w in words), str(info.value)
+
+
+def test_long_runs_get_a_bounded_default_output_spacing():
+    res = mw.simulate(P, mw.Protocol((mw.Halt(25.0),)), until=1000.0)
+    assert res.times.size == 401 and res.times[-1] == 1000.0  # until/400, not 0.25 day
+    short = mw.simulate(P, until=10.0)
+    assert np.allclose(np.diff(short.times), 0.25)
