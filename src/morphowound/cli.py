@@ -58,6 +58,15 @@ def _guard(fn: Callable[..., None]) -> Callable[..., None]:
     def wrapper(*args: Any, **kwargs: Any) -> None:
         try:
             fn(*args, **kwargs)
+        except KeyboardInterrupt:
+            click.echo("interrupted: nothing half-written was left (outputs are written "
+                       "atomically)", err=True)
+            sys.exit(130)
+        except SystemError as exc:  # Ctrl-C that arrived inside compiled code
+            if isinstance(exc.__context__ or exc.__cause__, KeyboardInterrupt):
+                click.echo("interrupted: nothing half-written was left", err=True)
+                sys.exit(130)
+            raise
         except (MorphowoundError, OSError) as exc:
             bad_input = isinstance(exc, ParameterError)
             prefix = "solver error" if isinstance(exc, SolverError) else "error"
@@ -586,6 +595,106 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
                    f"invalid, {summary['closed']} closed; {summary['seconds']:.1f} s")
         if export:
             click.echo(f"wrote {export}")
+
+
+@main.command("sensitivity")
+@click.argument("spec", type=click.Path(dir_okay=False))
+@click.option("--method", type=click.Choice(["sobol", "morris"]), default=None,
+              help="Sobol' indices (Saltelli sampling) or Morris screening (default: the "
+                   "spec's method, else sobol).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None, metavar="PATH.nc",
+              help="Write the indices, the samples and every run's output to NetCDF.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="PATH.png",
+              help="Draw the index bars (last output time) and the indices against time.")
+@click.option("--store", type=click.Path(), default=None, metavar="PATH.zarr",
+              help="Zarr store of the runs, written as they finish; the same command "
+                   "resumes an interrupted analysis.")
+@params_option
+@set_option
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="Start a local Dask cluster of N worker processes (default: this process, "
+                   "on every core).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@_guard
+def sensitivity_command(spec: str, method: str | None, out: str | None, plot: str | None,
+                        store: str | None, params_file: str | None, sets: Sequence[str],
+                        workers: int | None, scheduler: str | None, as_json: bool) -> None:
+    """Global sensitivity of a(t) (or other outputs) over parameter ranges: Sobol'
+    indices S1, ST, S2 or Morris mu*, sigma, through SALib (docs/sensitivity.md).
+
+    SPEC is a TOML file: method, n, seed, [ranges] (a table name = [low, high], or
+    ranges = [names] for their physical ranges), outputs, times, until, [set], ...
+    Exit status 2 for bad input; 1 when failed runs left some indices uncomputed (the
+    files are written, the reasons printed).
+    """
+    import contextlib
+
+    from .analyses.sensitivity import load_spec, report, sensitivity, summary
+
+    if workers is not None and scheduler is not None:
+        raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
+                             "not both")
+    if workers is not None and workers < 1:
+        raise ParameterError(f"--workers = {workers} must be >= 1")
+    if out is not None and Path(out).suffix.lower() != ".nc":
+        raise ParameterError(f"--out {out}: the file must end in .nc (NetCDF)")
+    if plot is not None and Path(plot).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ParameterError(f"--plot {plot}: the file must end in .png, .pdf or .svg")
+    kwargs = load_spec(spec)
+    if method is not None:
+        kwargs["method"] = method
+    if params_file is not None or sets:
+        base = load_parameters(params_file) if params_file else kwargs.get(
+            "base", load_parameters())
+        kwargs["base"] = base.with_values(**dict(parse_assignment(s) for s in sets))
+    if store is not None:
+        kwargs["store"] = store
+    with contextlib.ExitStack() as stack:
+        if workers is not None or scheduler is not None:
+            from distributed import Client, LocalCluster
+
+            if scheduler is not None:
+                client = stack.enter_context(Client(scheduler))
+            else:
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=workers, threads_per_worker=1, dashboard_address=None))
+                client = stack.enter_context(Client(cluster))
+            kwargs["executor"] = client.get_executor()
+        if sys.stderr.isatty() and not as_json:
+            bar: Any = stack.enter_context(click.progressbar(length=1, label="sensitivity",
+                                                             file=sys.stderr))
+            state = {"done": 0}
+
+            def progress(done: int, total: int) -> None:
+                bar.length = total
+                bar.update(done - state["done"])
+                state["done"] = done
+
+            kwargs["progress"] = progress
+        ds = sensitivity(**kwargs)
+    written: list[str] = []
+    if out:
+        atomic_write(out, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+        written.append(out)
+    if plot:
+        from .figures.sensitivity import plot_sensitivity
+
+        _save(plot_sensitivity(ds), plot)
+        written.append(plot)
+    if as_json:
+        click.echo(json.dumps(dict(summary(ds), out=out, plot=plot), allow_nan=False))
+    else:
+        click.echo(report(ds))
+        for path in written:
+            click.echo(f"wrote {path}")
+    if ds.attrs["not_computed"]:
+        click.echo(f"{ds.attrs['not_computed']} output times have no indices: "
+                   f"{ds.attrs['failed']} runs failed or were invalid, {ds.attrs['closed']} "
+                   "closed (reasons above and in the variables status, message, note); "
+                   "narrow the ranges, or set on_failure = \"drop\"", err=True)
+        sys.exit(1)
 
 
 if __name__ == "__main__":  # pragma: no cover

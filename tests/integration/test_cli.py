@@ -369,3 +369,21 @@ def test_plot_checks_its_input_and_draws_nothing_on_bad_input(runner, tmp_path):
         out = runner.invoke(main, ["plot", str(path), "--out", str(tmp_path / "p"), *extra])
         assert out.exit_code == 2 and word in out.output and "Traceback" not in out.output
         assert set(tmp_path.iterdir()) == before
+
+
+def test_ctrl_c_ends_a_long_run_quickly_with_exit_130_and_no_file(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "r.nc"
+    proc = subprocess.Popen([sys.executable, "-m", "morphowound", "heal", "--halt-at", "25",
+                             "--until", "30000", "--set", "remodel=equilibrium",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(3.0)  # imports and the first days of the run
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 2.0  # the issue asks for one second; slack for CI
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
