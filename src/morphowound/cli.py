@@ -290,6 +290,8 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         click.echo(json.dumps(_summary_json(result), allow_nan=False))
     else:
         click.echo(_summary_table(result, until))
+    for text in result.warnings:
+        click.echo(f"warning: {text}", err=True)
         for path in written:
             click.echo(f"wrote {path}")
     if not result.success:
@@ -337,6 +339,7 @@ def _summary_json(result: Any) -> dict[str, Any]:
         "protocol": result.protocol.as_dict(),
         "status": result.status.value,
         "message": result.message,
+        "warnings": list(result.warnings),
     }
 
 

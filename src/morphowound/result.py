@@ -82,7 +82,8 @@ class Result:
     ``status``/``message`` say how the run ended; ``steady_state_time`` [day] is the
     time of the run at which remodelling reached steady state (NaN if it did not);
     ``stats`` holds solver statistics; ``solver`` the settings and the grids used;
-    ``segments`` the protocol segments that ran.
+    ``segments`` the protocol segments that ran; ``warnings`` says where the run left
+    the regime the model was made for (:data:`morphowound.simulation.REGIME`).
     """
 
     times: Array
@@ -97,6 +98,7 @@ class Result:
     solver: dict[str, Any] = field(default_factory=dict)
     segments: list[dict[str, Any]] = field(default_factory=list)
     steady_state_time: float = math.nan
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -163,6 +165,7 @@ class Result:
             status=self.status.value,
             message=self.message,
             steady_state_time_day=self.steady_state_time,
+            warnings=json.dumps(self.warnings),
             T_res_MPa=self.reference.T_res,
         )
         return ds

@@ -298,9 +298,64 @@ def simulate(
                                         if h["accepted"]):
         result.solver["warning"] = (f"Chebyshev tail above {TAIL_TOLERANCE:g} at the finest "
                                     f"grid ({MAX_NODES} nodes) in some segment")
+        result.warnings.append(f"not fully resolved: {result.solver['warning']}")
+    result.warnings.extend(regime_warnings(result))
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)
     return result
+
+
+#: The regime the model was made for (docs/validity.md): elastic principal stretches of a
+#: neo-Hookean dermis within [1/2, 2], growth stretches within [1/10, 10] (a tenfold
+#: change of the tissue), the dermis no thinner than a quarter of its thickness L0, the
+#: wound no wider than 1.5 times its recoiled radius a_R.
+REGIME = {"elastic_stretch": (0.5, 2.0), "growth": (0.1, 10.0), "thickness_fraction": 0.25,
+          "opening": 1.5}
+
+
+def regime_warnings(result: Result) -> list[str]:
+    """Where a run left :data:`REGIME`: one sentence per bound, with the extreme value and
+    the first output time [day] at which it was passed."""
+    if result.times.size == 0:
+        return []
+    out: list[str] = []
+    t = result.times
+    gr, gt, gz = result.fields["gamma_r"], result.fields["gamma_theta"], result.fields["gamma_z"]
+    r, R0 = result.fields["r"], result.fields["R0"]
+    lam = result.series["axial_stretch"][:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a_t = r / (gt * R0)
+        a_z = lam / gz
+        a_r = 1.0 / (a_t * a_z)
+    stretches = np.stack([a_r, a_t, a_z])
+    lo, hi = REGIME["elastic_stretch"]
+    bad = np.any((stretches < lo) | (stretches > hi), axis=(0, 2))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        out.append(f"elastic stretches reach {np.nanmin(stretches):.3g}-{np.nanmax(stretches):.3g}"
+                   f" (from t = {t[i]:g} day), beyond [{lo:g}, {hi:g}], where a neo-Hookean "
+                   "dermis is a fair model")
+    growth = np.stack([gr, gt, gz])
+    lo, hi = REGIME["growth"]
+    bad = np.any((growth < lo) | (growth > hi), axis=(0, 2))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        out.append(f"growth stretches reach {np.nanmin(growth):.3g}-{np.nanmax(growth):.3g} "
+                   f"(from t = {t[i]:g} day), beyond [{lo:g}, {hi:g}]")
+    a = result.series["wound_radius"]
+    opened = a > REGIME["opening"] * result.reference.a_R
+    if np.any(opened):
+        i = int(np.argmax(opened))
+        out.append(f"the wound opens to {np.nanmax(a):.3g} mm, more than {REGIME['opening']:g}x "
+                   f"its recoiled radius a_R = {result.reference.a_R:g} mm (from t = {t[i]:g} "
+                   "day): it does not heal in this regime")
+    frac = result.series["thickness"] / result.reference.L0
+    bad = frac < REGIME["thickness_fraction"]
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        out.append(f"the dermis thins to {np.nanmin(frac):.3g} of its thickness L0 (from t = "
+                   f"{t[i]:g} day)")
+    return out
 
 
 def _real(name: str, value: Any, unit: str) -> float:

@@ -387,3 +387,15 @@ def test_ctrl_c_ends_a_long_run_quickly_with_exit_130_and_no_file(tmp_path):
     assert time.monotonic() - sent < 2.0  # the issue asks for one second; slack for CI
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_runs_outside_the_models_regime_succeed_with_warnings(runner):
+    """docs/validity.md: the equations have a solution, but the user must be told."""
+    quiet = _json(runner.invoke(main, ["heal", "--times", "5,25", "--json"]))
+    assert quiet["warnings"] == []
+    for sets, word in ((["--set", "mu=20"], "opens to"),
+                       (["--set", "residual_stress=10"], "thins to"),
+                       (["--set", "k=0.8", "--set", "f=0.3"], "growth stretches")):
+        data = _json(runner.invoke(main, ["heal", "--times", "5,25", "--json", *sets]))
+        assert data["status"] == "success"
+        assert any(word in w for w in data["warnings"]), data["warnings"]
