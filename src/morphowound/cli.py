@@ -290,10 +290,10 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         click.echo(json.dumps(_summary_json(result), allow_nan=False))
     else:
         click.echo(_summary_table(result, until))
-    for text in result.warnings:
-        click.echo(f"warning: {text}", err=True)
         for path in written:
             click.echo(f"wrote {path}")
+    for text in result.warnings:
+        click.echo(f"warning: {text}", err=True)
     if not result.success:
         click.echo(f"run ended early: {result.message}", err=True)
         sys.exit(1)
@@ -651,7 +651,7 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
     if params_file is not None or sets:
         base = load_parameters(params_file) if params_file else kwargs.get(
             "base", load_parameters())
-        kwargs["base"] = base.with_values(**dict(parse_assignment(s) for s in sets))
+        kwargs["base"] = base.with_values(**_overrides(sets))
     if store is not None:
         kwargs["store"] = store
     with contextlib.ExitStack() as stack:
@@ -693,10 +693,88 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
         for path in written:
             click.echo(f"wrote {path}")
     if ds.attrs["not_computed"]:
-        click.echo(f"{ds.attrs['not_computed']} output times have no indices: "
-                   f"{ds.attrs['failed']} runs failed or were invalid, {ds.attrs['closed']} "
-                   "closed (reasons above and in the variables status, message, note); "
+        click.echo(f"{ds.attrs['not_computed']} of the outputs (at their times) have no "
+                   f"indices: {ds.attrs['failed']} runs failed or were invalid, "
+                   f"{ds.attrs['closed']} closed (reasons above and in the variables status, "
+                   "message, note); "
                    "narrow the ranges, or set on_failure = \"drop\"", err=True)
+        sys.exit(1)
+
+
+@main.command()
+@click.argument("data", type=click.Path(dir_okay=False))
+@click.argument("more_free", nargs=-1, metavar="")
+@click.option("--free", "free", multiple=True, required=True, metavar="NAME [NAME ...]",
+              help="The parameters to fit, e.g. --free k f (or --free k --free f, --free k,f).")
+@params_option
+@set_option
+@click.option("--observable", type=click.Choice(["radius", "area"]), default=None,
+              help="Fit the radius [mm] or the area [mm2] column (default: the one the file "
+                   "has).")
+@click.option("--sd", type=float, default=None,
+              help="One sd for every row [unit of the observable]; overrides an sd column. "
+                   "Without both the sd is estimated from the residuals.")
+@click.option("--bounds", "bounds", multiple=True, metavar="NAME=LOW,HIGH",
+              help="Search range of a free parameter (default: its physical range, an open "
+                   "upper end capped at 10x the base value). Repeatable.")
+@click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml", help="The experiments of every wound (docs/protocols.md).")
+@click.option("--until", type=float, default=None,
+              help="End of the runs [day] (default: the last data day).")
+@click.option("--starts", type=int, default=4, show_default=True,
+              help="Optimiser starts: the base values and Latin-hypercube points.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the starts.")
+@click.option("--level", type=float, default=0.95, show_default=True,
+              help="Confidence level of the profile-likelihood intervals.")
+@click.option("--no-profile", "no_profile", is_flag=True,
+              help="Estimates and covariance only (no profiles, no intervals).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="FILE.png",
+              help="Draw the fit with its residuals to FILE, and the profiles to "
+                   "FILE.profiles.png (same suffix).")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"estimates", "intervals", "cost", "status", ...} as JSON.')
+@_guard
+def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
+        sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
+        protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
+        no_profile: bool, plot: str | None, as_json: bool) -> None:
+    """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
+    area [mm2], optional sd and wound columns), by weighted least squares from several
+    starts, with profile-likelihood intervals (docs/calibration.md).
+
+    An interval end that the profile does not reach within the bounds is open (null in
+    the JSON): the parameter is not identifiable there. Exit status 0 for a fit (also
+    with open ends), 1 when the fit failed, 2 for bad input (the data's line and column
+    named).
+    """
+    from .analyses.calibration import fit as fit_parameters
+    from .analyses.calibration import parse_bounds
+
+    names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
+    _check_output(plot, "--plot", IMAGE_FORMATS)
+    protocol = _protocol(protocol_file, (), (), None, False) if protocol_file else None
+    result = fit_parameters(data, names, base=_params(params_file, sets),
+                            observable=observable, sd=sd, bounds=parse_bounds(bounds) or None,
+                            protocol=protocol, until=until, starts=starts, seed=seed,
+                            level=level, profile=not no_profile)
+    written: list[str] = []
+    if plot:
+        from .figures.calibration import plot_fit, plot_profiles
+
+        _save(plot_fit(result), plot)
+        written.append(plot)
+        if result.profiles:
+            second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
+            _save(plot_profiles(result), second)
+            written.append(second)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), allow_nan=False))
+    else:
+        click.echo(result.table())
+        for path in written:
+            click.echo(f"wrote {path}")
+    if result.status == "failed":
+        click.echo(f"fit failed: {result.message}", err=True)
         sys.exit(1)
 
 

@@ -120,7 +120,7 @@ def _json(out):
     def bad(token):
         raise AssertionError(f"invalid JSON constant {token}")
 
-    return json.loads(out.output, parse_constant=bad)
+    return json.loads(out.stdout, parse_constant=bad)
 
 
 @pytest.fixture(scope="module")
