@@ -309,8 +309,8 @@ def simulate(
 #: neo-Hookean dermis within [1/2, 2], growth stretches within [1/10, 10] (a tenfold
 #: change of the tissue), the dermis no thinner than a quarter of its thickness L0, the
 #: wound no wider than 1.5 times its recoiled radius a_R.
-REGIME = {"elastic_stretch": (0.5, 2.0), "growth": (0.1, 10.0), "thickness_fraction": 0.25,
-          "opening": 1.5}
+REGIME: dict[str, Any] = {"elastic_stretch": (0.5, 2.0), "growth": (0.1, 10.0),
+                          "thickness_fraction": 0.25, "opening": 1.5}
 
 
 def regime_warnings(result: Result) -> list[str]:
