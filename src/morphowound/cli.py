@@ -185,6 +185,25 @@ def _check_output(path: str | None, option: str, suffixes: Sequence[str]) -> Non
         raise ParameterError(f"{option} {path} is a folder; give a file name")
 
 
+def _dask_executor(stack: Any, workers: int | None, scheduler: str | None) -> Any:
+    """A Dask executor: a local cluster of ``workers`` processes, or the running scheduler
+    at ``scheduler``; closed with ``stack``."""
+    from distributed import Client, LocalCluster
+
+    if workers is not None and scheduler is not None:
+        raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
+                             "not both")
+    if scheduler is not None:
+        client = stack.enter_context(Client(scheduler))
+    else:
+        if workers is None or workers < 1:
+            raise ParameterError(f"--workers = {workers} must be >= 1")
+        cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                   dashboard_address=None))
+        client = stack.enter_context(Client(cluster))
+    return client.get_executor()
+
+
 def _protocol_path(out: str) -> Path:
     """``run.nc`` -> ``run.protocol.toml`` (the resolved protocol beside the NetCDF file)."""
     return Path(out).with_suffix(".protocol.toml")
@@ -561,15 +580,7 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
                                   outputs=names, store=out, chunk_size=chunk_size)
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
-            from distributed import Client, LocalCluster
-
-            if scheduler is not None:
-                client = stack.enter_context(Client(scheduler))
-            else:
-                cluster = stack.enter_context(LocalCluster(
-                    n_workers=workers, threads_per_worker=1, dashboard_address=None))
-                client = stack.enter_context(Client(cluster))
-            kwargs["executor"] = client.get_executor()
+            kwargs["executor"] = _dask_executor(stack, workers, scheduler)
         show_bar = sys.stderr.isatty() and not as_json
         if show_bar:
             bar: Any = stack.enter_context(click.progressbar(length=len(design), label="sweep",
@@ -656,15 +667,7 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
         kwargs["store"] = store
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
-            from distributed import Client, LocalCluster
-
-            if scheduler is not None:
-                client = stack.enter_context(Client(scheduler))
-            else:
-                cluster = stack.enter_context(LocalCluster(
-                    n_workers=workers, threads_per_worker=1, dashboard_address=None))
-                client = stack.enter_context(Client(cluster))
-            kwargs["executor"] = client.get_executor()
+            kwargs["executor"] = _dask_executor(stack, workers, scheduler)
         if sys.stderr.isatty() and not as_json:
             bar: Any = stack.enter_context(click.progressbar(length=1, label="sensitivity",
                                                              file=sys.stderr))

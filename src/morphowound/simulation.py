@@ -327,21 +327,16 @@ def regime_warnings(result: Result) -> list[str]:
         a_t = r / (gt * R0)
         a_z = lam / gz
         a_r = 1.0 / (a_t * a_z)
-    stretches = np.stack([a_r, a_t, a_z])
-    lo, hi = REGIME["elastic_stretch"]
-    bad = np.any((stretches < lo) | (stretches > hi), axis=(0, 2))
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        out.append(f"elastic stretches reach {np.nanmin(stretches):.3g}-{np.nanmax(stretches):.3g}"
-                   f" (from t = {t[i]:g} day), beyond [{lo:g}, {hi:g}], where a neo-Hookean "
-                   "dermis is a fair model")
-    growth = np.stack([gr, gt, gz])
-    lo, hi = REGIME["growth"]
-    bad = np.any((growth < lo) | (growth > hi), axis=(0, 2))
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        out.append(f"growth stretches reach {np.nanmin(growth):.3g}-{np.nanmax(growth):.3g} "
-                   f"(from t = {t[i]:g} day), beyond [{lo:g}, {hi:g}]")
+    for what, values, key, why in (
+            ("elastic stretches", np.stack([a_r, a_t, a_z]), "elastic_stretch",
+             ", where a neo-Hookean dermis is a fair model"),
+            ("growth stretches", np.stack([gr, gt, gz]), "growth", "")):
+        lo, hi = REGIME[key]
+        bad = np.any((values < lo) | (values > hi), axis=(0, 2))
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            out.append(f"{what} reach {np.nanmin(values):.3g}-{np.nanmax(values):.3g} (from "
+                       f"t = {t[i]:g} day), beyond [{lo:g}, {hi:g}]{why}")
     a = result.series["wound_radius"]
     opened = a > REGIME["opening"] * result.reference.a_R
     if np.any(opened):
