@@ -781,5 +781,198 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
         sys.exit(1)
 
 
+@main.command("explore")
+@click.option("--port", type=int, default=5006, show_default=True,
+              help="Port of the app on 127.0.0.1 (0: any free port).")
+@click.option("--no-browser", "no_browser", is_flag=True,
+              help="Do not open a browser; print the address only.")
+@_guard
+def explore_command(port: int, no_browser: bool) -> None:
+    """Explore parameters and experiments in the browser: a local app (Bokeh server) on
+    http://127.0.0.1:PORT/ that needs no internet (docs/explorer.md). Ctrl-C stops it.
+
+    Every control comes from the parameter metadata; the plots redraw on each change;
+    pinned runs overlay; the run exports as NetCDF, PNG and the `morphowound heal`
+    command and protocol TOML that reproduce it.
+    """
+    if not 0 <= port <= 65535:
+        raise ParameterError(f"--port {port} must lie in 0-65535 (0: any free port)")
+    try:
+        from .explorer.app import serve
+    except ModuleNotFoundError as exc:
+        click.echo(f"error: morphowound explore needs the package {exc.name} "
+                   "(pip install bokeh)", err=True)
+        sys.exit(1)
+    serve(port, show=not no_browser, echo=click.echo)
+
+
+@main.command("report")
+@click.argument("run", type=click.Path(exists=True, dir_okay=False), metavar="RUN.nc")
+@click.option("--out", default=None, metavar="FILE.html",
+              help="The HTML file to write (default: RUN with .html).")
+@_guard
+def report_command(run: str, out: str | None) -> None:
+    """Write one self-contained HTML report of a saved run (morphowound heal --out RUN.nc):
+    its interactive plots, parameters, protocol, solver statistics, provenance and
+    citation. It loads nothing from anywhere: it reads offline and can be sent by e-mail.
+    """
+    out = out or str(Path(run).with_suffix(".html"))
+    _check_output(out, "--out", ("html", "htm"))
+    try:
+        from .explorer.report import write_report
+    except ModuleNotFoundError as exc:
+        click.echo(f"error: morphowound report needs the package {exc.name} "
+                   "(pip install bokeh)", err=True)
+        sys.exit(1)
+    write_report(run, out)
+    click.echo(f"wrote {out}")
+
+
+def _float_list(text: str | None, option: str, unit: str) -> list[float] | None:
+    """``10,15,20`` -> [10.0, 15.0, 20.0] (None for None); a bad entry is refused."""
+    if text is None:
+        return None
+    out = []
+    for part in text.split(","):
+        if not part.strip():
+            continue
+        try:
+            out.append(float(part))
+        except ValueError:
+            raise ParameterError(f"{option} expects comma-separated numbers [{unit}], got "
+                                 f"{part.strip()!r} in {text!r}") from None
+    if not out:
+        raise ParameterError(f"{option} is empty; give comma-separated numbers [{unit}]")
+    return out
+
+
+@main.command("design")
+@click.argument("more_free", nargs=-1, metavar="")
+@click.option("--free", "free", multiple=True, metavar="NAME [NAME ...]",
+              help="The parameters to learn (default k f): --free k f, --free k,f.")
+@params_option
+@set_option
+@click.option("--cut-days", "cut_days", default="10,15,20,25", show_default=True,
+              metavar="T1,T2,...", help="Candidate rewounding days [day].")
+@click.option("--cut-radii", "cut_radii", default="0.5,1,2", show_default=True,
+              metavar="R1,R2,...", help="Candidate cut radii [mm].")
+@click.option("--sd", type=float, default=0.01, show_default=True,
+              help="sd of the healing radii [mm].")
+@click.option("--cut-sd", "cut_sd", type=float, default=None,
+              help="sd of the post-cut radii [mm] (default: --sd).")
+@click.option("--healing-days", "healing_days", default=None, metavar="D1,D2,...",
+              help="Days of the healing radii [day] (default 1,2,...,25).")
+@click.option("--after", default="0.1,0.25,0.5,1,2,3,5", show_default=True,
+              metavar="DT1,DT2,...", help="Post-cut samples: the radii at the cut day + "
+                                          "these [day].")
+@click.option("--until", type=float, default=30.0, show_default=True,
+              help="Last observation day [day]; a cut must come before it.")
+@click.option("--partner", "partner", multiple=True, metavar="NAME=VALUE",
+              help="The ridge partner's value of a free parameter (the others are fitted "
+                   "to the healing curve); default: the first free parameter 1.96 "
+                   "healing-only standard errors lower. Repeatable.")
+@click.option("--reheal", is_flag=True,
+              help="After the cut contraction restarts (default: the option rewound).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="FILE.png",
+              help="Draw the information and separation of each candidate and the best "
+                   "cut's recoil.")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"best": {...}, "candidates": [...], ...} as JSON.')
+@_guard
+def design_command(more_free: Sequence[str], free: Sequence[str], params_file: str | None,
+                   sets: Sequence[str], cut_days: str, cut_radii: str, sd: float,
+                   cut_sd: float | None, healing_days: str | None, after: str, until: float,
+                   partner: Sequence[str], reheal: bool, plot: str | None,
+                   as_json: bool) -> None:
+    """Rate candidate rewounding cuts (day, radius) by what their recoil adds to healing
+    data: the Fisher information of the free parameters (ln det gain over healing only,
+    from finite-difference sensitivities) and the separation of the recoils of two
+    parameter sets with the same healing curve; name the best (docs/identifiability.md).
+
+    A candidate that cannot run (a cut outside the tissue, a day not before --until) is
+    listed as infeasible. Exit status 0 with a best candidate, 2 for bad input or when
+    no candidate is feasible.
+    """
+    from .analyses.experiment_design import DEFAULT_HEALING_DAYS, design_experiment
+
+    names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
+    names = names or ["k", "f"]
+    _check_output(plot, "--plot", IMAGE_FORMATS)
+    fixed: dict[str, float] = {}
+    for text in partner:
+        key, eq, value = text.partition("=")
+        try:
+            fixed[key.strip()] = float(value)
+        except ValueError:
+            raise ParameterError(f"--partner expects NAME=VALUE, got {text!r}") from None
+        if not eq or not key.strip():
+            raise ParameterError(f"--partner expects NAME=VALUE, got {text!r}")
+    result = design_experiment(
+        names, base=_params(params_file, sets),
+        cut_days=_float_list(cut_days, "--cut-days", "day") or [],
+        cut_radii=_float_list(cut_radii, "--cut-radii", "mm") or [],
+        sd=sd, cut_sd=cut_sd,
+        healing_days=_float_list(healing_days, "--healing-days", "day") or DEFAULT_HEALING_DAYS,
+        after=_float_list(after, "--after", "day") or [], until=until,
+        partner=fixed or None, reheal=True if reheal else None)
+    written: list[str] = []
+    if plot and result.best is not None:
+        from .figures.identifiability import plot_design
+
+        _save(plot_design(result), plot)
+        written.append(plot)
+    if as_json:
+        click.echo(json.dumps(dict(result.to_json(), plot=plot if written else None),
+                              allow_nan=False))
+    else:
+        click.echo(result.table())
+        for path in written:
+            click.echo(f"wrote {path}")
+    if result.best is None:
+        reasons = "; ".join(f"{c.label}: {c.message}" for c in result.infeasible)
+        click.echo(f"error: no feasible candidate ({reasons})", err=True)
+        sys.exit(2)
+
+
+@main.command("identifiability")
+@click.option("--out", required=True, type=click.Path(file_okay=False), metavar="DIR",
+              help="Folder to write data/ (the synthetic datasets, README, cut.toml), "
+                   "results.json, results.md and the plots to.")
+@click.option("--seed", type=int, default=2016, show_default=True, help="Noise seed.")
+@click.option("--grid", type=int, default=25, show_default=True,
+              help="Points per axis of the joint profiles (0: none).")
+@click.option("--starts", type=int, default=4, show_default=True,
+              help="Optimiser starts of each fit.")
+@click.option("--quick", is_flag=True,
+              help="A smoke test: grid 5, 2 starts (the numbers are not those of the docs).")
+@click.option("--json", "as_json", is_flag=True, help="Print the numbers as JSON.")
+@_guard
+def identifiability_command(out: str, seed: int, grid: int, starts: int, quick: bool,
+                            as_json: bool) -> None:
+    """Reproduce the identifiability study of k and f on SYNTHETIC data: fits with
+    profile likelihoods to healing data alone and with the radii after a rewounding cut
+    (Fig 15's cut), joint profiles, and Fig 15's "same healing curve, different recoil"
+    (docs/identifiability.md). Takes about a minute on two cores.
+    """
+    from .analyses.identifiability import identifiability_study, write_study
+
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ParameterError(f"--out {out} is a file; give a folder")
+    if quick:
+        grid, starts = min(grid, 5), min(starts, 2)
+
+    def progress(message: str) -> None:
+        if not as_json:
+            click.echo(message, err=True)
+
+    study = identifiability_study(seed=seed, grid=grid, starts=starts, progress=progress)
+    paths = write_study(study, out)
+    if as_json:
+        click.echo(json.dumps(study.to_json(), allow_nan=False))
+    else:
+        click.echo(study.table())
+        click.echo(f"wrote {len(paths)} files to {out}")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
