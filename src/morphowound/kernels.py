@@ -9,8 +9,10 @@ The same functions run two ways (:func:`namespace`):
 * **interpreted**: the very same code objects (``.py_func``) bound to a namespace
   in which the three law hooks (:func:`stress_differences`,
   :func:`growth_linearisation`, :func:`growth_log_rates`) call user-defined
-  Python laws. Steps, events and statistics are therefore identical on both
-  backends; only the speed differs.
+  Python laws, and the four dense linear-algebra primitives (:func:`mat_rows`,
+  :func:`coupling_matrix`, :func:`solve_rows`, :func:`dot`) are NumPy's. Steps,
+  events and statistics are therefore identical on both backends; only the speed
+  differs.
 
 State of one trajectory: ``y = [ln gamma_r (N), ln gamma_theta (N), ln gamma_z (N),
 a, lambda]`` (a [mm]; lambda [-]). Model constants come as rows of ``P``
@@ -30,10 +32,15 @@ Mechanics of one instant (:func:`evaluate_row`), SPEC §3 and §9:
   of their conditions (mass 0 in the integrator).
 * ``MECH_POINTWISE``: the paper's remodelling (Eqs 32-33): the whole deformation
   is fixed, so det G is conserved at every point, which fixes T_rr pointwise.
+
+Nothing in a right-hand side or a Radau step allocates: every intermediate lives
+in a workspace allocated once per call from Python (``ws``: rows of node vectors
+and the n x n coupling matrix, :func:`workspace`; ``rw``: the integrator's rows).
 """
 
 from __future__ import annotations
 
+import math
 import types
 from typing import Any
 
@@ -60,8 +67,20 @@ ST_END, ST_CLOSED, ST_CHUNK, ST_STEADY = 0, 1, 2, 3
 ST_NONFINITE, ST_UNDERFLOW, ST_MAXSTEPS, ST_INCONSISTENT = -1, -2, -3, -4
 # -- counters -----------------------------------------------------------------------------------
 C_NFEV, C_NCALLS, C_NJEV, C_NSTEPS, C_NREJECTED = range(5)
+# -- workspace of one state: rows of node vectors, then the n x n coupling matrix -------------
+# the fields come first (T_rr, r, T_tt - T_rr, T_zz - T_rr: what `evaluate` reports)
+(W_TRR, W_R, W_DT, W_DZ, W_GR, W_IGT, W_IGZ, W_J, W_R2, W_AT, W_AZ, W_AR, W_W2, W_KAP, W_S0,
+ W_TLIN, W_X, W_X1, W_X2, W_XS, W_XS1, W_XS2, W_IN, W_IN1, W_IN2, W_WAX, W_GW) = range(27)
+N_W = 27
+# -- rows of the integrator's workspace (vectors of the state size) --------------------------
+(R_Y, R_YNEW, R_YOLD, R_Z, R_Z1, R_Z2, R_ZC, R_ZC1, R_ZC2, R_Z0, R_Z01, R_Z02, R_W, R_W1, R_W2,
+ R_DW, R_DW1, R_DW2, R_F, R_F1, R_F2, R_Y3, R_Y31, R_Y32, R_QD, R_QD1, R_QD2, R_QP, R_QP1, R_QP2,
+ R_SCALE, R_ERR, R_ZE, R_FRE, R_FIM, R_FE, R_PROBE, R_PROBE1, R_PROBE2, R_FP, R_FP1,
+ R_FP2, R_TS) = range(43)
+N_R = 43
 
 GROWTH_AFFINE = True  # the interpreted namespace sets this from the user's law
+FAST = {"contract", "reassoc"}  # FMA and vectorised reductions (primitives only)
 
 # Radau IIA constants (Hairer & Wanner IV.8; as in SciPy's radau.py)
 S6 = 6.0**0.5
@@ -69,6 +88,8 @@ RC = np.array([(4 - S6) / 10, (4 + S6) / 10, 1.0])
 RE = np.array([-13 - 7 * S6, -13 + 7 * S6, -1.0]) / 3
 MU_REAL = 3 + 3 ** (2 / 3) - 3 ** (1 / 3)
 MU_COMPLEX = 3 + 0.5 * (3 ** (1 / 3) - 3 ** (2 / 3)) - 0.5j * (3 ** (5 / 6) + 3 ** (7 / 6))
+MU_CR = MU_COMPLEX.real
+MU_CI = MU_COMPLEX.imag
 RT = np.array([
     [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
     [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
@@ -79,7 +100,6 @@ RTI = np.array([
     [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
     [0.50287263494578682, -2.57192694985560522, 0.59603920482822492],
 ])
-RTI_COMPLEX = RTI[1] + 1j * RTI[2]
 RP = np.array([
     [13 / 3 + 7 * S6 / 3, -23 / 3 - 22 * S6 / 3, 10 / 3 + 5 * S6],
     [13 / 3 - 7 * S6 / 3, -23 / 3 + 22 * S6 / 3, 10 / 3 - 5 * S6],
@@ -88,32 +108,156 @@ RP = np.array([
 NEWTON_MAXITER = 6
 
 
+def workspace(nn: int) -> np.ndarray:
+    """The workspace of :func:`evaluate_row` for ``nn`` nodes: N_W rows, then two n x n."""
+    return np.empty((N_W + 2 * nn, nn))
+
+
+# ============================================================================ primitives
+# Dense linear algebra at n ~ 20-50: hand-written loops when compiled (no temporaries, no
+# BLAS call overhead); the interpreted namespace binds them to NumPy (see `namespace`).
+@njit(cache=True, nogil=True, fastmath=FAST)
+def mat_rows(M, X, out):  # type: ignore[no-untyped-def]
+    """out[r] = M @ X[r] for every row r of X (M: n x n; X, out: m x n)."""
+    n = M.shape[0]
+    for r in range(X.shape[0]):
+        x = X[r]
+        o = out[r]
+        for i in range(n):
+            mi = M[i]
+            s = 0.0
+            for k in range(n):
+                s += mi[k] * x[k]
+            o[i] = s
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def dot(a, b):  # type: ignore[no-untyped-def]
+    """a . b of two vectors."""
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def coupling_matrix(Q, d1, d2, c, A, M):  # type: ignore[no-untyped-def]
+    """A = I - c (Q diag(d1) Q) diag(d2); M (n x n) is scratch. The product is one dgemm."""
+    n = Q.shape[0]
+    for i in range(n):
+        qi = Q[i]
+        mi = M[i]
+        for k in range(n):
+            mi[k] = qi[k] * d1[k]
+    np.dot(M, Q, A)
+    for i in range(n):
+        ai = A[i]
+        for j in range(n):
+            ai[j] = -c * ai[j] * d2[j]
+        ai[i] += 1.0
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def solve_rows(A, X):  # type: ignore[no-untyped-def]
+    """Solve A x = X[r] for the three rows r of X in place; A is overwritten.
+
+    Gaussian elimination with partial pivoting, the right-hand sides eliminated
+    alongside (the coupling matrix is diagonally dominant: in practice no row is
+    ever exchanged, and the search costs n^2/2 comparisons).
+    """
+    n = A.shape[0]
+    x0 = X[0]
+    x1 = X[1]
+    x2 = X[2]
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            v = abs(A[i, k])
+            if v > big:
+                big = v
+                p = i
+        if p != k:  # exchange rows k and p
+            for j in range(n):
+                v = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = v
+            v = x0[k]
+            x0[k] = x0[p]
+            x0[p] = v
+            v = x1[k]
+            x1[k] = x1[p]
+            x1[p] = v
+            v = x2[k]
+            x2[k] = x2[p]
+            x2[p] = v
+        ak = A[k]
+        inv = 1.0 / ak[k]
+        b0 = x0[k]
+        b1 = x1[k]
+        b2 = x2[k]
+        for i in range(k + 1, n):
+            ai = A[i]
+            li = ai[k] * inv
+            for j in range(n):  # whole rows: a fixed trip count vectorises (columns < k unused)
+                ai[j] -= li * ak[j]
+            x0[i] -= li * b0
+            x1[i] -= li * b1
+            x2[i] -= li * b2
+    for i in range(n - 1, -1, -1):
+        ai = A[i, i + 1:]
+        y0 = x0[i + 1:]
+        y1 = x1[i + 1:]
+        y2 = x2[i + 1:]
+        s0 = x0[i]
+        s1 = x1[i]
+        s2 = x2[i]
+        for j in range(ai.size):
+            a = ai[j]
+            s0 -= a * y0[j]
+            s1 -= a * y1[j]
+            s2 -= a * y2[j]
+        d = 1.0 / A[i, i]
+        x0[i] = s0 * d
+        x1[i] = s1 * d
+        x2[i] = s2 * d
+
+
 # ============================================================================ laws (hooks)
 @njit(cache=True, nogil=True)
-def stress_differences(ar, at, az, p):  # type: ignore[no-untyped-def]
+def stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]
     """(T_tt - T_rr, T_zz - T_rr) [MPa] of W = c1 (I1 - 3) + c2 (I2 - 3) (Eqs 8-9)."""
     c1, c2 = p[P_C1], p[P_C2]
-    ar2 = ar * ar
-    return ((at * at - ar2) * (2.0 * c1 + 2.0 * c2 * az * az),
-            (az * az - ar2) * (2.0 * c1 + 2.0 * c2 * at * at))
+    for i in range(ar.size):
+        ar2 = ar[i] * ar[i]
+        at2 = at[i] * at[i]
+        az2 = az[i] * az[i]
+        d_t[i] = (at2 - ar2) * (2.0 * c1 + 2.0 * c2 * az2)
+        d_z[i] = (az2 - ar2) * (2.0 * c1 + 2.0 * c2 * at2)
 
 
 @njit(cache=True, nogil=True)
-def growth_linearisation(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
-    """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 at fixed kinematics (Eq 24, exact)."""
+def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  # type: ignore[no-untyped-def]
+    """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 at fixed kinematics (Eq 24, exact).
+
+    ``y`` is the state (its first 3N entries ln gamma), for laws that need gamma."""
     k, m, n = p[P_K], p[P_M], p[P_N]
-    kappa = np.full(t_rr.size, k + m + n)
-    return kappa, m * d_t + n * d_z - (k + m) * p[P_TRES]
+    c = (k + m) * p[P_TRES]
+    for i in range(t_rr.size):
+        kappa[i] = k + m + n
+        s0[i] = m * d_t[i] + n * d_z[i] - c
 
 
 @njit(cache=True, nogil=True)
-def growth_log_rates(t_rr, d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
-    """d(ln gamma_i)/dt [1/day] of Eq 24, shape (3, N)."""
-    out = np.empty((3, t_rr.size))
-    out[0] = p[P_K] * (t_rr - p[P_TRES])
-    out[1] = p[P_M] * (t_rr + d_t - p[P_TRES])
-    out[2] = p[P_N] * (t_rr + d_z)
-    return out
+def growth_log_rates(t_rr, d_t, d_z, y, p, rate):  # type: ignore[no-untyped-def]
+    """d(ln gamma_i)/dt [1/day] of Eq 24 into rate[:3N] (r, theta, z blocks)."""
+    nn = t_rr.size
+    k, m, n, t_res = p[P_K], p[P_M], p[P_N], p[P_TRES]
+    for i in range(nn):
+        t = t_rr[i]
+        rate[i] = k * (t - t_res)
+        rate[nn + i] = m * (t + d_t[i] - t_res)
+        rate[2 * nn + i] = n * (t + d_z[i])
 
 
 # ============================================================================ one instant
@@ -131,124 +275,182 @@ def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True)
-def pointwise_stress(d_t, d_z, gamma, p):  # type: ignore[no-untyped-def]
-    """T_rr [MPa] for which det G does not change at any point (Eq 33a for Eq 24)."""
-    t = np.zeros(d_t.size)
+def pointwise_stress(d_t, d_z, y, p, t, kappa, s0):  # type: ignore[no-untyped-def]
+    """T_rr [MPa] into ``t`` for which det G does not change at any point (Eq 33a for Eq 24)."""
+    for i in range(t.size):
+        t[i] = 0.0
     for _ in range(1 if GROWTH_AFFINE else 50):
-        kappa, s0 = growth_linearisation(t, d_t, d_z, gamma, p)
-        t_new = -s0 / kappa
-        done = np.max(np.abs(t_new - t)) < 1e-13
-        t = t_new
-        if done:
+        growth_linearisation(t, d_t, d_z, y, p, kappa, s0)
+        change = 0.0
+        for i in range(t.size):
+            t_new = -s0[i] / kappa[i]
+            change = max(change, abs(t_new - t[i]))
+            t[i] = t_new
+        if change < 1e-13:
             break
-    return t
 
 
 @njit(cache=True, nogil=True)
-def evaluate_row(t, y, p, seg, Q, wts, R0, rate, fields):  # type: ignore[no-untyped-def]
-    """Rates dy/dt of one state into ``rate``; T_rr, r, D_t, D_z into ``fields`` (4, N).
+def evaluate_row(t, y, p, seg, Q, wts, R0, rate, ws):  # type: ignore[no-untyped-def]
+    """Rates dy/dt of one state into ``rate``; T_rr, r, D_t, D_z into ws[:4] (the fields).
 
-    Returns False (and NaN rows) if the deformation folds over (r^2 <= 0) or lambda <= 0.
+    ``ws`` is the workspace (:func:`workspace`). Returns False (and NaN rows) if the
+    deformation folds over (r^2 <= 0) or lambda <= 0.
     """
     nn = R0.size
     n3 = 3 * nn
     a = y[n3]
     lam = y[n3 + 1]
-    gamma = np.exp(y[:n3]).reshape((3, nn))
-    gR = gamma[0] * gamma[1] * gamma[2] * R0
-    J = Q @ gR
-    r2 = a * a + 2.0 * J / lam
-    if not (lam > 0.0 and np.min(r2) > 0.0 and np.all(np.isfinite(r2))):
-        rate[:] = np.nan
-        fields[:] = np.nan
+    gR = ws[W_GR]
+    igt = ws[W_IGT]
+    igz = ws[W_IGZ]
+    for i in range(nn):
+        ut = y[nn + i]
+        uz = y[2 * nn + i]
+        gR[i] = math.exp(y[i] + ut + uz) * R0[i]
+        igt[i] = math.exp(-ut)
+        igz[i] = math.exp(-uz)
+    mat_rows(Q, ws[W_GR:W_GR + 1], ws[W_J:W_J + 1])
+    J = ws[W_J]
+    r2 = ws[W_R2]
+    r = ws[W_R]
+    at = ws[W_AT]
+    az = ws[W_AZ]
+    ar = ws[W_AR]
+    ok = lam > 0.0
+    for i in range(nn):
+        v = a * a + 2.0 * J[i] / lam
+        r2[i] = v
+        ok = ok and v > 0.0 and math.isfinite(v)
+    if not ok:
+        for i in range(rate.size):
+            rate[i] = np.nan
+        for k in range(4):
+            for i in range(nn):
+                ws[W_TRR + k, i] = np.nan
         return False
-    r = np.sqrt(r2)
-    at = r / (gamma[1] * R0)
-    az = lam / gamma[2]
-    ar = 1.0 / (at * az)
-    d_t, d_z = stress_differences(ar, at, az, p)
+    for i in range(nn):
+        ri = math.sqrt(r2[i])
+        r[i] = ri
+        at[i] = ri * igt[i] / R0[i]
+        az[i] = lam * igz[i]
+        ar[i] = 1.0 / (at[i] * az[i])
+    d_t = ws[W_DT]
+    d_z = ws[W_DZ]
+    stress_differences(ar, at, az, p, d_t, d_z)
     growth = seg[S_GROWTH] > 0.5
+    t_rr = ws[W_TRR]
     if seg[S_MECH] == MECH_POINTWISE:
-        t_rr = pointwise_stress(d_t, d_z, gamma, p)
+        pointwise_stress(d_t, d_z, y, p, t_rr, ws[W_KAP], ws[W_S0])
         a_rate = 0.0
         l_rate = 0.0
     else:
-        t_rr, a_rate, l_rate = _balance(t, a, lam, gamma, gR, J, r2, d_t, d_z, growth, p, seg,
-                                        Q, wts)
+        a_rate, l_rate = _balance(t, a, lam, y, growth, p, seg, Q, wts, ws)
     if growth:
-        du = growth_log_rates(t_rr, d_t, d_z, gamma, p)
-        for i in range(3):
-            rate[i * nn:(i + 1) * nn] = du[i]
+        growth_log_rates(t_rr, d_t, d_z, y, p, rate)
     else:
-        rate[:n3] = 0.0
+        for i in range(n3):
+            rate[i] = 0.0
     rate[n3] = a_rate
     rate[n3 + 1] = l_rate
-    fields[0] = t_rr
-    fields[1] = r
-    fields[2] = d_t
-    fields[3] = d_z
     return True
 
 
 @njit(cache=True, nogil=True)
-def _balance(t, a, lam, gamma, gR, J, r2, d_t, d_z, growth, p, seg, Q, wts):  # type: ignore[no-untyped-def]
+def _balance(t, a, lam, y, growth, p, seg, Q, wts, ws):  # type: ignore[no-untyped-def]
     """Radial balance with drag (Eq 29b) and the boundary conditions of the segment.
 
-    Returns (T_rr, rate of a, rate of lambda); with q = 0 a free a or lambda is
-    algebraic and its "rate" is the residual of its condition.
+    T_rr into ws[W_TRR]; returns (rate of a, rate of lambda); with q = 0 a free a or
+    lambda is algebraic and its "rate" is the residual of its condition.
     """
-    nn = gR.size
+    nn = Q.shape[0]
     q = p[P_Q]
     T_res = p[P_TRES]
     inner_fixed = seg[S_INNER] == INNER_FIXED
     outer_fixed = seg[S_OUTER] == OUTER_FIXED
     free_lam = seg[S_AXIAL] != AXIAL_STRETCH
-    w2 = gR / (lam * r2)
-    # columns of T_rr: known part; per unit of the inner unknown; per unit dlambda/dt
-    X = np.zeros((nn, 3))
-    X[:, 0] = Q @ (w2 * d_t)
-    Mq = Q * (q * w2)  # Mq v = q int_{A0}^{R0} w2 v dR
-    if inner_fixed:
-        X[:, 1] = 1.0  # the edge traction is the unknown (a reaction)
-    else:
-        X[:, 0] += p[P_F] * (seg[S_H0] + seg[S_H1] * t) * a  # f a H(t) (Eqs 27-28)
-        X[:, 1] = a * Mq.sum(axis=1)
-    X[:, 2] = -(Mq @ J) / (lam * lam)
-    w_ax = (2.0 * np.pi / lam) * wts * gR  # N_z = w_ax . T_zz (Eq 29j)
+    gR = ws[W_GR]
+    J = ws[W_J]
+    r2 = ws[W_R2]
+    d_t = ws[W_DT]
+    d_z = ws[W_DZ]
+    w2 = ws[W_W2]
+    kappa = ws[W_KAP]
+    s0 = ws[W_S0]
+    t_lin = ws[W_TLIN]
+    t_rr = ws[W_TRR]
+    w_ax = ws[W_WAX]
+    gw = ws[W_GW]
+    X = ws[W_X:W_X + 3]
+    Xs = ws[W_XS:W_XS + 3]
+    IN = ws[W_IN:W_IN + 3]
+    A = ws[N_W:N_W + nn]
+    M = ws[N_W + nn:]
+    # columns of T_rr: known part; per unit of the inner unknown; per unit dlambda/dt.
+    # Q diag(q w2) v = q int_{A0}^{R0} w2 v dR
+    c_ax = 2.0 * np.pi / lam
+    for i in range(nn):
+        w = gR[i] / (lam * r2[i])
+        w2[i] = w
+        IN[0, i] = w * d_t[i]
+        IN[1, i] = q * w
+        IN[2, i] = q * w * J[i]
+        w_ax[i] = c_ax * wts[i] * gR[i]  # N_z = w_ax . T_zz (Eq 29j)
+    mat_rows(Q, IN, X)
+    contraction = p[P_F] * (seg[S_H0] + seg[S_H1] * t) * a  # f a H(t) (Eqs 27-28)
+    for i in range(nn):
+        if inner_fixed:
+            X[1, i] = 1.0  # the edge traction is the unknown (a reaction)
+        else:
+            X[0, i] += contraction
+            X[1, i] *= a
+        X[2, i] = -X[2, i] / (lam * lam)
+        t_lin[i] = X[0, i]
+        kappa[i] = 0.0
+        s0[i] = 0.0
     alg_a = q == 0.0 and not inner_fixed
     alg_l = q == 0.0 and free_lam
-    t_lin = X[:, 0].copy()
-    t_rr = t_lin
-    kappa = np.zeros(nn)
-    s0 = np.zeros(nn)
     a_rate = 0.0
     l_rate = 0.0
+    coupled = growth and q > 0.0
     for _ in range(1 if GROWTH_AFFINE else 30):
         if growth:
-            kappa, s0 = growth_linearisation(t_lin, d_t, d_z, gamma, p)
-        if growth and q > 0.0:
-            # drag of the growth-driven motion: (I - V) X = B (exact coupling, not lagged)
-            A = -(Mq @ (Q * (gR * kappa))) / lam
+            growth_linearisation(t_lin, d_t, d_z, y, p, kappa, s0)
+        if coupled:
+            # drag of the growth-driven motion: (I - V) Xs = B (exact coupling, not lagged)
             for i in range(nn):
-                A[i, i] += 1.0
-            B = X.copy()
-            B[:, 0] += Mq @ (Q @ (gR * s0)) / lam
-            Xs = np.linalg.solve(A, B)
+                IN[0, i] = gR[i] * s0[i]
+                IN[1, i] = gR[i] * kappa[i]
+                IN[2, i] = q * w2[i]
+            mat_rows(Q, IN[0:1], Xs[0:1])  # int gR s0
+            for i in range(nn):
+                IN[0, i] = q * w2[i] * Xs[0, i]
+            mat_rows(Q, IN[0:1], Xs[1:2])
+            for i in range(nn):
+                Xs[0, i] = X[0, i] + Xs[1, i] / lam
+                Xs[1, i] = X[1, i]
+                Xs[2, i] = X[2, i]
+            coupling_matrix(Q, IN[2], IN[1], 1.0 / lam, A, M)
+            solve_rows(A, Xs)
         else:
-            Xs = X
+            for k in range(3):
+                for i in range(nn):
+                    Xs[k, i] = X[k, i]
         # the conditions, each affine in the unknowns x1, x2: F0 + x1 F1 + x2 F2 = 0
         if outer_fixed:  # b held: a da/dt + dJ(B0)/dt / lam - dlam/dt J(B0) / lam^2 = 0
-            gw = wts * gR * kappa
-            f0_1 = (np.sum(gw * Xs[:, 0]) + np.sum(wts * gR * s0)) / lam
-            f1_1 = (0.0 if inner_fixed else a) + np.sum(gw * Xs[:, 1]) / lam
-            f2_1 = np.sum(gw * Xs[:, 2]) / lam - J[nn - 1] / (lam * lam)
+            for i in range(nn):
+                gw[i] = wts[i] * gR[i] * kappa[i]
+                IN[0, i] = wts[i] * gR[i]
+            f0_1 = (dot(gw, Xs[0]) + dot(IN[0], s0)) / lam
+            f1_1 = (0.0 if inner_fixed else a) + dot(gw, Xs[1]) / lam
+            f2_1 = dot(gw, Xs[2]) / lam - J[nn - 1] / (lam * lam)
         else:  # T_rr(B0) = T_res (Eq 29h)
-            f0_1 = Xs[nn - 1, 0] - T_res
-            f1_1 = Xs[nn - 1, 1]
-            f2_1 = Xs[nn - 1, 2]
-        f0_2 = np.sum(w_ax * (Xs[:, 0] + d_z)) - axial_target(lam, seg, p)
-        f1_2 = np.sum(w_ax * Xs[:, 1])
-        f2_2 = np.sum(w_ax * Xs[:, 2])
+            f0_1 = Xs[0, nn - 1] - T_res
+            f1_1 = Xs[1, nn - 1]
+            f2_1 = Xs[2, nn - 1]
+        f0_2 = dot(w_ax, Xs[0]) + dot(w_ax, d_z) - axial_target(lam, seg, p)
+        f1_2 = dot(w_ax, Xs[1])
+        f2_2 = dot(w_ax, Xs[2])
         x1 = 0.0
         x2 = 0.0
         if alg_a or alg_l:
@@ -265,11 +467,25 @@ def _balance(t, a, lam, gamma, gR, J, r2, d_t, d_z, growth, p, seg, Q, wts):  # 
         else:
             x1 = -f0_1 / f1_1
             a_rate = 0.0 if inner_fixed else x1
-        t_rr = Xs[:, 0] + x1 * Xs[:, 1] + x2 * Xs[:, 2]
-        if GROWTH_AFFINE or not growth or np.max(np.abs(t_rr - t_lin)) < 1e-13:
+        change = 0.0
+        for i in range(nn):
+            v = Xs[0, i] + x1 * Xs[1, i] + x2 * Xs[2, i]
+            t_rr[i] = v
+            change = max(change, abs(v - t_lin[i]))
+            t_lin[i] = v
+        if GROWTH_AFFINE or not growth or change < 1e-13:
             break
-        t_lin = t_rr
-    return t_rr, a_rate, l_rate
+    return a_rate, l_rate
+
+
+@njit(cache=True, nogil=True)
+def _rates(ts, Y, P, seg, Q, wts, R0, out, ws, counters):  # type: ignore[no-untyped-def]
+    """Rates of the rows of Y at times ts into the rows of ``out``; counted."""
+    for b in range(Y.shape[0]):
+        pb = P[b] if P.shape[0] > 1 else P[0]
+        evaluate_row(ts[b], Y[b], pb, seg, Q, wts, R0, out[b], ws)
+    counters[C_NFEV] += Y.shape[0]
+    counters[C_NCALLS] += 1
 
 
 @njit(cache=True, nogil=True)
@@ -279,92 +495,130 @@ def evaluate(ts, Y, P, seg, Q, wts, R0, out, fields):  # type: ignore[no-untyped
     ``P`` has one row (shared) or one per row of Y; ``fields`` (B, 4, N) receives
     T_rr, r, T_tt - T_rr, T_zz - T_rr. A folded state gives a row of NaN.
     """
+    nn = R0.size
+    ws = np.empty((N_W + 2 * nn, nn))
     for b in range(Y.shape[0]):
         pb = P[b] if P.shape[0] > 1 else P[0]
-        evaluate_row(ts[b], Y[b], pb, seg, Q, wts, R0, out[b], fields[b])
+        evaluate_row(ts[b], Y[b], pb, seg, Q, wts, R0, out[b], ws)
+        for k in range(4):
+            for i in range(nn):
+                fields[b, k, i] = ws[W_TRR + k, i]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
+    """The rates of the rows of Y, allocated and counted (SciPy's BDF calls this)."""
+    out = np.empty(Y.shape)
+    _rates(ts, Y, P, seg, Q, wts, R0, out, np.empty((N_W + 2 * R0.size, R0.size)), counters)
     return out
 
 
 # ============================================================================ Radau IIA
 @njit(cache=True, nogil=True)
-def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
-    nb, n = Y.shape
-    out = np.empty((nb, n))
-    evaluate(ts, Y, P, seg, Q, wts, R0, out, np.empty((nb, 4, R0.size)))
-    counters[C_NFEV] += nb
-    counters[C_NCALLS] += 1
-    return out
-
-
-@njit(cache=True, nogil=True)
-def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-untyped-def]
-    """f(t, y); the columns of the fast variables (a, lambda: the last two) into Jf (n, 2),
-    by forward differences, in one batch of three evaluations."""
+def _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters):  # type: ignore[no-untyped-def]
+    """f(t, y) into ``f``; the columns of the fast variables (a, lambda: the last two) into
+    Jf (n, 2), by forward differences, in one batch of three evaluations."""
     n = y.size
-    probe = np.empty((3, n))
+    probe = rw[R_PROBE:R_PROBE + 3]
+    fp = rw[R_FP:R_FP + 3]
     for i in range(3):
-        probe[i] = y
+        for j in range(n):
+            probe[i, j] = y[j]
     dz0 = 1e-7 * max(1.0, abs(y[n - 2]))
     dz1 = 1e-7 * max(1.0, abs(y[n - 1]))
     probe[1, n - 2] += dz0
     probe[2, n - 1] += dz1
-    fp = _call(np.full(3, t), probe, P, seg, Q, wts, R0, counters)
+    ts = rw[R_TS, :3]
+    for i in range(3):
+        ts[i] = t
+    _rates(ts, probe, P, seg, Q, wts, R0, fp, ws, counters)
     counters[C_NJEV] += 1
-    Jf[:, 0] = (fp[1] - fp[0]) / dz0
-    Jf[:, 1] = (fp[2] - fp[0]) / dz1
-    return fp[0].copy()
+    for j in range(n):
+        Jf[j, 0] = (fp[1, j] - fp[0, j]) / dz0
+        Jf[j, 1] = (fp[2, j] - fp[0, j]) / dz1
+        f[j] = fp[0, j]
 
 
 @njit(cache=True, nogil=True)
-def _inv2(A):  # type: ignore[no-untyped-def]
-    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    inv = np.empty_like(A)
-    inv[0, 0], inv[0, 1] = A[1, 1] / det, -A[0, 1] / det
-    inv[1, 0], inv[1, 1] = -A[1, 0] / det, A[0, 0] / det
-    return inv
+def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-untyped-def]
+    """f(t, y) (returned) and the fast columns into Jf (n, 2) (see :func:`_jacobian`)."""
+    n = y.size
+    f = np.empty(n)
+    _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, np.empty((N_R, n)),
+              np.empty((N_W + 2 * R0.size, R0.size)), counters)
+    return f
 
 
 @njit(cache=True, nogil=True)
-def _solve_fast(Jf, c, inv, b):  # type: ignore[no-untyped-def]
-    """Solve (c M - J) x = b where J is zero but its last two columns Jf (n, 2); M is the
-    identity except on the fast rows, whose 2x2 block (c M_f - J_ff) is inverted in ``inv``."""
+def _fast_lu(Jf, cr, ci, mass):  # type: ignore[no-untyped-def]
+    """The inverse of the fast 2x2 block (c M_f - J_ff) for complex c = cr + i ci."""
+    n = Jf.shape[0]
+    c = complex(cr, ci)
+    a00 = c * mass[0] - Jf[n - 2, 0]
+    a01 = complex(-Jf[n - 2, 1], 0.0)
+    a10 = complex(-Jf[n - 1, 0], 0.0)
+    a11 = c * mass[1] - Jf[n - 1, 1]
+    det = a00 * a11 - a01 * a10
+    return a11 / det, -a01 / det, -a10 / det, a00 / det
+
+
+@njit(cache=True, nogil=True)
+def _solve_real(Jf, c, inv, b, x):  # type: ignore[no-untyped-def]
+    """Solve (c M - J) x = b, real c: J is zero but its last two columns Jf (n, 2); M is
+    the identity but on the fast rows, whose 2x2 block's inverse is ``inv``."""
     n = b.size
-    xf0 = inv[0, 0] * b[n - 2] + inv[0, 1] * b[n - 1]
-    xf1 = inv[1, 0] * b[n - 2] + inv[1, 1] * b[n - 1]
-    x = (b + Jf[:, 0] * xf0 + Jf[:, 1] * xf1) / c
+    i00, i01, i10, i11 = inv[0].real, inv[1].real, inv[2].real, inv[3].real
+    xf0 = i00 * b[n - 2] + i01 * b[n - 1]
+    xf1 = i10 * b[n - 2] + i11 * b[n - 1]
+    for i in range(n - 2):
+        x[i] = (b[i] + Jf[i, 0] * xf0 + Jf[i, 1] * xf1) / c
     x[n - 2] = xf0
     x[n - 1] = xf1
-    return x
 
 
 @njit(cache=True, nogil=True)
-def _fast_inverse(Jf, c, mass):  # type: ignore[no-untyped-def]
-    n = Jf.shape[0]
-    A = -Jf[n - 2:, :].astype(np.complex128)
-    A[0, 0] += c * mass[0]
-    A[1, 1] += c * mass[1]
-    return _inv2(A)
+def _solve_complex(Jf, cr, ci, inv, br, bi, xr, xi):  # type: ignore[no-untyped-def]
+    """As :func:`_solve_real` for c = cr + i ci and b = br + i bi, into xr + i xi."""
+    n = br.size
+    b0 = complex(br[n - 2], bi[n - 2])
+    b1 = complex(br[n - 1], bi[n - 1])
+    xf0 = inv[0] * b0 + inv[1] * b1
+    xf1 = inv[2] * b0 + inv[3] * b1
+    ic = 1.0 / complex(cr, ci)
+    icr, ici = ic.real, ic.imag
+    for i in range(n - 2):
+        ur = br[i] + Jf[i, 0] * xf0.real + Jf[i, 1] * xf1.real
+        ui = bi[i] + Jf[i, 0] * xf0.imag + Jf[i, 1] * xf1.imag
+        xr[i] = ur * icr - ui * ici
+        xi[i] = ur * ici + ui * icr
+    xr[n - 2], xi[n - 2] = xf0.real, xf0.imag
+    xr[n - 1], xi[n - 1] = xf1.real, xf1.imag
 
 
 @njit(cache=True, nogil=True)
-def _rms(x):  # type: ignore[no-untyped-def]
-    return np.sqrt(np.sum(x * x) / x.size)
+def _scaled_sq(x, scale):  # type: ignore[no-untyped-def]
+    s = 0.0
+    for i in range(x.size):
+        v = x[i] / scale[i]
+        s += v * v
+    return s
 
 
 @njit(cache=True, nogil=True)
-def _poly(Z):  # type: ignore[no-untyped-def]
-    """Coefficients (n, 3) of the collocation polynomial of a step."""
-    n = Z.shape[1]
-    Qd = np.empty((n, 3))
+def _poly(Z, Qd):  # type: ignore[no-untyped-def]
+    """Coefficients (3, n) of the collocation polynomial of a step into Qd."""
     for j in range(3):
-        Qd[:, j] = Z[0] * RP[0, j] + Z[1] * RP[1, j] + Z[2] * RP[2, j]
-    return Qd
+        for i in range(Z.shape[1]):
+            Qd[j, i] = Z[0, i] * RP[0, j] + Z[1, i] * RP[1, j] + Z[2, i] * RP[2, j]
 
 
 @njit(cache=True, nogil=True)
-def _dense(Qd, t_old, h, y_old, s):  # type: ignore[no-untyped-def]
+def _dense(Qd, t_old, h, y_old, s, out):  # type: ignore[no-untyped-def]
+    """The collocation polynomial of the step [t_old, t_old + h] at time s, into out."""
     x = (s - t_old) / h
-    return y_old + Qd[:, 0] * x + Qd[:, 1] * x * x + Qd[:, 2] * x * x * x
+    for i in range(y_old.size):
+        out[i] = y_old[i] + x * (Qd[0, i] + x * (Qd[1, i] + x * Qd[2, i]))
 
 
 @njit(cache=True, nogil=True)
@@ -381,8 +635,18 @@ def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
 @njit(cache=True, nogil=True)
 def growth_speed(y, f):  # type: ignore[no-untyped-def]
     """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, SPEC §11)."""
-    n3 = y.size - 2
-    return np.max(np.abs(np.exp(y[:n3]) * f[:n3]))
+    s = 0.0
+    for i in range(y.size - 2):
+        s = max(s, abs(math.exp(y[i]) * f[i]))
+    return s
+
+
+@njit(cache=True, nogil=True)
+def _finite(x):  # type: ignore[no-untyped-def]
+    for i in range(x.size):  # noqa: SIM110 (a generator does not compile)
+        if not math.isfinite(x[i]):
+            return False
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -392,14 +656,14 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
     Jf = np.empty((n, 2))
     for _ in range(60):
         f = fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters)
-        if not np.all(np.isfinite(f)):
+        if not _finite(f):
             return False
         d0 = 0.0
         d1 = 0.0
         if mass[0] == 0.0 and mass[1] == 0.0:
-            inv = _inv2(Jf[n - 2:, :].copy())
-            d0 = -(inv[0, 0] * f[n - 2] + inv[0, 1] * f[n - 1])
-            d1 = -(inv[1, 0] * f[n - 2] + inv[1, 1] * f[n - 1])
+            det = Jf[n - 2, 0] * Jf[n - 1, 1] - Jf[n - 2, 1] * Jf[n - 1, 0]
+            d0 = -(Jf[n - 1, 1] * f[n - 2] - Jf[n - 2, 1] * f[n - 1]) / det
+            d1 = -(-Jf[n - 1, 0] * f[n - 2] + Jf[n - 2, 0] * f[n - 1]) / det
         elif mass[0] == 0.0:
             d0 = -f[n - 2] / Jf[n - 2, 0]
         elif mass[1] == 0.0:
@@ -415,36 +679,60 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
 
 
 @njit(cache=True, nogil=True)
-def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
+def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
           mem, Jf, Zp, f, counters, max_steps):
     """Radau IIA (order 5, L-stable) on [t, t1] for one trajectory, resumable.
 
     The algorithm of RADAU5 (Hairer & Wanner IV.8, as in SciPy's ``Radau``) with a
     Newton matrix that keeps only the columns of the fast variables (a, lambda),
-    a diagonal mass matrix on them (0: algebraic), the three stages evaluated as
-    one batch, and Newton iterated to convergence (so the solution is the Radau
-    solution itself). Returns after the first accepted step at or past ``t_stop``
-    (status ST_CHUNK) without shortening any step, so chunking changes nothing; the
-    step-size state lives in ``mem``, ``Jf``, ``Zp``, ``f``.
+    a diagonal mass matrix on them (0: algebraic; the state must be consistent:
+    :func:`project_algebraic`), the three stages evaluated as one batch, and Newton
+    iterated to convergence (so the solution is the Radau solution itself). Returns
+    after the first accepted step at or past ``t_stop`` (status ST_CHUNK) without
+    shortening any step, so chunking changes nothing; the step-size state lives in
+    ``mem``, ``Jf``, ``Zp``, ``f``.
 
     Outputs: rows of ``outs`` for ``t_eval[iw:]`` reached. Events: the wound closing
     (a < P[0, P_A_CLOSED], terminal) and, where the segment asks for it, steady
     state (every |d gamma/dt| < P[0, P_SS]; time in mem[M_STEADY_T]; terminal if
     seg[S_SS_STOP]). Returns (t, y, status, iw).
     """
-    n = y.size
+    n = y0.size
+    nn = R0.size
+    rw = np.empty((N_R, n))
+    ws = np.empty((N_W + 2 * nn, nn))
+    y = rw[R_Y]
+    y_new = rw[R_YNEW]
+    y_old = rw[R_YOLD]
+    Z = rw[R_Z:R_Z + 3]
+    Zc = rw[R_ZC:R_ZC + 3]
+    Z0 = rw[R_Z0:R_Z0 + 3]
+    W = rw[R_W:R_W + 3]
+    dW = rw[R_DW:R_DW + 3]
+    F = rw[R_F:R_F + 3]
+    Y3 = rw[R_Y3:R_Y3 + 3]
+    Qd = rw[R_QD:R_QD + 3]
+    Qp = rw[R_QP:R_QP + 3]
+    scale = rw[R_SCALE]
+    error = rw[R_ERR]
+    ZE = rw[R_ZE]
+    f_re = rw[R_FRE]
+    f_im = rw[R_FIM]
+    fe = rw[R_FE:R_FE + 1]
+    ts = np.empty(3)
+    for i in range(n):
+        y[i] = y0[i]
     round_off = 10 * 2.220446049250313e-16 / rtol  # the scaled size of a round-off change
     newton_tol = max(round_off, min(0.03, rtol**0.5))
     a_closed = P[0, P_A_CLOSED]
     ss_on = seg[S_SS_ON] > 0.5
     ss_thr = P[0, P_SS]
+    m0 = mass[0]
+    m1 = mass[1]
     if mem[M_STARTED] == 0.0:
-        if (mass[0] == 0.0 or mass[1] == 0.0) and not project_algebraic(
-                t, y, P, seg, Q, wts, R0, mass, counters):
-            return t, y, ST_INCONSISTENT, iw
-        f[:] = fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters)
-        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(Jf))):
-            return t, y, ST_NONFINITE, iw
+        _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters)
+        if not (_finite(f) and _finite(Jf.ravel())):
+            return t, y.copy(), ST_NONFINITE, iw
         mem[M_CURRENT_JAC] = 1.0
         mem[M_HAVE_PREV] = 0.0
         mem[M_H_OLD] = -1.0
@@ -454,7 +742,7 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
         if ss_on and np.isnan(mem[M_STEADY_T]) and mem[M_SS_OLD] < ss_thr:
             mem[M_STEADY_T] = t
             if seg[S_SS_STOP] > 0.5:
-                return t, y, ST_STEADY, iw
+                return t, y.copy(), ST_STEADY, iw
     current_jac = mem[M_CURRENT_JAC] > 0.5
     h_abs = mem[M_H]
     h_abs_old = mem[M_H_OLD]
@@ -462,10 +750,8 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
     have_prev = mem[M_HAVE_PREV] > 0.5
     h_prev = mem[M_H_PREV]
     have_lu = False
-    inv_r = np.empty((2, 2), dtype=np.complex128)
-    inv_c = np.empty((2, 2), dtype=np.complex128)
-    Jc = Jf.astype(np.complex128)
-    Z = np.zeros((3, n))
+    inv_r = _fast_lu(Jf, MU_REAL, 0.0, mass)
+    inv_c = inv_r
     n_iter = 0
     rate = -1.0
     err = 0.0
@@ -473,6 +759,9 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
     h = h_abs
     status = ST_END
     mr = MU_REAL
+    mcr = MU_CR
+    mci = MU_CI
+    t_old = t
     while t < t1:
         if counters[C_NSTEPS] + counters[C_NREJECTED] >= max_steps:
             status = ST_MAXSTEPS
@@ -480,6 +769,7 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
         min_step = 10 * abs(np.nextafter(t, np.inf) - t)
         accepted = False
         rejected = False
+        converged = False
         while not accepted:
             if h_abs < min_step:
                 status = ST_UNDERFLOW
@@ -487,52 +777,70 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
             h = min(h_abs, t1 - t)
             if t1 - t - h < 1e-12 * max(1.0, abs(t1)):
                 h = t1 - t
-            Z0 = np.zeros((3, n))
             if have_prev:  # extrapolate the last collocation polynomial to the new stages
-                Qp = _poly(Zp)
-                for i in range(3):
-                    Z0[i] = _dense(Qp, t - h_prev, h_prev, y - Zp[2], t + h * RC[i]) - y
-            scale = atol + np.abs(y) * rtol
+                _poly(Zp, Qp)
+                for k in range(3):
+                    x = 1.0 + h * RC[k] / h_prev
+                    for i in range(n):
+                        Z0[k, i] = -Zp[2, i] + x * (Qp[0, i] + x * (Qp[1, i] + x * Qp[2, i]))
+            else:
+                for k in range(3):
+                    for i in range(n):
+                        Z0[k, i] = 0.0
+            for i in range(n):
+                scale[i] = atol + abs(y[i]) * rtol
             converged = False
             while not converged:
                 if not have_lu:
                     mr = MU_REAL / h
-                    inv_r = _fast_inverse(Jf, mr, mass)
-                    inv_c = _fast_inverse(Jf, MU_COMPLEX / h, mass)
-                    Jc = Jf.astype(np.complex128)
+                    mcr = MU_CR / h
+                    mci = MU_CI / h
+                    inv_r = _fast_lu(Jf, mr, 0.0, mass)
+                    inv_c = _fast_lu(Jf, mcr, mci, mass)
                     have_lu = True
                 # simplified Newton iteration, the three stages in one batch
-                W = RTI @ Z0
-                Zc = Z0.copy()
-                ts = t + h * RC
+                for k in range(3):
+                    for i in range(n):
+                        W[k, i] = RTI[k, 0] * Z0[0, i] + RTI[k, 1] * Z0[1, i] + RTI[k, 2] * Z0[2, i]
+                        Zc[k, i] = Z0[k, i]
+                    ts[k] = t + h * RC[k]
                 dW_norm_old = -1.0
                 rate = -1.0
                 converged = False
                 for k in range(NEWTON_MAXITER):
                     n_iter = k + 1
-                    Y3 = np.empty((3, n))
-                    for i in range(3):
-                        Y3[i] = y + Zc[i]
-                    F = _call(ts, Y3, P, seg, Q, wts, R0, counters)
-                    if not np.all(np.isfinite(F)):
+                    for s in range(3):
+                        for i in range(n):
+                            Y3[s, i] = y[i] + Zc[s, i]
+                    _rates(ts, Y3, P, seg, Q, wts, R0, F, ws, counters)
+                    if not (_finite(F[0]) and _finite(F[1]) and _finite(F[2])):
                         break
-                    MW0 = W[0].copy()
-                    MW1 = W[1] + 1j * W[2]
-                    MW0[n - 2:] *= mass
-                    MW1[n - 2:] *= mass
-                    f_real = RTI[0, 0] * F[0] + RTI[0, 1] * F[1] + RTI[0, 2] * F[2] - mr * MW0
-                    f_cplx = (RTI_COMPLEX[0] * F[0] + RTI_COMPLEX[1] * F[1]
-                              + RTI_COMPLEX[2] * F[2] - (MU_COMPLEX / h) * MW1)
-                    dW0 = _solve_fast(Jc, mr + 0j, inv_r, f_real + 0j).real
-                    dWc = _solve_fast(Jc, MU_COMPLEX / h, inv_c, f_cplx)
-                    dW = np.empty((3, n))
-                    dW[0] = dW0
-                    dW[1] = dWc.real
-                    dW[2] = dWc.imag
-                    dW_norm = _rms((dW / scale).ravel())
+                    for i in range(n):
+                        w0 = W[0, i]
+                        w1 = W[1, i]
+                        w2 = W[2, i]
+                        if i == n - 2:
+                            w0 *= m0
+                            w1 *= m0
+                            w2 *= m0
+                        elif i == n - 1:
+                            w0 *= m1
+                            w1 *= m1
+                            w2 *= m1
+                        f0 = F[0, i]
+                        f1 = F[1, i]
+                        f2 = F[2, i]
+                        error[i] = RTI[0, 0] * f0 + RTI[0, 1] * f1 + RTI[0, 2] * f2 - mr * w0
+                        f_re[i] = (RTI[1, 0] * f0 + RTI[1, 1] * f1 + RTI[1, 2] * f2
+                                   - (mcr * w1 - mci * w2))
+                        f_im[i] = (RTI[2, 0] * f0 + RTI[2, 1] * f1 + RTI[2, 2] * f2
+                                   - (mcr * w2 + mci * w1))
+                    _solve_real(Jf, mr, inv_r, error, dW[0])
+                    _solve_complex(Jf, mcr, mci, inv_c, f_re, f_im, dW[1], dW[2])
+                    dW_norm = math.sqrt((_scaled_sq(dW[0], scale) + _scaled_sq(dW[1], scale)
+                                         + _scaled_sq(dW[2], scale)) / (3 * n))
                     if dW_norm <= round_off:  # no change above round-off (algebraic rows)
-                        W = W + dW
-                        Zc = RT @ W
+                        _newton_update(W, dW, Zc)
                         converged = True
                         break
                     if dW_norm_old >= 0:
@@ -540,17 +848,18 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
                     if rate >= 0 and (rate >= 1 or rate ** (NEWTON_MAXITER - k) / (1 - rate)
                                       * dW_norm > newton_tol):
                         break
-                    W = W + dW
-                    Zc = RT @ W
+                    _newton_update(W, dW, Zc)
                     if dW_norm == 0 or (rate >= 0 and rate / (1 - rate) * dW_norm < newton_tol):
                         converged = True
                         break
                     dW_norm_old = dW_norm
-                Z = Zc
+                for k in range(3):
+                    for i in range(n):
+                        Z[k, i] = Zc[k, i]
                 if not converged:
                     if current_jac:
                         break
-                    f[:] = fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters)
+                    _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters)
                     current_jac = True
                     have_lu = False
             if not converged:
@@ -558,23 +867,36 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
                 have_lu = False
                 counters[C_NREJECTED] += 1
                 continue
-            y_new = y + Z[2]
-            ZE = (RE[0] * Z[0] + RE[1] * Z[1] + RE[2] * Z[2]) / h
-            ZE[n - 2:] *= mass
-            error = _solve_fast(Jc, mr + 0j, inv_r, f + ZE + 0j).real
-            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            err = _rms(error / scale)
+            for i in range(n):
+                y_new[i] = y[i] + Z[2, i]
+                ze = (RE[0] * Z[0, i] + RE[1] * Z[1, i] + RE[2] * Z[2, i]) / h
+                if i == n - 2:
+                    ze *= m0
+                elif i == n - 1:
+                    ze *= m1
+                ZE[i] = ze
+                f_re[i] = f[i] + ze
+            _solve_real(Jf, mr, inv_r, f_re, error)
+            for i in range(n):
+                scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+            err = math.sqrt(_scaled_sq(error, scale) / n)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and err > 1:
-                fe = _call(np.full(1, t), (y + error).reshape((1, n)), P, seg, Q, wts, R0,
-                           counters)[0]
-                if np.all(np.isfinite(fe)):
-                    err = _rms(_solve_fast(Jc, mr + 0j, inv_r, fe + ZE + 0j).real / scale)
+                ye = rw[R_PROBE:R_PROBE + 1]
+                for i in range(n):
+                    ye[0, i] = y[i] + error[i]
+                ts[0] = t
+                _rates(ts[:1], ye, P, seg, Q, wts, R0, fe, ws, counters)
+                if _finite(fe[0]):
+                    for i in range(n):
+                        f_re[i] = fe[0, i] + ZE[i]
+                    _solve_real(Jf, mr, inv_r, f_re, error)
+                    err = math.sqrt(_scaled_sq(error, scale) / n)
                 else:
                     err = np.inf
-            if not np.isfinite(err) or err > 1:
+            if not math.isfinite(err) or err > 1:
                 fac = 0.0
-                if np.isfinite(err):
+                if math.isfinite(err):
                     fac = _factor(h, h_abs_old, err, err_old)
                 h_abs = h * max(0.2, safety * fac)
                 have_lu = False
@@ -593,38 +915,47 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
         else:
             have_lu = False
         t_old = t
-        y_old = y
+        for i in range(n):
+            y_old[i] = y[i]
+            y[i] = y_new[i]
         t = t + h
-        y = y_new
         if t1 - t < 1e-12 * max(1.0, abs(t1)):
             t = t1
         counters[C_NSTEPS] += 1
-        Qd = _poly(Z)
+        _poly(Z, Qd)
         if y[n - 2] < a_closed <= y_old[n - 2]:  # the wound closes: locate it, stop
             lo, hi = t_old, t
             for _ in range(80):
                 mid = 0.5 * (lo + hi)
-                if _dense(Qd, t_old, h, y_old, mid)[n - 2] < a_closed:
+                x = (mid - t_old) / h
+                j = n - 2
+                if y_old[j] + x * (Qd[0, j] + x * (Qd[1, j] + x * Qd[2, j])) < a_closed:
                     hi = mid
                 else:
                     lo = mid
             while iw < t_eval.size and t_eval[iw] <= hi:
-                outs[iw] = _dense(Qd, t_old, h, y_old, t_eval[iw])
+                _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
                 iw += 1
-            return hi, _dense(Qd, t_old, h, y_old, hi), ST_CLOSED, iw
+            _dense(Qd, t_old, h, y_old, hi, y)
+            return hi, y.copy(), ST_CLOSED, iw
         h_abs_old = h
         err_old = err
         h_abs = h * fac
-        Zp[:] = Z
+        for k in range(3):
+            for i in range(n):
+                Zp[k, i] = Z[k, i]
         have_prev = True
         h_prev = h
         if recompute:
-            f[:] = fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters)
+            _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters)
             current_jac = True
         else:
-            f[:] = _call(np.full(1, t), y.reshape((1, n)), P, seg, Q, wts, R0, counters)[0]
+            ts[0] = t
+            _rates(ts[:1], rw[R_Y:R_Y + 1], P, seg, Q, wts, R0, fe, ws, counters)
+            for i in range(n):
+                f[i] = fe[0, i]
             current_jac = False
-        if not np.all(np.isfinite(f)):
+        if not _finite(f):
             status = ST_NONFINITE
             break
         steady_now = False
@@ -632,12 +963,14 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
             speed = growth_speed(y, f)
             if speed < ss_thr <= mem[M_SS_OLD]:  # locate the crossing on the dense output
                 lo, hi = t_old, t
+                ym = rw[R_PROBE:R_PROBE + 1]
+                fm = rw[R_FP:R_FP + 1]
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
-                    ym = _dense(Qd, t_old, h, y_old, mid)
-                    fm = _call(np.full(1, mid), ym.reshape((1, n)), P, seg, Q, wts, R0,
-                               counters)[0]
-                    if growth_speed(ym, fm) < ss_thr:
+                    _dense(Qd, t_old, h, y_old, mid, ym[0])
+                    ts[0] = mid
+                    _rates(ts[:1], ym, P, seg, Q, wts, R0, fm, ws, counters)
+                    if growth_speed(ym[0], fm[0]) < ss_thr:
                         hi = mid
                     else:
                         lo = mid
@@ -651,13 +984,15 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
             t_out_end = mem[M_STEADY_T]
         while iw < t_eval.size and t_eval[iw] <= t_out_end:
             if t_eval[iw] >= t:
-                outs[iw] = y
+                for i in range(n):
+                    outs[iw, i] = y[i]
             else:
-                outs[iw] = _dense(Qd, t_old, h, y_old, t_eval[iw])
+                _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
             iw += 1
         if steady_now:
             t_s = mem[M_STEADY_T]
-            return t_s, _dense(Qd, t_old, h, y_old, t_s), ST_STEADY, iw
+            _dense(Qd, t_old, h, y_old, t_s, y)
+            return t_s, y.copy(), ST_STEADY, iw
         if t >= t_stop and t < t1:
             status = ST_CHUNK
             break
@@ -667,10 +1002,36 @@ def radau(t, t1, t_stop, y, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, ou
     mem[M_HAVE_PREV] = 1.0 if have_prev else 0.0
     mem[M_H_PREV] = h_prev
     mem[M_CURRENT_JAC] = 1.0 if current_jac else 0.0
-    return t, y, status, iw
+    return t, y.copy(), status, iw
+
+
+@njit(cache=True, nogil=True)
+def _newton_update(W, dW, Zc):  # type: ignore[no-untyped-def]
+    """W += dW; Zc = RT @ W."""
+    for i in range(W.shape[1]):
+        w0 = W[0, i] + dW[0, i]
+        w1 = W[1, i] + dW[1, i]
+        w2 = W[2, i] + dW[2, i]
+        W[0, i] = w0
+        W[1, i] = w1
+        W[2, i] = w2
+        Zc[0, i] = RT[0, 0] * w0 + RT[0, 1] * w1 + RT[0, 2] * w2
+        Zc[1, i] = RT[1, 0] * w0 + RT[1, 1] * w1 + RT[1, 2] * w2
+        Zc[2, i] = RT[2, 0] * w0 + RT[2, 1] * w1 + RT[2, 2] * w2
 
 
 # ============================================================================ backends
+def _np_mat_rows(M: np.ndarray, X: np.ndarray, out: np.ndarray) -> None:
+    out[:] = X @ M.T
+
+
+def _np_coupling_matrix(Q: np.ndarray, d1: np.ndarray, d2: np.ndarray, c: float,
+                        A: np.ndarray, M: np.ndarray) -> None:
+    A[:] = np.eye(Q.shape[0]) - c * ((Q * d1) @ Q) * d2
+
+
+def _np_solve_rows(A: np.ndarray, X: np.ndarray) -> None:
+    X[:] = np.linalg.solve(A, X.T).T
 
 
 def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
@@ -679,8 +1040,9 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
     With ``material`` (a :class:`~morphowound.materials.StrainEnergy`) and/or
     ``growth`` (a :class:`~morphowound.growth.GrowthLaw`), every function of this
     module is re-bound, from its own code object, to a namespace in which the law
-    hooks call those objects: the same algorithm, run by the Python interpreter.
-    ``False`` for a law keeps the built-in one, interpreted.
+    hooks call those objects and the dense linear algebra is NumPy's: the same
+    algorithm, run by the Python interpreter. ``False`` for a law keeps the built-in
+    one, interpreted.
     """
     g = globals()
     if material is None and growth is None:
@@ -690,14 +1052,28 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
         if isinstance(obj, CPUDispatcher):
             fn = obj.py_func
             ns[name] = types.FunctionType(fn.__code__, ns, name, fn.__defaults__, fn.__closure__)
+    ns.update(mat_rows=_np_mat_rows, coupling_matrix=_np_coupling_matrix,
+              solve_rows=_np_solve_rows, dot=np.dot)
     if material not in (None, False):
-        ns["stress_differences"] = lambda ar, at, az, p: material.stress_differences(ar, at, az)
+        def stress_differences(ar: Any, at: Any, az: Any, p: Any, d_t: Any, d_z: Any) -> None:
+            d_t[:], d_z[:] = material.stress_differences(ar, at, az)
+
+        ns["stress_differences"] = stress_differences
     if growth not in (None, False):
+        def gamma(y: Any, nn: int) -> Any:
+            return np.exp(y[:3 * nn]).reshape(3, nn)
+
+        def growth_linearisation(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, kappa: Any,
+                                 s0: Any) -> None:
+            kappa[:], s0[:] = growth.volumetric_linearisation(t_rr, d_t, d_z,
+                                                              gamma(y, t_rr.size))
+
+        def growth_log_rates(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, rate: Any) -> None:
+            nn = t_rr.size
+            rate[:3 * nn] = np.asarray(growth.log_rates(
+                t_rr, t_rr + d_t, t_rr + d_z, gamma(y, nn))).ravel()
+
         ns["GROWTH_AFFINE"] = bool(growth.affine)
-        ns["growth_linearisation"] = (
-            lambda t_rr, d_t, d_z, gamma, p: growth.volumetric_linearisation(t_rr, d_t, d_z,
-                                                                             gamma))
-        ns["growth_log_rates"] = (
-            lambda t_rr, d_t, d_z, gamma, p: growth.log_rates(t_rr, t_rr + d_t, t_rr + d_z,
-                                                              gamma))
+        ns["growth_linearisation"] = growth_linearisation
+        ns["growth_log_rates"] = growth_log_rates
     return ns

@@ -426,7 +426,11 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
     t, y, iw = float(seg.t0), y0.astype(float).copy(), 0
     radau = setup.ns["radau"]
     P = setup.constants(seg)
-    while True:
+    status = K.ST_CHUNK
+    if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
+            t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
+        status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
+    while status == K.ST_CHUNK:
         t_stop = float(min(seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
                                  grid.weights, grid.R0, mass, setup.rtol, setup.atol, sel, iw,
