@@ -60,8 +60,8 @@ AXIAL_FREE, AXIAL_SPRING, AXIAL_SPRING_INTACT, AXIAL_LOAD, AXIAL_STRETCH = range
 MECH_BALANCE, MECH_POINTWISE = 0, 1
 # -- integrator memory (resumable between chunks) -------------------------------------------------
 (M_H, M_H_OLD, M_ERR_OLD, M_H_PREV, M_HAVE_PREV, M_CURRENT_JAC, M_STARTED, M_STEADY_T,
- M_SS_OLD) = range(9)
-N_MEM = 9
+ M_SS_OLD, M_FACCON) = range(10)
+N_MEM = 10
 # -- integrator status ------------------------------------------------------------------------
 ST_END, ST_CLOSED, ST_CHUNK, ST_STEADY = 0, 1, 2, 3
 ST_NONFINITE, ST_UNDERFLOW, ST_MAXSTEPS, ST_INCONSISTENT = -1, -2, -3, -4
@@ -597,11 +597,12 @@ def _solve_complex(Jf, cr, ci, inv, br, bi, xr, xi):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, nogil=True)
-def _scaled_sq(x, scale):  # type: ignore[no-untyped-def]
+def _scaled_sq(x, scale, w):  # type: ignore[no-untyped-def]
+    """sum_i w_i (x_i / scale_i)^2: the squared error norm (weights summing to 1)."""
     s = 0.0
     for i in range(x.size):
         v = x[i] / scale[i]
-        s += v * v
+        s += w[i] * v * v
     return s
 
 
@@ -679,7 +680,7 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
 
 
 @njit(cache=True, nogil=True)
-def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
+def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
           mem, Jf, Zp, f, counters, max_steps):
     """Radau IIA (order 5, L-stable) on [t, t1] for one trajectory, resumable.
 
@@ -691,6 +692,10 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
     after the first accepted step at or past ``t_stop`` (status ST_CHUNK) without
     shortening any step, so chunking changes nothing; the step-size state lives in
     ``mem``, ``Jf``, ``Zp``, ``f``.
+
+    Error control: component i is measured against tol[0, i] + tol[1, i] |y_i|, and
+    the error norm is sqrt(sum_i tol[2, i] (e_i / scale_i)^2) (weights summing to 1);
+    ``rtol`` sets the Newton tolerance.
 
     Outputs: rows of ``outs`` for ``t_eval[iw:]`` reached. Events: the wound closing
     (a < P[0, P_A_CLOSED], terminal) and, where the segment asks for it, steady
@@ -720,6 +725,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
     f_im = rw[R_FIM]
     fe = rw[R_FE:R_FE + 1]
     ts = np.empty(3)
+    ewt = tol[2]
     for i in range(n):
         y[i] = y0[i]
     round_off = 10 * 2.220446049250313e-16 / rtol  # the scaled size of a round-off change
@@ -738,6 +744,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
         mem[M_H_OLD] = -1.0
         mem[M_ERR_OLD] = -1.0
         mem[M_STARTED] = 1.0
+        mem[M_FACCON] = 1.0
         mem[M_SS_OLD] = growth_speed(y, f)
         if ss_on and np.isnan(mem[M_STEADY_T]) and mem[M_SS_OLD] < ss_thr:
             mem[M_STEADY_T] = t
@@ -749,6 +756,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
     err_old = mem[M_ERR_OLD]
     have_prev = mem[M_HAVE_PREV] > 0.5
     h_prev = mem[M_H_PREV]
+    faccon = mem[M_FACCON]
     have_lu = False
     inv_r = _fast_lu(Jf, MU_REAL, 0.0, mass)
     inv_c = inv_r
@@ -788,7 +796,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
                     for i in range(n):
                         Z0[k, i] = 0.0
             for i in range(n):
-                scale[i] = atol + abs(y[i]) * rtol
+                scale[i] = tol[0, i] + abs(y[i]) * tol[1, i]
             converged = False
             while not converged:
                 if not have_lu:
@@ -806,6 +814,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
                     ts[k] = t + h * RC[k]
                 dW_norm_old = -1.0
                 rate = -1.0
+                thq_old = 1.0
+                faccon = max(faccon, 2.220446049250313e-16) ** 0.8
                 converged = False
                 for k in range(NEWTON_MAXITER):
                     n_iter = k + 1
@@ -837,22 +847,27 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
                                    - (mcr * w2 + mci * w1))
                     _solve_real(Jf, mr, inv_r, error, dW[0])
                     _solve_complex(Jf, mcr, mci, inv_c, f_re, f_im, dW[1], dW[2])
-                    dW_norm = math.sqrt((_scaled_sq(dW[0], scale) + _scaled_sq(dW[1], scale)
-                                         + _scaled_sq(dW[2], scale)) / (3 * n))
+                    dW_norm = math.sqrt((_scaled_sq(dW[0], scale, ewt) + _scaled_sq(
+                        dW[1], scale, ewt) + _scaled_sq(dW[2], scale, ewt)) / 3.0)
                     if dW_norm <= round_off:  # no change above round-off (algebraic rows)
                         _newton_update(W, dW, Zc)
                         converged = True
                         break
-                    if dW_norm_old >= 0:
-                        rate = dW_norm / dW_norm_old
-                    if rate >= 0 and (rate >= 1 or rate ** (NEWTON_MAXITER - k) / (1 - rate)
-                                      * dW_norm > newton_tol):
-                        break
+                    if k > 0:  # the contraction rate (Hairer & Wanner's RADAU5)
+                        thq = dW_norm / dW_norm_old
+                        rate = thq if k == 1 else math.sqrt(thq * thq_old)
+                        thq_old = thq
+                        if rate >= 0.99:
+                            break
+                        faccon = rate / (1.0 - rate)
+                        if (k < NEWTON_MAXITER - 1 and faccon * dW_norm
+                                * rate ** (NEWTON_MAXITER - 2 - k) >= newton_tol):
+                            break  # would not converge within the iterations left
+                    dW_norm_old = max(dW_norm, 2.220446049250313e-16)
                     _newton_update(W, dW, Zc)
-                    if dW_norm == 0 or (rate >= 0 and rate / (1 - rate) * dW_norm < newton_tol):
+                    if faccon * dW_norm <= newton_tol:  # the rate of the last steps carries
                         converged = True
                         break
-                    dW_norm_old = dW_norm
                 for k in range(3):
                     for i in range(n):
                         Z[k, i] = Zc[k, i]
@@ -878,8 +893,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
                 f_re[i] = f[i] + ze
             _solve_real(Jf, mr, inv_r, f_re, error)
             for i in range(n):
-                scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-            err = math.sqrt(_scaled_sq(error, scale) / n)
+                scale[i] = tol[0, i] + max(abs(y[i]), abs(y_new[i])) * tol[1, i]
+            err = math.sqrt(_scaled_sq(error, scale, ewt))
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and err > 1:
                 ye = rw[R_PROBE:R_PROBE + 1]
@@ -891,7 +906,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
                     for i in range(n):
                         f_re[i] = fe[0, i] + ZE[i]
                     _solve_real(Jf, mr, inv_r, f_re, error)
-                    err = math.sqrt(_scaled_sq(error, scale) / n)
+                    err = math.sqrt(_scaled_sq(error, scale, ewt))
                 else:
                     err = np.inf
             if not math.isfinite(err) or err > 1:
@@ -1002,6 +1017,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, atol, t_eval, iw, o
     mem[M_HAVE_PREV] = 1.0 if have_prev else 0.0
     mem[M_H_PREV] = h_prev
     mem[M_CURRENT_JAC] = 1.0 if current_jac else 0.0
+    mem[M_FACCON] = faccon
     return t, y.copy(), status, iw
 
 

@@ -38,9 +38,9 @@ __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "simulate"]
 
 Array = npt.NDArray[np.float64]
 
-DEFAULT_NODES = 32
-DEFAULT_CLUSTER = 0.003  # mm; see docs/numerics.md for the convergence study
-TAIL_TOLERANCE = 1e-9  # adaptive resolution: refine while the Chebyshev tail exceeds this
+DEFAULT_NODES = 20  # the starting grid at rtol >= 1e-6; finer for tighter rtol (starting_nodes)
+DEFAULT_CLUSTER = 0.001  # mm; see docs/numerics.md for the convergence study
+TAIL_PER_RTOL = 10.0  # adaptive resolution: refine while the Chebyshev tail exceeds 10 rtol
 MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 MAX_STEPS = 50000  # per segment
@@ -175,7 +175,7 @@ def simulate(
     times: Sequence[float] | Array | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-8,
-    nodes: int = DEFAULT_NODES,
+    nodes: int | None = None,
     cluster: float | None = DEFAULT_CLUSTER,
     growth: GrowthLaw | None = None,
     material: StrainEnergy | None = None,
@@ -238,6 +238,8 @@ def simulate(
     _check_supported(params, segments, material, growth)
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
     ref = setup.reference
+    if nodes is None:
+        nodes = starting_nodes(rtol)
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
     wall = _time.perf_counter()
     setup.stats.update(nfev=0, ncalls=0, njev=0, nsteps=0, nrejected=0, nsegments=0)
@@ -279,9 +281,9 @@ def simulate(
     setup.stats["wall_time_s"] = _time.perf_counter() - wall
     result = _build_result(setup, runs, initial, status, message, steady_time, history,
                            segments, protocol)
-    if resolution == "adaptive" and any(h["tail"] > TAIL_TOLERANCE for h in history
+    if resolution == "adaptive" and any(h["tail"] > tail_tolerance(rtol) for h in history
                                         if h["accepted"]):
-        result.solver["warning"] = (f"Chebyshev tail above {TAIL_TOLERANCE:g} at the finest "
+        result.solver["warning"] = (f"Chebyshev tail above {tail_tolerance(rtol):g} at the finest "
                                     f"grid ({MAX_NODES} nodes) in some segment")
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)
@@ -363,7 +365,7 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
     while True:
         run = _integrate(setup, seg, grid, y0, t_out)
         run.tail = _tail(setup, run)
-        resolved = run.tail <= TAIL_TOLERANCE and run.status >= 0
+        resolved = run.tail <= tail_tolerance(setup.rtol) and run.status >= 0
         final = resolution == "fixed" or resolved or grid.n >= MAX_NODES
         history.append({"t0": seg.t0, "t1": seg.t1, "nodes": grid.n,
                         "cluster_mm": grid.cluster or grid.A0, "tail": run.tail,
@@ -378,6 +380,26 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
         grid = new
 
 
+def starting_nodes(rtol: float) -> int:
+    """The default starting grid: 20 nodes at rtol >= 1e-6, 3.5 more per decade below.
+
+    The tail falls by about a decade per 3.3 nodes (docs/numerics.md), so the grid
+    then usually meets :func:`tail_tolerance` without a repeated segment.
+    """
+    extra = max(0, math.ceil(3.5 * math.log10(1e-6 / rtol) - 1e-9))
+    return int(min(MAX_NODES, DEFAULT_NODES + extra))
+
+
+def tail_tolerance(rtol: float) -> float:
+    """The Chebyshev tail the adaptive resolution accepts: 10 rtol [-].
+
+    The error in a from the grid is about 1e-2 of the tail (docs/numerics.md), so
+    the grid then adds about rtol / 10 mm to the time-integration error of about
+    rtol / 4 mm: space follows the tolerance asked for.
+    """
+    return TAIL_PER_RTOL * rtol
+
+
 def _move(old: Grid, new: Grid, y: Array) -> Array:
     """The state on another grid of the same or a smaller domain (spectral interpolation)."""
     u = y[: 3 * old.n].reshape(3, old.n)
@@ -389,12 +411,15 @@ def _tail(setup: _Setup, run: _SegmentRun) -> float:
     if run.status < 0 and run.times.size == 0:
         return math.inf
     Y = np.vstack([run.states, run.y_end[None]])
-    _, flds = _evaluate(setup, run.segment, run.grid, np.append(run.times, run.t_end), Y)
-    n = run.grid.n
-    if not np.all(np.isfinite(flds[:, 1])):
+    grid = run.grid
+    n = grid.n
+    # r from the kinematics alone (Eq 4): r^2 = a^2 + (2 / lambda) int g R dR
+    g = np.exp(Y[:, :n] + Y[:, n:2 * n] + Y[:, 2 * n:3 * n])
+    with np.errstate(invalid="ignore", over="ignore"):
+        r2 = Y[:, 3 * n, None] ** 2 + 2.0 * grid.cumulative(g * grid.R0) / Y[:, 3 * n + 1, None]
+    if not (np.all(np.isfinite(r2)) and np.all(r2 > 0.0)):
         return math.inf
-    return max(run.grid.coefficient_tail(Y[:, :n]), run.grid.coefficient_tail(Y[:, n:2 * n]),
-               run.grid.coefficient_tail(flds[:, 1]))
+    return grid.coefficient_tail(np.concatenate([Y[:, :2 * n].reshape(-1, n), np.sqrt(r2)]))
 
 
 def _edge_layer(run: _SegmentRun) -> float:
@@ -427,13 +452,16 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
     radau = setup.ns["radau"]
     P = setup.constants(seg)
     status = K.ST_CHUNK
+    tol = _tolerances(setup, n, seg)
     if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
             t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
         status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
     while status == K.ST_CHUNK:
-        t_stop = float(min(seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
+        # chunks only to report progress: they change no step (kernels.radau)
+        t_stop = float(seg.t1 if setup.progress is None else min(
+            seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
-                                 grid.weights, grid.R0, mass, setup.rtol, setup.atol, sel, iw,
+                                 grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
                                  outs, mem, Jf, Zp, f, counters, MAX_STEPS)
         if setup.progress is not None:
             setup.progress(float(t), setup.until)
@@ -444,6 +472,27 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
         setup.stats[key] += int(value)
     return _SegmentRun(grid, seg, sel[:iw].copy(), outs[:iw].copy(), float(t), y.copy(),
                        int(status), float(mem[K.M_STEADY_T]))
+
+
+def _tolerances(setup: _Setup, n: int, seg: Segment) -> Array:
+    """Rows atol_i, rtol_i and the weights of the error norm of the n state components.
+
+    The norm is the RMS over the components that evolve in the segment: ln gamma
+    where growth acts, a where the edge moves, lambda where the axial stretch is free.
+    Components held constant have no error; counting them (e.g. the 3N ln gamma
+    before growth starts) would only dilute the error of the others.
+    """
+    tol = np.empty((3, n))
+    tol[0] = setup.atol
+    tol[1] = setup.rtol
+    active = np.ones(n, dtype=bool)
+    active[: n - 2] = seg.growth
+    active[n - 2] = seg.mechanics == "balance" and seg.inner != "fixed"
+    active[n - 1] = seg.mechanics == "balance" and seg.axial != "stretch"
+    if not np.any(active):
+        active[:] = True
+    tol[2] = active / np.count_nonzero(active)
+    return tol
 
 
 def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
@@ -483,9 +532,14 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
     steady.terminal = seg.stop_at_steady_state  # type: ignore[attr-defined]
     steady.direction = -1  # type: ignore[attr-defined]
     events = [closed, steady] if seg.steady_state else [closed]
-    sol = solve_ivp(fun, (seg.t0, seg.t1), y0, method="BDF", t_eval=np.union1d(sel, [seg.t1]),
-                    rtol=setup.rtol, atol=setup.atol, jac=jac, events=events,
-                    first_step=min(1e-3, seg.t1 - seg.t0))
+    # SciPy's BDF starts from D = np.empty(...) and computes D[order + 2] = d - D[order + 1]
+    # before that row is written: a NaN in the garbage warns (and nothing else; see e.g.
+    # open-atmos/PySDM#293), depending on what the memory held before. Folded states are
+    # caught below from the solution itself.
+    with np.errstate(invalid="ignore"):
+        sol = solve_ivp(fun, (seg.t0, seg.t1), y0, method="BDF",
+                        t_eval=np.union1d(sel, [seg.t1]), rtol=setup.rtol, atol=setup.atol,
+                        jac=jac, events=events, first_step=min(1e-3, seg.t1 - seg.t0))
     setup.stats["nfev"] += sol.nfev
     setup.stats["njev"] += sol.njev
     good = np.all(np.isfinite(sol.y), axis=0)
@@ -554,6 +608,9 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     v0 = np.pi * L0 * (ref.B0**2 - ref.A0**2)  # G = I at t = 0
     grids: list[dict[str, Any]] = []
     row = 0
+    # the fields of every block (on its segment), then the series of consecutive blocks on
+    # one grid together
+    groups: list[tuple[Grid, list[Array], list[Array], list[Array]]] = []
     for grid, seg, ts, Y in blocks:
         if grid.n < width:  # one node axis for the run: earlier, coarser outputs move up
             finer = Grid(width, grid.A0, grid.B0, grid.cluster)
@@ -562,15 +619,28 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
         grids.append({"rows": [row, row + len(ts)], "nodes": grid.n, "A0": grid.A0,
                       "B0": grid.B0, "cluster_mm": grid.cluster})
         row += len(ts)
-        n = grid.n
         _, f4 = _evaluate(setup, seg, grid, ts, Y)
-        gamma = np.exp(Y[:, : 3 * n].reshape(len(ts), 3, n))
+        a = Y[:, 3 * grid.n]
+        f = setup.constants(seg)[0, K.P_F]
+        h = seg.contraction[0] + seg.contraction[1] * ts
+        contraction = f * h * a if seg.inner == "traction" else np.full(len(ts), np.nan)
+        if not groups or groups[-1][0] != grid:
+            groups.append((grid, [], [], []))
+        groups[-1][1].append(Y)
+        groups[-1][2].append(f4)
+        groups[-1][3].append(contraction)
+    for grid, Ys, f4s, contractions in groups:
+        Y = np.concatenate(Ys) if len(Ys) > 1 else Ys[0]
+        f4 = np.concatenate(f4s) if len(f4s) > 1 else f4s[0]
+        rows, n = len(Y), grid.n
+        gamma = np.exp(Y[:, : 3 * n].reshape(rows, 3, n))
         a, lam = Y[:, 3 * n], Y[:, 3 * n + 1]
         t_rr = f4[:, 0]
+
         def put(name: str, v: Array) -> None:
             fld[name].append(np.ascontiguousarray(v))
 
-        put("R0", np.broadcast_to(grid.R0, (len(ts), n)))
+        put("R0", np.broadcast_to(grid.R0, (rows, n)))
         put("r", f4[:, 1])
         put("gamma_r", gamma[:, 0])
         put("gamma_theta", gamma[:, 1])
@@ -578,25 +648,22 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
         put("T_rr", t_rr)
         put("T_tt", t_rr + f4[:, 2])
         put("T_zz", t_rr + f4[:, 3])
-        g = gamma[:, 0] * gamma[:, 1] * gamma[:, 2]
+        gR = gamma[:, 0] * gamma[:, 1] * gamma[:, 2] * grid.R0
         area = 0.5 * (grid.B0**2 - grid.A0**2)
-        h = seg.contraction[0] + seg.contraction[1] * ts
         ser["wound_radius"].append(a)
         ser["outer_radius"].append(f4[:, 1, -1])
         ser["axial_stretch"].append(lam)
         ser["thickness"].append(lam * L0)
-        f = setup.constants(seg)[0, K.P_F]
-        ser["contraction_stress"].append(
-            f * h * a if seg.inner == "traction" else np.full(len(ts), np.nan))
+        ser["contraction_stress"].append(np.concatenate(contractions))
         ser["inner_traction"].append(t_rr[:, 0])
         ser["outer_traction"].append(t_rr[:, -1])
-        ser["axial_load"].append(2 * np.pi / lam * grid.integral(g * (t_rr + f4[:, 3])
-                                                                 * grid.R0))
-        volume = 2 * np.pi * L0 * grid.integral(g * grid.R0)
+        ser["axial_load"].append(2 * np.pi / lam * grid.integral(gR * (t_rr + f4[:, 3])))
+        volume = 2 * np.pi * L0 * grid.integral(gR)
         ser["tissue_volume"].append(volume)
         ser["net_volume_change"].append(volume - v0)
+        means = grid.integral(gamma * grid.R0) / area  # (rows, 3)
         for i, name in enumerate(("mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")):
-            ser[name].append(grid.integral(gamma[:, i] * grid.R0) / area)
+            ser[name].append(means[:, i])
     times = (np.concatenate([b[2] for b in blocks]) if blocks else np.zeros(0))
     fields = {k: np.concatenate(v) if v else np.zeros((0, 0)) for k, v in fld.items()}
     series = {k: np.concatenate(v) if v else np.zeros(0) for k, v in ser.items()}

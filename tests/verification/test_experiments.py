@@ -30,7 +30,10 @@ def _derivative(grid, values):
 def remodelled(request):
     p = mw.parameters(remodel=request.param)
     times = np.concatenate([[24.0, 25.0], np.arange(26.0, 401.0, 1.0)])
-    return request.param, mw.simulate(p, Protocol((mw.Halt(25.0),)), until=400.0, times=times)
+    # 32 nodes: the closed form is checked through Chebyshev differentiation of r, which
+    # needs the fields to ~1e-9 (the default grid is tuned to a(t), 1e-6 mm)
+    return request.param, mw.simulate(p, Protocol((mw.Halt(25.0),)), until=400.0, times=times,
+                                      nodes=32)
 
 
 def test_remodelling_converges_to_the_closed_form_steady_state(remodelled):
@@ -240,7 +243,7 @@ def test_a_stiffness_change_while_remodelling_reaches_the_closed_form_with_the_n
     mu and the start's T_res (the resting stress is not re-derived)."""
     p = mw.parameters(remodel="equilibrium")
     proto = Protocol((mw.Halt(25.0), mw.ParameterChange(25.0, {"mu": 0.22})))
-    res = mw.simulate(p, proto, until=600.0, times=[25.0, 600.0])
+    res = mw.simulate(p, proto, until=600.0, times=[25.0, 600.0], nodes=32)  # as above
     grid = res.grid(-1)
     r, lam = res.r[-1], res.axial_stretch[-1]
     gr, _, gz = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam,

@@ -7,11 +7,22 @@ import pytest
 from numpy.polynomial import chebyshev as C
 
 import morphowound as mw
+from morphowound.simulation import tail_tolerance
 
 
 @pytest.fixture(scope="module")
 def default_run() -> mw.Result:
     return mw.simulate(mw.parameters(), times=[0.5, 2.0, 5.0, 14.0, 25.0])
+
+
+@pytest.fixture(scope="module")
+def fine_run() -> mw.Result:
+    """The default run on a 32-node grid with epsilon = 0.003 mm (fields to ~1e-10): the
+    independent Chebyshev fit below differentiates r, which amplifies the fields' own
+    interpolation error by ~1/epsilon; the default grid is tuned to a(t) (1e-6 mm), not
+    to a derivative at 1e-7."""
+    return mw.simulate(mw.parameters(), times=[0.5, 2.0, 5.0, 14.0, 25.0], nodes=32,
+                       cluster=0.003)
 
 
 def _derivative(grid, values):
@@ -37,8 +48,8 @@ def test_boundary_conditions_met_at_every_output_time(default_run):
     assert np.allclose(res.axial_load, eta * (1 - res.axial_stretch), atol=1e-10, rtol=0)
 
 
-def test_incompressibility_and_volume_identities(default_run):
-    res = default_run
+def test_incompressibility_and_volume_identities(fine_run):
+    res = fine_run
     L0 = res.reference.L0
     for i in range(res.times.size):
         grid = res.grid(i)
@@ -84,7 +95,9 @@ def test_recoil_relaxes_exactly_to_the_recoiled_state():
 
 def test_recoiled_start_is_an_equilibrium():
     p = mw.parameters(f=0.0, k=0.0, m=0.0, n=0.0, axial="free", start="recoiled")
-    res = mw.simulate(p, until=3.0, times=[0.0, 3.0])
+    # 32 nodes: the discrete equilibrium meets the closed-form a_R to ~1e-12 (the default
+    # 20-node grid, tuned to 1e-6 mm, to 8e-9)
+    res = mw.simulate(p, until=3.0, times=[0.0, 3.0], nodes=32)
     assert res.wound_radius == pytest.approx([p.a_R, p.a_R], abs=1e-10)
 
 
@@ -114,8 +127,11 @@ def test_spatial_convergence_is_exponential():
 def test_time_error_is_proportional_to_tolerance_and_default_is_within_1e_6_mm():
     p = mw.parameters()
     ref = mw.simulate(p, times=[25.0], rtol=1e-11, atol=1e-13).wound_radius[-1]
-    e5 = abs(mw.simulate(p, times=[25.0], rtol=1e-5, atol=1e-7).wound_radius[-1] - ref)
-    e7 = abs(mw.simulate(p, times=[25.0], rtol=1e-7, atol=1e-9).wound_radius[-1] - ref)
+    # the time error alone: every run on one fixed grid (the adaptive one follows rtol)
+    grid = dict(times=[25.0], nodes=32, resolution="fixed")
+    same_grid = mw.simulate(p, rtol=1e-11, atol=1e-13, **grid).wound_radius[-1]
+    e5 = abs(mw.simulate(p, rtol=1e-5, atol=1e-7, **grid).wound_radius[-1] - same_grid)
+    e7 = abs(mw.simulate(p, rtol=1e-7, atol=1e-9, **grid).wound_radius[-1] - same_grid)
     order = np.log10(e5 / e7) / 2.0  # error ~ rtol^order
     assert 0.6 < order < 1.4
     assert mw.simulate(p, times=[25.0]).wound_radius[-1] == pytest.approx(ref, abs=1e-6)
@@ -188,7 +204,7 @@ def test_adaptive_resolution_refines_until_the_tail_is_small():
     p = mw.parameters(f=1.3, k=2.0, m=0.5)
     res = mw.simulate(p, times=[25.0], nodes=16)
     history = res.solver["resolution"]
-    assert len(history) > 1 and history[-1]["tail"] <= 1e-9
+    assert len(history) > 1 and history[-1]["tail"] <= tail_tolerance(1e-6)
     assert history[-1]["cluster_mm"] < history[0]["cluster_mm"]
     assert res.success
     # an independent, much finer fixed grid agrees to the tolerance of the time integration
@@ -199,5 +215,5 @@ def test_adaptive_resolution_refines_until_the_tail_is_small():
 
 def test_protocol_without_steps_stays_in_the_recoiled_state():
     p = mw.parameters(axial="free")
-    res = mw.simulate(p.with_values(start="recoiled"), until=2.0, times=[2.0])
+    res = mw.simulate(p.with_values(start="recoiled"), until=2.0, times=[2.0], nodes=32)
     assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-10)

@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import morphowound as mw
+from morphowound.simulation import tail_tolerance
 
 
 @st.composite
@@ -39,7 +40,7 @@ def test_runs_succeed_and_meet_their_conditions(p):
     current = np.pi * (res.r[:, -1] ** 2 - res.r[:, 0] ** 2) * res.axial_stretch * ref.L0
     assert np.allclose(current, res.tissue_volume, rtol=1e-11)
     assert np.all(g > 0)
-    assert res.solver["resolution"][-1]["tail"] <= 1e-9
+    assert res.solver["resolution"][-1]["tail"] <= tail_tolerance(res.solver["rtol"])
 
 
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
