@@ -551,26 +551,34 @@ def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-un
 
 
 @njit(cache=True, nogil=True)
-def _fast_lu(Jf, cr, ci, mass):  # type: ignore[no-untyped-def]
-    """The inverse of the fast 2x2 block (c M_f - J_ff) for complex c = cr + i ci."""
+def _fast_lu(Jf, cr, ci, mass, lu, k):  # type: ignore[no-untyped-def]
+    """The inverse of the fast 2x2 block (c M_f - J_ff), c = cr + i ci, into lu[k:k + 8]
+    as (re, im) of its entries 00, 01, 10, 11 (real arithmetic throughout)."""
     n = Jf.shape[0]
-    c = complex(cr, ci)
-    a00 = c * mass[0] - Jf[n - 2, 0]
-    a01 = complex(-Jf[n - 2, 1], 0.0)
-    a10 = complex(-Jf[n - 1, 0], 0.0)
-    a11 = c * mass[1] - Jf[n - 1, 1]
-    det = a00 * a11 - a01 * a10
-    return a11 / det, -a01 / det, -a10 / det, a00 / det
+    p, q = cr * mass[0] - Jf[n - 2, 0], ci * mass[0]  # a00
+    r, s = cr * mass[1] - Jf[n - 1, 1], ci * mass[1]  # a11
+    u, v = -Jf[n - 2, 1], -Jf[n - 1, 0]  # a01, a10 (real)
+    dr = p * r - q * s - u * v
+    di = p * s + q * r
+    m = dr * dr + di * di
+    er, ei = dr / m, -di / m  # 1 / det
+    lu[k] = r * er - s * ei  # a11 / det
+    lu[k + 1] = r * ei + s * er
+    lu[k + 2] = -u * er  # -a01 / det
+    lu[k + 3] = -u * ei
+    lu[k + 4] = -v * er  # -a10 / det
+    lu[k + 5] = -v * ei
+    lu[k + 6] = p * er - q * ei  # a00 / det
+    lu[k + 7] = p * ei + q * er
 
 
 @njit(cache=True, nogil=True)
-def _solve_real(Jf, c, inv, b, x):  # type: ignore[no-untyped-def]
+def _solve_real(Jf, c, lu, b, x):  # type: ignore[no-untyped-def]
     """Solve (c M - J) x = b, real c: J is zero but its last two columns Jf (n, 2); M is
-    the identity but on the fast rows, whose 2x2 block's inverse is ``inv``."""
+    the identity but on the fast rows, whose 2x2 block's inverse is in lu[0:8]."""
     n = b.size
-    i00, i01, i10, i11 = inv[0].real, inv[1].real, inv[2].real, inv[3].real
-    xf0 = i00 * b[n - 2] + i01 * b[n - 1]
-    xf1 = i10 * b[n - 2] + i11 * b[n - 1]
+    xf0 = lu[0] * b[n - 2] + lu[2] * b[n - 1]
+    xf1 = lu[4] * b[n - 2] + lu[6] * b[n - 1]
     for i in range(n - 2):
         x[i] = (b[i] + Jf[i, 0] * xf0 + Jf[i, 1] * xf1) / c
     x[n - 2] = xf0
@@ -578,22 +586,24 @@ def _solve_real(Jf, c, inv, b, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True)
-def _solve_complex(Jf, cr, ci, inv, br, bi, xr, xi):  # type: ignore[no-untyped-def]
-    """As :func:`_solve_real` for c = cr + i ci and b = br + i bi, into xr + i xi."""
+def _solve_complex(Jf, cr, ci, lu, br, bi, xr, xi):  # type: ignore[no-untyped-def]
+    """As :func:`_solve_real` for c = cr + i ci and b = br + i bi, into xr + i xi; the
+    inverse of the fast block is in lu[8:16]."""
     n = br.size
-    b0 = complex(br[n - 2], bi[n - 2])
-    b1 = complex(br[n - 1], bi[n - 1])
-    xf0 = inv[0] * b0 + inv[1] * b1
-    xf1 = inv[2] * b0 + inv[3] * b1
-    ic = 1.0 / complex(cr, ci)
-    icr, ici = ic.real, ic.imag
+    b0r, b0i, b1r, b1i = br[n - 2], bi[n - 2], br[n - 1], bi[n - 1]
+    x0r = lu[8] * b0r - lu[9] * b0i + lu[10] * b1r - lu[11] * b1i
+    x0i = lu[8] * b0i + lu[9] * b0r + lu[10] * b1i + lu[11] * b1r
+    x1r = lu[12] * b0r - lu[13] * b0i + lu[14] * b1r - lu[15] * b1i
+    x1i = lu[12] * b0i + lu[13] * b0r + lu[14] * b1i + lu[15] * b1r
+    m = cr * cr + ci * ci
+    icr, ici = cr / m, -ci / m  # 1 / c
     for i in range(n - 2):
-        ur = br[i] + Jf[i, 0] * xf0.real + Jf[i, 1] * xf1.real
-        ui = bi[i] + Jf[i, 0] * xf0.imag + Jf[i, 1] * xf1.imag
+        ur = br[i] + Jf[i, 0] * x0r + Jf[i, 1] * x1r
+        ui = bi[i] + Jf[i, 0] * x0i + Jf[i, 1] * x1i
         xr[i] = ur * icr - ui * ici
         xi[i] = ur * ici + ui * icr
-    xr[n - 2], xi[n - 2] = xf0.real, xf0.imag
-    xr[n - 1], xi[n - 1] = xf1.real, xf1.imag
+    xr[n - 2], xi[n - 2] = x0r, x0i
+    xr[n - 1], xi[n - 1] = x1r, x1i
 
 
 @njit(cache=True, nogil=True)
@@ -758,8 +768,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     h_prev = mem[M_H_PREV]
     faccon = mem[M_FACCON]
     have_lu = False
-    inv_r = _fast_lu(Jf, MU_REAL, 0.0, mass)
-    inv_c = inv_r
+    lu = np.zeros(16)  # inverses of the fast 2x2 blocks: real (0:8), complex (8:16)
     n_iter = 0
     rate = -1.0
     err = 0.0
@@ -803,8 +812,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                     mr = MU_REAL / h
                     mcr = MU_CR / h
                     mci = MU_CI / h
-                    inv_r = _fast_lu(Jf, mr, 0.0, mass)
-                    inv_c = _fast_lu(Jf, mcr, mci, mass)
+                    _fast_lu(Jf, mr, 0.0, mass, lu, 0)
+                    _fast_lu(Jf, mcr, mci, mass, lu, 8)
                     have_lu = True
                 # simplified Newton iteration, the three stages in one batch
                 for k in range(3):
@@ -845,8 +854,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                                    - (mcr * w1 - mci * w2))
                         f_im[i] = (RTI[2, 0] * f0 + RTI[2, 1] * f1 + RTI[2, 2] * f2
                                    - (mcr * w2 + mci * w1))
-                    _solve_real(Jf, mr, inv_r, error, dW[0])
-                    _solve_complex(Jf, mcr, mci, inv_c, f_re, f_im, dW[1], dW[2])
+                    _solve_real(Jf, mr, lu, error, dW[0])
+                    _solve_complex(Jf, mcr, mci, lu, f_re, f_im, dW[1], dW[2])
                     dW_norm = math.sqrt((_scaled_sq(dW[0], scale, ewt) + _scaled_sq(
                         dW[1], scale, ewt) + _scaled_sq(dW[2], scale, ewt)) / 3.0)
                     if dW_norm <= round_off:  # no change above round-off (algebraic rows)
@@ -891,7 +900,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                     ze *= m1
                 ZE[i] = ze
                 f_re[i] = f[i] + ze
-            _solve_real(Jf, mr, inv_r, f_re, error)
+            _solve_real(Jf, mr, lu, f_re, error)
             for i in range(n):
                 scale[i] = tol[0, i] + max(abs(y[i]), abs(y_new[i])) * tol[1, i]
             err = math.sqrt(_scaled_sq(error, scale, ewt))
@@ -905,7 +914,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                 if _finite(fe[0]):
                     for i in range(n):
                         f_re[i] = fe[0, i] + ZE[i]
-                    _solve_real(Jf, mr, inv_r, f_re, error)
+                    _solve_real(Jf, mr, lu, f_re, error)
                     err = math.sqrt(_scaled_sq(error, scale, ewt))
                 else:
                     err = np.inf
