@@ -76,8 +76,8 @@ N_W = 27
 (R_Y, R_YNEW, R_YOLD, R_Z, R_Z1, R_Z2, R_ZC, R_ZC1, R_ZC2, R_Z0, R_Z01, R_Z02, R_W, R_W1, R_W2,
  R_DW, R_DW1, R_DW2, R_F, R_F1, R_F2, R_Y3, R_Y31, R_Y32, R_QD, R_QD1, R_QD2, R_QP, R_QP1, R_QP2,
  R_SCALE, R_ERR, R_ZE, R_FRE, R_FIM, R_FE, R_PROBE, R_PROBE1, R_PROBE2, R_FP, R_FP1,
- R_FP2, R_TS) = range(43)
-N_R = 43
+ R_FP2, R_TS, R_RATE) = range(44)
+N_R = 44
 
 GROWTH_AFFINE = True  # the interpreted namespace sets this from the user's law
 FAST = {"contract", "reassoc"}  # FMA and vectorised reductions (primitives only)
@@ -660,6 +660,18 @@ def _finite(x):  # type: ignore[no-untyped-def]
     return True
 
 
+@njit(cache=True, nogil=True, inline="always")  # no compile of its own (it calls the RHS)
+def _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rate, ws, start):  # type: ignore[no-untyped-def]
+    """The fields of the output rows start .. iw - 1 into ``fields``; returns iw."""
+    nn = R0.size
+    for j in range(start, iw):
+        evaluate_row(t_eval[j], outs[j], P[0], seg, Q, wts, R0, rate, ws)
+        for k in range(4):
+            for i in range(nn):
+                fields[j, k, i] = ws[W_TRR + k, i]
+    return iw
+
+
 @njit(cache=True, nogil=True)
 def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore[no-untyped-def]
     """Newton iteration on the algebraic fast variables (mass 0) to a consistent state."""
@@ -691,7 +703,7 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
 
 @njit(cache=True, nogil=True)
 def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
-          mem, Jf, Zp, f, counters, max_steps):
+          fields, mem, Jf, Zp, f, counters, max_steps):
     """Radau IIA (order 5, L-stable) on [t, t1] for one trajectory, resumable.
 
     The algorithm of RADAU5 (Hairer & Wanner IV.8, as in SciPy's ``Radau``) with a
@@ -707,10 +719,11 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     the error norm is sqrt(sum_i tol[2, i] (e_i / scale_i)^2) (weights summing to 1);
     ``rtol`` sets the Newton tolerance.
 
-    Outputs: rows of ``outs`` for ``t_eval[iw:]`` reached. Events: the wound closing
-    (a < P[0, P_A_CLOSED], terminal) and, where the segment asks for it, steady
-    state (every |d gamma/dt| < P[0, P_SS]; time in mem[M_STEADY_T]; terminal if
-    seg[S_SS_STOP]). Returns (t, y, status, iw).
+    Outputs: rows of ``outs`` for ``t_eval[iw:]`` reached (t_eval[iw] may be t itself),
+    and their fields T_rr, r, T_tt - T_rr, T_zz - T_rr into ``fields`` (rows, 4, N).
+    Events: the wound closing (a < P[0, P_A_CLOSED], terminal) and, where the segment
+    asks for it, steady state (every |d gamma/dt| < P[0, P_SS]; time in mem[M_STEADY_T];
+    terminal if seg[S_SS_STOP]). Returns (t, y, status, iw).
     """
     n = y0.size
     nn = R0.size
@@ -745,6 +758,12 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     ss_thr = P[0, P_SS]
     m0 = mass[0]
     m1 = mass[1]
+    iw0 = iw
+    while iw < t_eval.size and t_eval[iw] <= t:  # an output at the start
+        for i in range(n):
+            outs[iw, i] = y[i]
+        iw += 1
+    n_fields = _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rw[R_RATE], ws, iw0)
     if mem[M_STARTED] == 0.0:
         _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters)
         if not (_finite(f) and _finite(Jf.ravel())):
@@ -960,6 +979,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
             while iw < t_eval.size and t_eval[iw] <= hi:
                 _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
                 iw += 1
+            _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rw[R_RATE], ws, n_fields)
             _dense(Qd, t_old, h, y_old, hi, y)
             return hi, y.copy(), ST_CLOSED, iw
         h_abs_old = h
@@ -1013,6 +1033,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
             else:
                 _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
             iw += 1
+        n_fields = _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rw[R_RATE], ws,
+                                n_fields)
         if steady_now:
             t_s = mem[M_STEADY_T]
             _dense(Qd, t_old, h, y_old, t_s, y)

@@ -15,6 +15,7 @@ finer, more clustered grid (docs/numerics.md); later segments go on from there.
 from __future__ import annotations
 
 import math
+import sys
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -92,6 +93,7 @@ class _SegmentRun:
     status: int
     steady_time: float
     tail: float = math.inf
+    fields: Array | None = None  # (rows, 4, N): T_rr, r, T_tt - T_rr, T_zz - T_rr
 
 
 def _kernels() -> Any:
@@ -99,6 +101,37 @@ def _kernels() -> Any:
     from . import kernels
 
     return kernels
+
+
+COMPILE_SECONDS = 15  # the kernels' cold compile on one 2.6 GHz core (benchmarks/bench_heal.py)
+_announced = False
+
+
+def _kernels_cached(K: Any) -> bool:
+    """Whether numba's on-disk cache holds the integrator compiled from this source for
+    this machine (then the first call only loads it, in well under a second)."""
+    dispatcher = K.radau
+    cache = dispatcher._cache
+    codegen = dispatcher.targetctx.codegen()
+    index = cache._cache_file._load_index()  # {} when absent or stale
+    return any(key[1] == codegen.magic_tuple() and key[2] == cache._index_key(key[0], codegen)[2]
+               for key in index)
+
+
+def _announce_compilation(K: Any) -> None:
+    """Say once, on stderr, that the first compiled run compiles the kernels."""
+    global _announced
+    if _announced:
+        return
+    _announced = True
+    try:
+        cached = _kernels_cached(K)
+    except Exception:  # numba internals differ (or JIT disabled): say nothing
+        return
+    if not cached:
+        print(f"morphowound: compiling the numerical kernels for this machine, about "
+              f"{COMPILE_SECONDS} s (once: numba caches them on disk)", file=sys.stderr,
+              flush=True)
 
 
 def _constants(params: Parameters, ref: ReferenceState, material: StrainEnergy,
@@ -144,6 +177,7 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
     K = _kernels()
     if chosen == "compiled":
         ns = K.namespace()
+        _announce_compilation(K)
     else:
         ns = K.namespace(False if builtin_material else material,
                          False if builtin_law else law)
@@ -248,9 +282,14 @@ def simulate(
     history: list[dict[str, Any]] = []
     status, message = Status.SUCCESS, "the run reached the end time"
     steady_time = math.nan
-    initial: tuple[Grid, Segment, Array] | None = (grid, segments[0], y.copy())
-    if t_out[0] != 0.0:
-        initial = None
+    # the output at t = 0 comes from the first run (with its fields), unless the first
+    # segment maps the state first (a cut, or the projection of q = 0)
+    first = segments[0]
+    start_in_run = bool(t_out[0] == 0.0 and first.cut is None
+                        and np.all(first.mass(setup.params.q) != 0.0))
+    initial: tuple[Grid, Segment, Array] | None = None
+    if t_out[0] == 0.0 and not start_in_run:
+        initial = (grid, first, y.copy())
     for seg in segments:
         if seg.cut is not None:
             try:
@@ -260,7 +299,8 @@ def simulate(
                 break
         if not math.isnan(steady_time):  # the event fires once per run
             seg = _without_steady_state(seg)
-        run, grid = _run_resolved(setup, seg, grid, y, t_out, nodes, resolution, history)
+        run, grid = _run_resolved(setup, seg, grid, y, t_out, nodes, resolution, history,
+                                  start_in_run and seg is first)
         runs.append(run)
         setup.stats["nsegments"] += 1
         if math.isnan(steady_time):
@@ -359,11 +399,11 @@ def _evaluate(setup: _Setup, seg: Segment, grid: Grid, ts: Array, Y: Array
 
 
 def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
-                  nodes: int, resolution: str, history: list[dict[str, Any]]
-                  ) -> tuple[_SegmentRun, Grid]:
+                  nodes: int, resolution: str, history: list[dict[str, Any]],
+                  include_start: bool = False) -> tuple[_SegmentRun, Grid]:
     """Run a segment; refine from its start state while unresolved (adaptive)."""
     while True:
-        run = _integrate(setup, seg, grid, y0, t_out)
+        run = _integrate(setup, seg, grid, y0, t_out, include_start)
         run.tail = _tail(setup, run)
         resolved = run.tail <= tail_tolerance(setup.rtol) and run.status >= 0
         final = resolution == "fixed" or resolved or grid.n >= MAX_NODES
@@ -433,14 +473,18 @@ def _edge_layer(run: _SegmentRun) -> float:
     return float(np.nanmin(Y[:, 3 * n] ** 2 * Y[:, 3 * n + 1] / (2 * run.grid.A0 * det_g)))
 
 
-def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
-               ) -> _SegmentRun:
+def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
+               include_start: bool = False) -> _SegmentRun:
+    """The segment from y0 at seg.t0; outputs at the t_out in (t0, t1] ([t0, t1] with
+    ``include_start``) with their fields."""
     if setup.method == "bdf":
-        return _integrate_bdf(setup, seg, grid, y0, t_out)
+        return _integrate_bdf(setup, seg, grid, y0, t_out, include_start)
     K = _kernels()
-    sel = np.ascontiguousarray(t_out[(t_out > seg.t0) & (t_out <= seg.t1)])
+    after = (t_out >= seg.t0) if include_start else (t_out > seg.t0)
+    sel = np.ascontiguousarray(t_out[after & (t_out <= seg.t1)])
     n = y0.size
     outs = np.empty((sel.size, n))
+    fields = np.empty((sel.size, 4, grid.n))
     mem = np.zeros(K.N_MEM)
     mem[K.M_STEADY_T] = np.nan
     mem[K.M_H] = min(1e-3, seg.t1 - seg.t0)
@@ -462,7 +506,7 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
             seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
                                  grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
-                                 outs, mem, Jf, Zp, f, counters, MAX_STEPS)
+                                 outs, fields, mem, Jf, Zp, f, counters, MAX_STEPS)
         if setup.progress is not None:
             setup.progress(float(t), setup.until)
         if status != K.ST_CHUNK:
@@ -471,7 +515,7 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
                           strict=True):
         setup.stats[key] += int(value)
     return _SegmentRun(grid, seg, sel[:iw].copy(), outs[:iw].copy(), float(t), y.copy(),
-                       int(status), float(mem[K.M_STEADY_T]))
+                       int(status), float(mem[K.M_STEADY_T]), fields=fields[:iw].copy())
 
 
 def _tolerances(setup: _Setup, n: int, seg: Segment) -> Array:
@@ -495,13 +539,14 @@ def _tolerances(setup: _Setup, n: int, seg: Segment) -> Array:
     return tol
 
 
-def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array
-                   ) -> _SegmentRun:
+def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
+                   include_start: bool = False) -> _SegmentRun:
     """The segment with SciPy's BDF on the same right-hand side (an independent check)."""
     K = _kernels()
     n = y0.size
     segv = seg.vector()
-    sel = t_out[(t_out > seg.t0) & (t_out <= seg.t1)]
+    after = (t_out >= seg.t0) if include_start else (t_out > seg.t0)
+    sel = t_out[after & (t_out <= seg.t1)]
     counters = np.zeros(5, dtype=np.int64)
     reached = [seg.t0]
     P = setup.constants(seg)
@@ -591,10 +636,10 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
                   protocol: Protocol | None) -> Result:
     """Every output variable, evaluated from the states at the output times."""
     K = _kernels()
-    blocks = [(r.grid, r.segment, r.times, r.states) for r in runs if r.times.size]
+    blocks = [(r.grid, r.segment, r.times, r.states, r.fields) for r in runs if r.times.size]
     if initial is not None:
         g0, s0, y0 = initial
-        blocks.insert(0, (g0, s0, np.zeros(1), y0[None]))
+        blocks.insert(0, (g0, s0, np.zeros(1), y0[None], None))
     width = max((b[0].n for b in blocks), default=1)
     names = ("R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
     series_names = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
@@ -611,15 +656,17 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     # the fields of every block (on its segment), then the series of consecutive blocks on
     # one grid together
     groups: list[tuple[Grid, list[Array], list[Array], list[Array]]] = []
-    for grid, seg, ts, Y in blocks:
+    for grid, seg, ts, Y, f4 in blocks:
         if grid.n < width:  # one node axis for the run: earlier, coarser outputs move up
             finer = Grid(width, grid.A0, grid.B0, grid.cluster)
             Y = np.array([_move(grid, finer, y) for y in Y])
             grid = finer
+            f4 = None
         grids.append({"rows": [row, row + len(ts)], "nodes": grid.n, "A0": grid.A0,
                       "B0": grid.B0, "cluster_mm": grid.cluster})
         row += len(ts)
-        _, f4 = _evaluate(setup, seg, grid, ts, Y)
+        if f4 is None:  # the integrator did not evaluate them (BDF, moved, initial state)
+            _, f4 = _evaluate(setup, seg, grid, ts, Y)
         a = Y[:, 3 * grid.n]
         f = setup.constants(seg)[0, K.P_F]
         h = seg.contraction[0] + seg.contraction[1] * ts
