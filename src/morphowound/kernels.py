@@ -9,8 +9,9 @@ The same functions run two ways (:func:`namespace`):
 * **interpreted**: the very same code objects (``.py_func``) bound to a namespace
   in which the three law hooks (:func:`stress_differences`,
   :func:`growth_linearisation`, :func:`growth_log_rates`) call user-defined
-  Python laws, and the four dense linear-algebra primitives (:func:`mat_rows`,
-  :func:`coupling_matrix`, :func:`solve_rows`, :func:`dot`) are NumPy's. Steps,
+  Python laws, and the five array primitives (:func:`mat_rows`,
+  :func:`coupling_matrix`, :func:`solve_rows`, :func:`dot`, :func:`vexp`) are
+  NumPy's. Steps,
   events and statistics are therefore identical on both backends; only the speed
   differs.
 
@@ -138,6 +139,49 @@ def dot(a, b):  # type: ignore[no-untyped-def]
     for i in range(a.size):
         s += a[i] * b[i]
     return s
+
+
+LOG2E = 1.4426950408889634
+LN2_HI = 6.93147180369123816490e-01  # ln 2 = LN2_HI + LN2_LO (Cody & Waite)
+LN2_LO = 1.90821492927058770002e-10
+ROUNDER = 6755399441055744.0  # 1.5 * 2^52: v + ROUNDER - ROUNDER rounds v to an integer
+E2, E3, E4, E5, E6, E7, E8, E9, E10, E11, E12, E13 = (1.0 / math.factorial(k)
+                                                      for k in range(2, 14))
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def vexp(x):  # type: ignore[no-untyped-def]
+    """x = exp(x) in place, in a loop that vectorises (libm's exp does not): exp(x) =
+    2^k exp(r), |r| <= ln2 / 2, exp(r) by its Taylor polynomial to r^13 (truncation
+    4e-18), 2^k added to the exponent bits; within 1 ulp of libm. |x| >= 700 or not
+    finite: libm's exp."""
+    n = x.size
+    outside = 0
+    for i in range(n):
+        outside += not (abs(x[i]) < 700.0)
+    if outside:
+        for i in range(n):
+            x[i] = math.exp(x[i])
+        return
+    bits = x.view(np.int64)
+    for i in range(n):
+        v = x[i]
+        k = (v * LOG2E + ROUNDER) - ROUNDER
+        r = (v - k * LN2_HI) - k * LN2_LO
+        p = E13 * r + E12
+        p = p * r + E11
+        p = p * r + E10
+        p = p * r + E9
+        p = p * r + E8
+        p = p * r + E7
+        p = p * r + E6
+        p = p * r + E5
+        p = p * r + E4
+        p = p * r + E3
+        p = p * r + E2
+        p = p * r + 1.0
+        x[i] = p * r + 1.0
+        bits[i] += np.int64(k) << 52
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
@@ -307,9 +351,12 @@ def evaluate_row(t, y, p, seg, Q, wts, R0, rate, ws):  # type: ignore[no-untyped
     for i in range(nn):
         ut = y[nn + i]
         uz = y[2 * nn + i]
-        gR[i] = math.exp(y[i] + ut + uz) * R0[i]
-        igt[i] = math.exp(-ut)
-        igz[i] = math.exp(-uz)
+        gR[i] = y[i] + ut + uz
+        igt[i] = -ut
+        igz[i] = -uz
+    vexp(ws[W_GR:W_GR + 3].reshape(3 * nn))  # g, 1 / gamma_theta, 1 / gamma_z
+    for i in range(nn):
+        gR[i] *= R0[i]
     mat_rows(Q, ws[W_GR:W_GR + 1], ws[W_J:W_J + 1])
     J = ws[W_J]
     r2 = ws[W_R2]
@@ -1081,6 +1128,10 @@ def _np_solve_rows(A: np.ndarray, X: np.ndarray) -> None:
     X[:] = np.linalg.solve(A, X.T).T
 
 
+def _np_vexp(x: np.ndarray) -> None:
+    np.exp(x, out=x)
+
+
 def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
     """The kernel functions by name: compiled (no arguments) or interpreted.
 
@@ -1100,7 +1151,7 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
             fn = obj.py_func
             ns[name] = types.FunctionType(fn.__code__, ns, name, fn.__defaults__, fn.__closure__)
     ns.update(mat_rows=_np_mat_rows, coupling_matrix=_np_coupling_matrix,
-              solve_rows=_np_solve_rows, dot=np.dot)
+              solve_rows=_np_solve_rows, dot=np.dot, vexp=_np_vexp)
     if material not in (None, False):
         def stress_differences(ar: Any, at: Any, az: Any, p: Any, d_t: Any, d_z: Any) -> None:
             d_t[:], d_z[:] = material.stress_differences(ar, at, az)
