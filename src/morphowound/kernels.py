@@ -900,26 +900,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                     _rates(ts, Y3, P, seg, Q, wts, R0, F, ws, counters)
                     if not (_finite(F[0]) and _finite(F[1]) and _finite(F[2])):
                         break
-                    for i in range(n):
-                        w0 = W[0, i]
-                        w1 = W[1, i]
-                        w2 = W[2, i]
-                        if i == n - 2:
-                            w0 *= m0
-                            w1 *= m0
-                            w2 *= m0
-                        elif i == n - 1:
-                            w0 *= m1
-                            w1 *= m1
-                            w2 *= m1
-                        f0 = F[0, i]
-                        f1 = F[1, i]
-                        f2 = F[2, i]
-                        error[i] = RTI[0, 0] * f0 + RTI[0, 1] * f1 + RTI[0, 2] * f2 - mr * w0
-                        f_re[i] = (RTI[1, 0] * f0 + RTI[1, 1] * f1 + RTI[1, 2] * f2
-                                   - (mcr * w1 - mci * w2))
-                        f_im[i] = (RTI[2, 0] * f0 + RTI[2, 1] * f1 + RTI[2, 2] * f2
-                                   - (mcr * w2 + mci * w1))
+                    _newton_residual(F, W, mr, mcr, mci, m0, m1, error, f_re, f_im)
                     _solve_real(Jf, mr, lu, error, dW[0])
                     _solve_complex(Jf, mcr, mci, lu, f_re, f_im, dW[1], dW[2])
                     dW_norm = math.sqrt((_scaled_sq(dW[0], scale, ewt) + _scaled_sq(
@@ -1097,6 +1078,36 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     mem[M_CURRENT_JAC] = 1.0 if current_jac else 0.0
     mem[M_FACCON] = faccon
     return t, y.copy(), status, iw
+
+
+@njit(cache=True, nogil=True)
+def _newton_residual(F, W, mr, mcr, mci, m0, m1, er, fr, fi):  # type: ignore[no-untyped-def]
+    """The right-hand sides of the real and complex Newton systems (T^-1 F - mu M W)."""
+    n = F.shape[1]
+    r00, r01, r02 = RTI[0, 0], RTI[0, 1], RTI[0, 2]
+    r10, r11, r12 = RTI[1, 0], RTI[1, 1], RTI[1, 2]
+    r20, r21, r22 = RTI[2, 0], RTI[2, 1], RTI[2, 2]
+    for i in range(n):
+        f0 = F[0, i]
+        f1 = F[1, i]
+        f2 = F[2, i]
+        er[i] = r00 * f0 + r01 * f1 + r02 * f2
+        fr[i] = r10 * f0 + r11 * f1 + r12 * f2
+        fi[i] = r20 * f0 + r21 * f1 + r22 * f2
+    for i in range(n - 2):  # mass 1
+        w0 = W[0, i]
+        w1 = W[1, i]
+        w2 = W[2, i]
+        er[i] -= mr * w0
+        fr[i] -= mcr * w1 - mci * w2
+        fi[i] -= mcr * w2 + mci * w1
+    for i, m in ((n - 2, m0), (n - 1, m1)):  # the fast rows, mass m (0: algebraic)
+        w0 = W[0, i] * m
+        w1 = W[1, i] * m
+        w2 = W[2, i] * m
+        er[i] -= mr * w0
+        fr[i] -= mcr * w1 - mci * w2
+        fi[i] -= mcr * w2 + mci * w1
 
 
 @njit(cache=True, nogil=True)

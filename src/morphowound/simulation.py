@@ -19,6 +19,7 @@ import sys
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -721,4 +722,19 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
                   params=setup.params, reference=ref,
                   protocol=(protocol or Protocol()).resolved(setup.params),
                   stats=dict(setup.stats), solver=solver,
-                  segments=[s.describe() for s in segments], steady_state_time=steady_time)
+                  segments=[_describe(s) for s in segments], steady_state_time=steady_time)
+
+
+@lru_cache(maxsize=256)
+def _description(seg: Segment) -> dict[str, Any]:
+    return seg.describe()  # dataclasses.asdict: ~70 us a segment
+
+
+def _describe(seg: Segment) -> dict[str, Any]:
+    """seg.describe(), memoised (segments are frozen); a fresh copy for every result."""
+    try:
+        d = _description(seg)
+    except TypeError:  # a value that does not hash
+        return seg.describe()
+    return {k: (list(v) if isinstance(v, list) else dict(v) if isinstance(v, dict) else v)
+            for k, v in d.items()}
