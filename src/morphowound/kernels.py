@@ -9,11 +9,12 @@ The same functions run two ways (:func:`namespace`):
 * **interpreted**: the very same code objects (``.py_func``) bound to a namespace
   in which the three law hooks (:func:`stress_differences`,
   :func:`growth_linearisation`, :func:`growth_log_rates`) call user-defined
-  Python laws, and the five array primitives (:func:`mat_rows`,
-  :func:`coupling_matrix`, :func:`solve_rows`, :func:`dot`, :func:`vexp`) are
-  NumPy's. Steps,
-  events and statistics are therefore identical on both backends; only the speed
-  differs.
+  Python laws (or NumPy expressions of the built-in ones), and the array primitives
+  (dense linear algebra, the exponential, the integrator's state-vector updates:
+  ``INTERPRETED_PRIMITIVES``) are NumPy expressions of what their compiled loops
+  compute. The algorithm (right-hand side, boundary conditions, the Radau step and its
+  control, events) is one source: steps, events and statistics are identical on
+  both backends; only the speed differs.
 
 State of one trajectory: ``y = [ln gamma_r (N), ln gamma_theta (N), ln gamma_z (N),
 a, lambda]`` (a [mm]; lambda [-]). Model constants come as rows of ``P``
@@ -796,8 +797,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     fe = rw[R_FE:R_FE + 1]
     ts = np.empty(3)
     ewt = tol[2]
-    for i in range(n):
-        y[i] = y0[i]
+    y[:] = y0
     round_off = 10 * 2.220446049250313e-16 / rtol  # the scaled size of a round-off change
     newton_tol = max(round_off, min(0.03, rtol**0.5))
     a_closed = P[0, P_A_CLOSED]
@@ -807,8 +807,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     m1 = mass[1]
     iw0 = iw
     while iw < t_eval.size and t_eval[iw] <= t:  # an output at the start
-        for i in range(n):
-            outs[iw, i] = y[i]
+        outs[iw] = y
         iw += 1
     n_fields = _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rw[R_RATE], ws, iw0)
     if mem[M_STARTED] == 0.0:
@@ -862,16 +861,10 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                 h = t1 - t
             if have_prev:  # extrapolate the last collocation polynomial to the new stages
                 _poly(Zp, Qp)
-                for k in range(3):
-                    x = 1.0 + h * RC[k] / h_prev
-                    for i in range(n):
-                        Z0[k, i] = -Zp[2, i] + x * (Qp[0, i] + x * (Qp[1, i] + x * Qp[2, i]))
+                _predict(Zp, Qp, h / h_prev, Z0)
             else:
-                for k in range(3):
-                    for i in range(n):
-                        Z0[k, i] = 0.0
-            for i in range(n):
-                scale[i] = tol[0, i] + abs(y[i]) * tol[1, i]
+                Z0[:] = 0.0
+            _scale(y, y, tol, scale)
             converged = False
             while not converged:
                 if not have_lu:
@@ -882,10 +875,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                     _fast_lu(Jf, mcr, mci, mass, lu, 8)
                     have_lu = True
                 # simplified Newton iteration, the three stages in one batch
+                _newton_start(Z0, W, Zc)
                 for k in range(3):
-                    for i in range(n):
-                        W[k, i] = RTI[k, 0] * Z0[0, i] + RTI[k, 1] * Z0[1, i] + RTI[k, 2] * Z0[2, i]
-                        Zc[k, i] = Z0[k, i]
                     ts[k] = t + h * RC[k]
                 dW_norm_old = -1.0
                 rate = -1.0
@@ -894,9 +885,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                 converged = False
                 for k in range(NEWTON_MAXITER):
                     n_iter = k + 1
-                    for s in range(3):
-                        for i in range(n):
-                            Y3[s, i] = y[i] + Zc[s, i]
+                    _stages(y, Zc, Y3)
                     _rates(ts, Y3, P, seg, Q, wts, R0, F, ws, counters)
                     if not (_finite(F[0]) and _finite(F[1]) and _finite(F[2])):
                         break
@@ -924,9 +913,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                     if faccon * dW_norm <= newton_tol:  # the rate of the last steps carries
                         converged = True
                         break
-                for k in range(3):
-                    for i in range(n):
-                        Z[k, i] = Zc[k, i]
+                Z[:] = Zc
                 if not converged:
                     if current_jac:
                         break
@@ -938,24 +925,14 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
                 have_lu = False
                 counters[C_NREJECTED] += 1
                 continue
-            for i in range(n):
-                y_new[i] = y[i] + Z[2, i]
-                ze = (RE[0] * Z[0, i] + RE[1] * Z[1, i] + RE[2] * Z[2, i]) / h
-                if i == n - 2:
-                    ze *= m0
-                elif i == n - 1:
-                    ze *= m1
-                ZE[i] = ze
-                f_re[i] = f[i] + ze
+            _error_rhs(y, Z, f, h, m0, m1, y_new, ZE, f_re)
             _solve_real(Jf, mr, lu, f_re, error)
-            for i in range(n):
-                scale[i] = tol[0, i] + max(abs(y[i]), abs(y_new[i])) * tol[1, i]
+            _scale(y, y_new, tol, scale)
             err = math.sqrt(_scaled_sq(error, scale, ewt))
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and err > 1:
                 ye = rw[R_PROBE:R_PROBE + 1]
-                for i in range(n):
-                    ye[0, i] = y[i] + error[i]
+                _stages(y, error.reshape((1, n)), ye)
                 ts[0] = t
                 _rates(ts[:1], ye, P, seg, Q, wts, R0, fe, ws, counters)
                 if _finite(fe[0]):
@@ -986,9 +963,8 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
         else:
             have_lu = False
         t_old = t
-        for i in range(n):
-            y_old[i] = y[i]
-            y[i] = y_new[i]
+        y_old[:] = y
+        y[:] = y_new
         t = t + h
         if t1 - t < 1e-12 * max(1.0, abs(t1)):
             t = t1
@@ -1013,9 +989,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
         h_abs_old = h
         err_old = err
         h_abs = h * fac
-        for k in range(3):
-            for i in range(n):
-                Zp[k, i] = Z[k, i]
+        Zp[:] = Z
         have_prev = True
         h_prev = h
         if recompute:
@@ -1024,8 +998,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
         else:
             ts[0] = t
             _rates(ts[:1], rw[R_Y:R_Y + 1], P, seg, Q, wts, R0, fe, ws, counters)
-            for i in range(n):
-                f[i] = fe[0, i]
+            f[:] = fe[0]
             current_jac = False
         if not _finite(f):
             status = ST_NONFINITE
@@ -1056,8 +1029,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
             t_out_end = mem[M_STEADY_T]
         while iw < t_eval.size and t_eval[iw] <= t_out_end:
             if t_eval[iw] >= t:
-                for i in range(n):
-                    outs[iw, i] = y[i]
+                outs[iw] = y
             else:
                 _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
             iw += 1
@@ -1078,6 +1050,52 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     mem[M_CURRENT_JAC] = 1.0 if current_jac else 0.0
     mem[M_FACCON] = faccon
     return t, y.copy(), status, iw
+
+
+@njit(cache=True, nogil=True)
+def _predict(Zp, Qp, ratio, Z0):  # type: ignore[no-untyped-def]
+    """The last step's collocation polynomial extrapolated to the new stages (Z0)."""
+    for k in range(3):
+        x = 1.0 + ratio * RC[k]
+        for i in range(Zp.shape[1]):
+            Z0[k, i] = -Zp[2, i] + x * (Qp[0, i] + x * (Qp[1, i] + x * Qp[2, i]))
+
+
+@njit(cache=True, nogil=True)
+def _scale(y, z, tol, scale):  # type: ignore[no-untyped-def]
+    """The error scale atol_i + rtol_i max(|y_i|, |z_i|)."""
+    for i in range(y.size):
+        scale[i] = tol[0, i] + max(abs(y[i]), abs(z[i])) * tol[1, i]
+
+
+@njit(cache=True, nogil=True)
+def _newton_start(Z0, W, Zc):  # type: ignore[no-untyped-def]
+    """W = T^-1 Z0 (the transformed stages), Zc = Z0."""
+    for k in range(3):
+        for i in range(Z0.shape[1]):
+            W[k, i] = RTI[k, 0] * Z0[0, i] + RTI[k, 1] * Z0[1, i] + RTI[k, 2] * Z0[2, i]
+            Zc[k, i] = Z0[k, i]
+
+
+@njit(cache=True, nogil=True)
+def _stages(y, Z, Y):  # type: ignore[no-untyped-def]
+    """Y[k] = y + Z[k] for every row k."""
+    for k in range(Z.shape[0]):
+        for i in range(y.size):
+            Y[k, i] = y[i] + Z[k, i]
+
+
+@njit(cache=True, nogil=True)
+def _error_rhs(y, Z, f, h, m0, m1, y_new, ZE, fz):  # type: ignore[no-untyped-def]
+    """y_new = y + Z[2]; ZE = M (RE . Z) / h; fz = f + ZE (the error estimate's system)."""
+    n = y.size
+    for i in range(n):
+        y_new[i] = y[i] + Z[2, i]
+        ZE[i] = (RE[0] * Z[0, i] + RE[1] * Z[1, i] + RE[2] * Z[2, i]) / h
+    ZE[n - 2] *= m0
+    ZE[n - 1] *= m1
+    for i in range(n):
+        fz[i] = f[i] + ZE[i]
 
 
 @njit(cache=True, nogil=True)
@@ -1143,6 +1161,124 @@ def _np_vexp(x: np.ndarray) -> None:
     np.exp(x, out=x)
 
 
+# The state-vector helpers of the integrator, as NumPy expressions (the interpreted
+# backend's loops would run element by element in Python). Each computes what its
+# compiled counterpart computes (tests/verification/test_backends.py checks both).
+def _np_newton_update(W: np.ndarray, dW: np.ndarray, Zc: np.ndarray) -> None:
+    W += dW
+    np.dot(RT, W, out=Zc)
+
+
+def _np_poly(Z: np.ndarray, Qd: np.ndarray) -> None:
+    np.dot(RP.T, Z, out=Qd)
+
+
+def _np_predict(Zp: np.ndarray, Qp: np.ndarray, ratio: float, Z0: np.ndarray) -> None:
+    x = (1.0 + ratio * RC)[:, None]
+    Z0[:] = -Zp[2] + x * (Qp[0] + x * (Qp[1] + x * Qp[2]))
+
+
+def _np_scale(y: np.ndarray, z: np.ndarray, tol: np.ndarray, scale: np.ndarray) -> None:
+    scale[:] = tol[0] + np.maximum(np.abs(y), np.abs(z)) * tol[1]
+
+
+def _np_newton_start(Z0: np.ndarray, W: np.ndarray, Zc: np.ndarray) -> None:
+    np.dot(RTI, Z0, out=W)
+    Zc[:] = Z0
+
+
+def _np_stages(y: np.ndarray, Z: np.ndarray, Y: np.ndarray) -> None:
+    np.add(y, Z, out=Y)
+
+
+def _np_error_rhs(y: np.ndarray, Z: np.ndarray, f: np.ndarray, h: float, m0: float, m1: float,
+                  y_new: np.ndarray, ZE: np.ndarray, fz: np.ndarray) -> None:
+    y_new[:] = y + Z[2]
+    ZE[:] = (RE[0] * Z[0] + RE[1] * Z[1] + RE[2] * Z[2]) / h
+    ZE[-2:] *= m0, m1
+    fz[:] = f + ZE
+
+
+def _np_newton_residual(F: np.ndarray, W: np.ndarray, mr: float, mcr: float, mci: float,
+                        m0: float, m1: float, er: np.ndarray, fr: np.ndarray,
+                        fi: np.ndarray) -> None:
+    m = np.ones(W.shape[1])
+    m[-2:] = m0, m1
+    w0, w1, w2 = W[0] * m, W[1] * m, W[2] * m
+    E = RTI @ F
+    er[:] = E[0] - mr * w0
+    fr[:] = E[1] - (mcr * w1 - mci * w2)
+    fi[:] = E[2] - (mcr * w2 + mci * w1)
+
+
+def _np_solve_real(Jf: np.ndarray, c: float, lu: np.ndarray, b: np.ndarray,
+                   x: np.ndarray) -> None:
+    xf0 = lu[0] * b[-2] + lu[2] * b[-1]
+    xf1 = lu[4] * b[-2] + lu[6] * b[-1]
+    x[:-2] = (b[:-2] + Jf[:-2, 0] * xf0 + Jf[:-2, 1] * xf1) / c
+    x[-2:] = xf0, xf1
+
+
+def _np_solve_complex(Jf: np.ndarray, cr: float, ci: float, lu: np.ndarray, br: np.ndarray,
+                      bi: np.ndarray, xr: np.ndarray, xi: np.ndarray) -> None:
+    inv = (lu[8:16:2] + 1j * lu[9:16:2]).reshape(2, 2)
+    xf = inv @ (br[-2:] + 1j * bi[-2:])
+    x = (br[:-2] + 1j * bi[:-2] + Jf[:-2] @ xf) * (1.0 / complex(cr, ci))
+    xr[:-2], xi[:-2] = x.real, x.imag
+    xr[-2:], xi[-2:] = xf.real, xf.imag
+
+
+def _np_scaled_sq(x: np.ndarray, scale: np.ndarray, w: np.ndarray) -> float:
+    return float(np.dot(w, (x / scale) ** 2))
+
+
+def _np_dense(Qd: np.ndarray, t_old: float, h: float, y_old: np.ndarray, s: float,
+              out: np.ndarray) -> None:
+    x = (s - t_old) / h
+    out[:] = y_old + x * (Qd[0] + x * (Qd[1] + x * Qd[2]))
+
+
+def _np_finite(x: np.ndarray) -> bool:
+    return bool(np.isfinite(x).all())
+
+
+def _np_growth_speed(y: np.ndarray, f: np.ndarray) -> float:
+    return float(np.max(np.abs(np.exp(y[:-2]) * f[:-2]), initial=0.0))
+
+
+def _np_stress_differences(ar: np.ndarray, at: np.ndarray, az: np.ndarray, p: np.ndarray,
+                           d_t: np.ndarray, d_z: np.ndarray) -> None:
+    ar2, at2, az2 = ar * ar, at * at, az * az
+    d_t[:] = (at2 - ar2) * (2.0 * p[P_C1] + 2.0 * p[P_C2] * az2)
+    d_z[:] = (az2 - ar2) * (2.0 * p[P_C1] + 2.0 * p[P_C2] * at2)
+
+
+def _np_growth_linearisation(t_rr: np.ndarray, d_t: np.ndarray, d_z: np.ndarray, y: np.ndarray,
+                             p: np.ndarray, kappa: np.ndarray, s0: np.ndarray) -> None:
+    kappa[:] = p[P_K] + p[P_M] + p[P_N]
+    s0[:] = p[P_M] * d_t + p[P_N] * d_z - (p[P_K] + p[P_M]) * p[P_TRES]
+
+
+def _np_growth_log_rates(t_rr: np.ndarray, d_t: np.ndarray, d_z: np.ndarray, y: np.ndarray,
+                         p: np.ndarray, rate: np.ndarray) -> None:
+    nn = t_rr.size
+    rate[:nn] = p[P_K] * (t_rr - p[P_TRES])
+    rate[nn:2 * nn] = p[P_M] * (t_rr + d_t - p[P_TRES])
+    rate[2 * nn:3 * nn] = p[P_N] * (t_rr + d_z)
+
+
+INTERPRETED_PRIMITIVES = {
+    "mat_rows": _np_mat_rows, "coupling_matrix": _np_coupling_matrix,
+    "solve_rows": _np_solve_rows, "dot": np.dot, "vexp": _np_vexp,
+    "_newton_update": _np_newton_update, "_poly": _np_poly,
+    "_newton_residual": _np_newton_residual, "_solve_real": _np_solve_real,
+    "_solve_complex": _np_solve_complex, "_scaled_sq": _np_scaled_sq, "_dense": _np_dense,
+    "_finite": _np_finite, "growth_speed": _np_growth_speed, "_predict": _np_predict,
+    "_scale": _np_scale, "_newton_start": _np_newton_start, "_stages": _np_stages,
+    "_error_rhs": _np_error_rhs,
+}
+
+
 def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
     """The kernel functions by name: compiled (no arguments) or interpreted.
 
@@ -1161,8 +1297,11 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
         if isinstance(obj, CPUDispatcher):
             fn = obj.py_func
             ns[name] = types.FunctionType(fn.__code__, ns, name, fn.__defaults__, fn.__closure__)
-    ns.update(mat_rows=_np_mat_rows, coupling_matrix=_np_coupling_matrix,
-              solve_rows=_np_solve_rows, dot=np.dot, vexp=_np_vexp)
+    ns.update(INTERPRETED_PRIMITIVES)
+    # the built-in laws, interpreted: as NumPy expressions too
+    ns.update(stress_differences=_np_stress_differences,
+              growth_linearisation=_np_growth_linearisation,
+              growth_log_rates=_np_growth_log_rates)
     if material not in (None, False):
         def stress_differences(ar: Any, at: Any, az: Any, p: Any, d_t: Any, d_z: Any) -> None:
             d_t[:], d_z[:] = material.stress_differences(ar, at, az)
