@@ -8,7 +8,7 @@ code) for user-defined ones. Between segments a transition may map the state: a
 cut removes material and moves the inner edge onto a new grid clustered there.
 
 The spatial resolution is adaptive per segment: while the Chebyshev tail of the
-solution exceeds 1e-9 the segment is repeated from its start state moved onto a
+solution exceeds 10 rtol the segment is repeated from its start state moved onto a
 finer, more clustered grid (docs/numerics.md); later segments go on from there.
 """
 
@@ -236,16 +236,22 @@ def simulate(
         is the left limit (the state and stress just before the switch).
     rtol, atol : float
         Error tolerances of the time integrator (atol in the units of the state:
-        ln gamma [-], a [mm], lambda [-]). The defaults keep the wound radius
-        within 1e-6 mm of the converged value (docs/numerics.md).
+        ln gamma [-], a [mm], lambda [-]; the error norm is the RMS over the
+        components that evolve in a segment). rtol also sets the resolution (the
+        Chebyshev tail accepted is 10 rtol, and the starting grid). The defaults
+        keep the wound radius within 1e-6 mm of the converged value at every output
+        time (measured 2.8e-7 mm at most; the error is about rtol / 4 mm for other
+        rtol; docs/numerics.md).
     nodes, cluster : int, float
-        Number of Chebyshev nodes in R0 and the edge clustering epsilon [mm] of
-        the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0): the starting
+        Number of Chebyshev nodes in R0 (default: 20 at rtol >= 1e-6, 3.5 more per
+        decade below; :func:`starting_nodes`) and the edge clustering epsilon [mm]
+        of the map ln(R0 - A0 + epsilon) (``None``: a grid in ln R0): the starting
         grid with ``resolution="adaptive"``, the grid itself with ``"fixed"``.
     resolution : {"adaptive", "fixed"}
         ``"adaptive"`` (default) repeats a segment on a finer grid (1.5x the nodes,
         epsilon below a third of the edge-layer thickness), from its start state,
-        while the Chebyshev tail exceeds 1e-9 or the segment failed, up to 160 nodes.
+        while the Chebyshev tail exceeds 10 rtol (:func:`tail_tolerance`) or the
+        segment failed, up to 160 nodes.
     growth : GrowthLaw, optional
         Replace the mechanosensitive law of Eq 24.
     material : StrainEnergy, optional
