@@ -240,8 +240,8 @@ def simulate(
         components that evolve in a segment). rtol also sets the resolution (the
         Chebyshev tail accepted is 10 rtol, and the starting grid). The defaults
         keep the wound radius within 1e-6 mm of the converged value at every output
-        time (measured 2.8e-7 mm at most; the error is about rtol / 4 mm for other
-        rtol; docs/numerics.md).
+        time (measured 2.8e-7 mm at most; 0.3-0.65 rtol mm for rtol from 1e-9 to
+        3e-6; docs/numerics.md).
     nodes, cluster : int, float
         Number of Chebyshev nodes in R0 (default: 20 at rtol >= 1e-6, 3.5 more per
         decade below; :func:`starting_nodes`) and the edge clustering epsilon [mm]
@@ -440,9 +440,9 @@ def starting_nodes(rtol: float) -> int:
 def tail_tolerance(rtol: float) -> float:
     """The Chebyshev tail the adaptive resolution accepts: 10 rtol [-].
 
-    The error in a from the grid is about 1e-2 of the tail (docs/numerics.md), so
-    the grid then adds about rtol / 10 mm to the time-integration error of about
-    rtol / 4 mm: space follows the tolerance asked for.
+    The error in a from the grid is about 1e-2 of the tail on a grid clustered below
+    the edge layer (docs/numerics.md), so the grid then adds about rtol / 10 mm to
+    the time-integration error (0.3-0.65 rtol mm): space follows the tolerance.
     """
     return TAIL_PER_RTOL * rtol
 
