@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import shutil
 import statistics
 import subprocess
@@ -148,13 +147,17 @@ def _median_time(fn, repeats: int) -> tuple[float, object]:  # type: ignore[no-u
 
 
 def _heal_process_peak_mb() -> float:
-    """Peak RSS [MB] of one `morphowound heal` process (console script of this venv)."""
+    """Peak RSS [MB] of one `morphowound heal` process (console script of this venv),
+    measured by a fresh parent whose only child it is (RUSAGE_CHILDREN keeps the
+    largest child so far: in this process, the baseline's compile)."""
     exe = Path(sys.executable).with_name("morphowound")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "morphowound"]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    subprocess.run([*cmd, "heal", "--json"], check=True, capture_output=True)
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return max(peak, before) / 1024.0  # ru_maxrss is in KiB on Linux
+    code = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, "
+            "capture_output=True); print(resource.getrusage(resource.RUSAGE_CHILDREN)"
+            ".ru_maxrss)")
+    res = subprocess.run([sys.executable, "-c", code, *cmd, "heal", "--json"], check=True,
+                         capture_output=True, text=True)
+    return float(res.stdout.strip().splitlines()[-1]) / 1024.0  # ru_maxrss: KiB on Linux
 
 
 def main() -> None:
