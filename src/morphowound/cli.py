@@ -287,8 +287,9 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
             result = simulate(p, protocol, until=until, times=t_out, progress=progress,
                               throw=False, **kwargs)
-    else:
-        result = simulate(p, protocol, until=until, times=t_out, throw=False, **kwargs)
+    else:  # a callback all the same: the run returns to Python often, so Ctrl-C acts at once
+        result = simulate(p, protocol, until=until, times=t_out, throw=False,
+                          progress=lambda t, end: None, **kwargs)
     if result.status is Status.FAILED:
         reached = float(result.times[-1]) if result.times.size else 0.0
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "

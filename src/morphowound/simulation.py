@@ -44,6 +44,7 @@ TAIL_PER_RTOL = 10.0  # adaptive resolution: refine while the Chebyshev tail exc
 MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 MAX_STEPS = 50000  # per segment
+STEP_CHUNK = 5  # with a progress callback the integrator reports back every 5 steps
 PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps unchanged)
 
 ProgressCallback = Callable[[float, float], None]
@@ -287,6 +288,8 @@ def simulate(
     """
     _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
     t_out = _check_times(times, until)
+    if nodes is None:
+        nodes = starting_nodes(float(rtol))
     _check_memory(t_out.size, nodes, resolution)
     if resolution not in ("adaptive", "fixed"):
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
@@ -294,8 +297,6 @@ def simulate(
     _check_supported(params, segments, material, growth)
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
     ref = setup.reference
-    if nodes is None:
-        nodes = starting_nodes(rtol)
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
     wall = _time.perf_counter()
     setup.stats.update(nfev=0, ncalls=0, njev=0, nsteps=0, nrejected=0, nsegments=0)
@@ -426,9 +427,10 @@ def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rto
         raise ParameterError(f"rtol = {rtol!r} must lie in [1e-13, 1e-2]")
     if not (math.isfinite(a) and 0 < a <= 1e-2):
         raise ParameterError(f"atol = {atol!r} must lie in (0, 1e-2]")
-    if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not (
-            8 <= nodes <= MAX_NODES):
-        raise ParameterError(f"nodes = {nodes!r} must be an integer in [8, {MAX_NODES}]")
+    if nodes is not None and (isinstance(nodes, bool) or not isinstance(
+            nodes, (int, np.integer)) or not 8 <= nodes <= MAX_NODES):
+        raise ParameterError(f"nodes = {nodes!r} must be None or an integer in [8, "
+                             f"{MAX_NODES}]")
     if cluster is not None:
         c = _real("cluster", cluster, "mm")
         if not (math.isfinite(c) and 0 < c <= 100):
@@ -616,12 +618,19 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
             t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
         status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
     while status == K.ST_CHUNK:
-        # chunks only to report progress: they change no step (kernels.radau)
-        t_stop = float(seg.t1 if setup.progress is None else min(
+        # chunks only to report progress (every 1/100 of the run, and every STEP_CHUNK
+        # steps, so that a long piece reports in wall-clock time and Ctrl-C acts at once):
+        # they change no step (kernels.radau resumes exactly where it stopped)
+        chunked = setup.progress is not None
+        t_stop = float(seg.t1 if not chunked else min(
             seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
+        done = int(counters[K.C_NSTEPS] + counters[K.C_NREJECTED])
+        budget = min(MAX_STEPS, done + STEP_CHUNK) if chunked else MAX_STEPS
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
                                  grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
-                                 outs, fields, mem, Jf, Zp, f, counters, MAX_STEPS)
+                                 outs, fields, mem, Jf, Zp, f, counters, budget)
+        if status == K.ST_MAXSTEPS and budget < MAX_STEPS:
+            status = K.ST_CHUNK
         if setup.progress is not None:
             setup.progress(float(t), setup.until)
         if status != K.ST_CHUNK:

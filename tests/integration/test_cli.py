@@ -376,8 +376,10 @@ def test_ctrl_c_ends_a_long_run_quickly_with_exit_130_and_no_file(tmp_path):
     import time
 
     out = tmp_path / "r.nc"
+    # a deliberately slow run (fixed fine grid, tight tolerance, a century of remodelling)
     proc = subprocess.Popen([sys.executable, "-m", "morphowound", "heal", "--halt-at", "25",
-                             "--until", "30000", "--set", "remodel=equilibrium",
+                             "--until", "36000", "--set", "remodel=equilibrium", "--nodes",
+                             "160", "--resolution", "fixed", "--rtol", "1e-11",
                              "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     time.sleep(3.0)  # imports and the first days of the run

@@ -111,3 +111,17 @@ def test_bdf_agrees_with_radau(name):
     # both at rtol 1e-9: the time-integration error is ~1e-8 mm (error ~ rtol, numerics.md)
     assert a.wound_radius[-1] == pytest.approx(b.wound_radius[-1], abs=1e-6)
     np.testing.assert_allclose(a.T_rr[-1], b.T_rr[-1], rtol=0, atol=1e-6)
+
+
+def test_progress_chunks_change_no_step():
+    """The integrator stops every few steps to report progress (and let Ctrl-C act); it
+    resumes exactly where it stopped, so the run is bitwise the same as without chunks."""
+    proto = mw.Protocol((mw.Halt(25.0, "equilibrium"),))
+    plain = mw.simulate(mw.parameters(), proto, until=60.0)
+    calls = []
+    chunked = mw.simulate(mw.parameters(), proto, until=60.0,
+                          progress=lambda t, end: calls.append(t))
+    assert len(calls) > 20
+    np.testing.assert_array_equal(plain.wound_radius, chunked.wound_radius)
+    np.testing.assert_array_equal(plain.gamma_theta, chunked.gamma_theta)
+    assert plain.stats["nsteps"] == chunked.stats["nsteps"]
