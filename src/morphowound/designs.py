@@ -90,6 +90,18 @@ def _resolve_unique(raw_names: Sequence[Any], where: str = "") -> tuple[str, ...
     return tuple(out)
 
 
+def free_parameters(free: str | Sequence[str]) -> tuple[str, ...]:
+    """The paper symbols of the numeric parameters ``free`` (names or symbols): at least
+    one, each once, none an option (for fits and experiment designs)."""
+    names = _resolve_unique([free] if isinstance(free, str) else list(free), "free: ")
+    if not names:
+        raise ParameterError("free: name at least one parameter")
+    for name in names:
+        if name in _OPTION_NAMES:
+            raise ParameterError(f"free: {name} is a model option, not a numeric parameter")
+    return names
+
+
 def _finite(value: Any, what: str) -> float:
     """``value`` as a finite float; ``what`` names it in the message."""
     if isinstance(value, bool | str) or not isinstance(value, numbers.Real):

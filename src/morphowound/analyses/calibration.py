@@ -46,7 +46,14 @@ import numpy as np
 import numpy.typing as npt
 
 from ..batch import Sample, default_workers, run_samples
-from ..designs import _INFO, _OPTION_NAMES, Design, _label, _resolve_ranges, _resolve_unique
+from ..designs import (
+    _INFO,
+    Design,
+    _label,
+    _resolve_ranges,
+    _resolve_unique,
+    free_parameters,
+)
 from ..errors import ParameterError
 from ..parameters import Parameters, load_parameters
 from ..protocols import Protocol, compile_protocol
@@ -1022,14 +1029,7 @@ def fit(
     base = base if base is not None else load_parameters()
     if not isinstance(base, Parameters):
         raise ParameterError(f"base = {base!r} is not a Parameters object")
-    if isinstance(free, str):
-        free = [free]
-    names = _resolve_unique(list(free), "free: ")
-    if not names:
-        raise ParameterError("free: name at least one parameter to fit")
-    for name in names:
-        if name in _OPTION_NAMES:
-            raise ParameterError(f"free: {name} is a model option, not a numeric parameter")
+    names = free_parameters(free)
     p, n = len(names), len(wd)
     if sd is not None:
         if isinstance(sd, bool) or not isinstance(sd, numbers.Real) or not (

@@ -45,7 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..batch import simulate_many
-from ..designs import _INFO, _OPTION_NAMES, _resolve_unique
+from ..designs import _INFO, _resolve_unique, free_parameters
 from ..errors import MorphowoundError, ParameterError
 from ..parameters import Parameters, load_parameters
 from ..protocols import Cut, Protocol
@@ -698,14 +698,7 @@ def design_experiment(
     base = base if base is not None else load_parameters()
     if not isinstance(base, Parameters):
         raise ParameterError(f"base = {base!r} is not a Parameters object")
-    if isinstance(free, str):
-        free = [free]
-    names = _resolve_unique(list(free), "free: ")
-    if not names:
-        raise ParameterError("free: name at least one parameter")
-    for name in names:
-        if name in _OPTION_NAMES:
-            raise ParameterError(f"free: {name} is a model option, not a numeric parameter")
+    names = free_parameters(free)
     sd = _positive("sd", sd)
     cut_sd = sd if cut_sd is None else _positive("cut_sd", cut_sd)
     until = _positive("until", until)
