@@ -45,6 +45,8 @@ MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 MAX_STEPS = 50000  # per segment
 STEP_CHUNK = 5  # with a progress callback the integrator reports back every 5 steps
+DEADLINE_CHUNK = 500  # without one, it still checks the wall-clock limit this often
+ST_TIMEOUT = -10  # the run took longer than its time_limit (a status of this module)
 PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps unchanged)
 
 ProgressCallback = Callable[[float, float], None]
@@ -66,6 +68,7 @@ class _Setup:
     progress: ProgressCallback | None
     material: StrainEnergy | None = None
     law: GrowthLaw | None = None
+    deadline: float = math.inf  # time.perf_counter() by which the run must end [s]
     stats: dict[str, float] = field(default_factory=dict)
     _P_by_values: dict[tuple[tuple[str, float], ...], Array] = field(default_factory=dict)
 
@@ -235,6 +238,7 @@ def simulate(
     method: str = "radau",
     backend: str = "auto",
     resolution: str = "adaptive",
+    time_limit: float | None = 600.0,
 ) -> Result:
     """Simulate healing and the experiments of ``protocol`` from t = 0 to ``until`` [day].
 
@@ -285,6 +289,10 @@ def simulate(
     backend : {"auto", "compiled", "interpreted"}
         ``auto``: compiled for the built-in laws, interpreted for user-defined ones.
         Both run the same code and take the same steps.
+    time_limit : float or None
+        Wall-clock limit of the run [s] (default 600; None: none). A run that takes
+        longer ends with status ``failed`` and says how far it got, e.g. for stiff
+        extremes far outside the model's regime.
     """
     _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
     t_out = _check_times(times, until)
@@ -295,7 +303,12 @@ def simulate(
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
     segments = compile_protocol(params, protocol, until)
     _check_supported(params, segments, material, growth)
+    if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(
+            time_limit, bool) and time_limit > 0):
+        raise ParameterError(f"time_limit = {time_limit!r} must be None or a time > 0 [s]")
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
+    if time_limit is not None:
+        setup.deadline = _time.perf_counter() + float(time_limit)
     ref = setup.reference
     grid = Grid(nodes, ref.A0, ref.B0, cluster)
     wall = _time.perf_counter()
@@ -476,7 +489,8 @@ def _failure_message(run: _SegmentRun) -> str:
     why = {K.ST_NONFINITE: "the right-hand side is not finite or Newton did not converge",
            K.ST_UNDERFLOW: "step size underflow",
            K.ST_MAXSTEPS: f"more than {MAX_STEPS} steps in one segment",
-           K.ST_INCONSISTENT: "no consistent (a, lambda) for q = 0"}.get(run.status, "failed")
+           K.ST_INCONSISTENT: "no consistent (a, lambda) for q = 0",
+           ST_TIMEOUT: "it took longer than its time limit"}.get(run.status, "failed")
     return (f"the time integrator failed after t = {run.t_end:.6g} day ({why}; last state: "
             f"a = {run.y_end[3 * n]:.6g} mm, lambda = {run.y_end[3 * n + 1]:.6g}, max gamma_r = "
             f"{np.exp(u[:n]).max():.4g}); a finer grid (nodes, cluster) may resolve the growth "
@@ -523,7 +537,8 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
         run = _integrate(setup, seg, grid, y0, t_out, include_start)
         run.tail = _tail(setup, run)
         resolved = run.tail <= tail_tolerance(setup.rtol) and run.status >= 0
-        final = resolution == "fixed" or resolved or grid.n >= MAX_NODES
+        final = (resolution == "fixed" or resolved or grid.n >= MAX_NODES
+                 or run.status == ST_TIMEOUT or _time.perf_counter() > setup.deadline)
         history.append({"t0": seg.t0, "t1": seg.t1, "nodes": grid.n,
                         "cluster_mm": grid.cluster or grid.A0, "tail": run.tail,
                         "status": int(run.status), "accepted": final})
@@ -587,7 +602,8 @@ def _edge_layer(run: _SegmentRun) -> float:
     n = run.grid.n
     Y = np.vstack([run.states, run.y_end[None]])
     det_g = np.exp(Y[:, 0] + Y[:, n] + Y[:, 2 * n])
-    return float(np.nanmin(Y[:, 3 * n] ** 2 * Y[:, 3 * n + 1] / (2 * run.grid.A0 * det_g)))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return float(np.nanmin(Y[:, 3 * n] ** 2 * Y[:, 3 * n + 1] / (2 * run.grid.A0 * det_g)))
 
 
 def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
@@ -625,12 +641,16 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
         t_stop = float(seg.t1 if not chunked else min(
             seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
         done = int(counters[K.C_NSTEPS] + counters[K.C_NREJECTED])
-        budget = min(MAX_STEPS, done + STEP_CHUNK) if chunked else MAX_STEPS
+        step = STEP_CHUNK if chunked else DEADLINE_CHUNK  # both resume exactly
+        budget = min(MAX_STEPS, done + step) if math.isfinite(setup.deadline) or chunked \
+            else MAX_STEPS
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
                                  grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
                                  outs, fields, mem, Jf, Zp, f, counters, budget)
         if status == K.ST_MAXSTEPS and budget < MAX_STEPS:
             status = K.ST_CHUNK
+        if status == K.ST_CHUNK and _time.perf_counter() > setup.deadline:
+            status = ST_TIMEOUT
         if setup.progress is not None:
             setup.progress(float(t), setup.until)
         if status != K.ST_CHUNK:

@@ -41,3 +41,20 @@ def test_long_runs_get_a_bounded_default_output_spacing():
     assert res.times.size == 401 and res.times[-1] == 1000.0  # until/400, not 0.25 day
     short = mw.simulate(P, until=10.0)
     assert np.allclose(np.diff(short.times), 0.25)
+
+
+def test_a_stiff_extreme_fails_cleanly_within_its_time_limit():
+    """Issue 10: k = 1e6 once ran for ever; now the wall-clock limit ends it, with status
+    failed and a message saying how far it got, and no exception."""
+    import time
+
+    start = time.perf_counter()
+    res = mw.simulate(mw.parameters(k=1e6), throw=False, time_limit=1.0)
+    assert time.perf_counter() - start < 10.0
+    assert res.status is mw.Status.FAILED and "time limit" in res.message
+    assert "t = " in res.message and np.all(np.isfinite(res.wound_radius))
+    with pytest.raises(mw.ParameterError, match="time_limit"):
+        mw.simulate(P, time_limit=0)
+    # the limit's chunks resume exactly: the default run is bitwise the same without one
+    np.testing.assert_array_equal(mw.simulate(P).wound_radius,
+                                  mw.simulate(P, time_limit=None).wound_radius)

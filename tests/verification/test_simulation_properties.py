@@ -60,3 +60,31 @@ def test_default_tolerances_are_within_1e_6_mm_across_the_range(p):
         assert error < 1e-7 * fine.wound_radius[-1], default.warnings
     else:
         assert error < 1e-6
+
+
+@st.composite
+def far_parameters(draw):
+    """Far beyond Table 1 as well: stiff, soft, fast, slow (issue 10's physics guards)."""
+    return mw.parameters(
+        k=draw(st.floats(0.0, 5.0)), m=draw(st.floats(0.0, 5.0)), n=draw(st.floats(0.0, 5.0)),
+        f=draw(st.floats(0.0, 3.0)), mu=draw(st.floats(0.01, 5.0)),
+        q=draw(st.sampled_from([0.0, 1e-4, 2e-3, 0.05])),
+        axial=draw(st.sampled_from(["spring", "spring_intact", "free"])))
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(far_parameters())
+def test_a_successful_run_is_physical_and_any_other_says_why(p):
+    """Never a silent non-physical success: success means finite outputs, 0 < a < b and a
+    positive thickness and det G at every output; otherwise the status is closed or
+    failed with a message."""
+    res = mw.simulate(p, times=[1.0, 5.0, 10.0, 25.0], throw=False, time_limit=3.0)
+    if res.success:
+        for name in ("wound_radius", "outer_radius", "thickness", "tissue_volume"):
+            assert np.all(np.isfinite(res.series[name])), name
+        assert np.all(res.wound_radius > 0) and np.all(res.wound_radius < res.outer_radius)
+        assert np.all(res.thickness > 0)
+        assert np.all(res.gamma_r * res.gamma_theta * res.gamma_z > 0)
+        assert np.all(np.isfinite(res.T_rr)) and np.all(np.isfinite(res.T_tt))
+    else:
+        assert len(res.message) > 20  # says what happened and when
