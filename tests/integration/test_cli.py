@@ -401,3 +401,21 @@ def test_runs_outside_the_models_regime_succeed_with_warnings(runner):
         data = _json(runner.invoke(main, ["heal", "--times", "5,25", "--json", *sets]))
         assert data["status"] == "success"
         assert any(word in w for w in data["warnings"]), data["warnings"]
+
+
+def test_figures_options_act(runner, tmp_path):
+    """--only, --format and --dpi each change what is written."""
+    from matplotlib.image import imread
+
+    small, large = tmp_path / "s", tmp_path / "l"
+    for out, dpi in ((small, "30"), (large, "60")):
+        done = runner.invoke(main, ["figures", "--out", str(out), "--only", "9", "--quick",
+                                    "--dpi", dpi])
+        assert done.exit_code == 0, done.output
+    assert sorted(p.name for p in small.iterdir()) == ["fig09.nc", "fig09.png", "index.md"]
+    h_small, h_large = imread(small / "fig09.png").shape[0], imread(large / "fig09.png").shape[0]
+    assert h_large == pytest.approx(2 * h_small, rel=0.02)
+    pdf = tmp_path / "p"
+    assert runner.invoke(main, ["figures", "--out", str(pdf), "--only", "16", "--quick",
+                                "--format", "pdf"]).exit_code == 0
+    assert (pdf / "fig16.pdf").read_bytes()[:5] == b"%PDF-" and not (pdf / "fig16.png").exists()

@@ -172,3 +172,19 @@ def test_cli_sweep_json_and_bad_input(tmp_path):
         bad = runner.invoke(main, args)
         assert bad.exit_code == 2, (args, bad.output)
         assert word in bad.output and "Traceback" not in bad.output
+
+
+def test_cli_workers_runs_on_a_local_dask_cluster_with_the_same_numbers(tmp_path):
+    pytest.importorskip("distributed")
+    csv = tmp_path / "d.csv"
+    csv.write_text("k,mu\n0.2,0.2\n0.3,0.25\n0.15,0.3\n")
+    out = subprocess.run([sys.executable, "-m", "morphowound", "sweep", str(csv), "--out",
+                          str(tmp_path / "w.zarr"), "--times", "5,25", "--workers", "2",
+                          "--chunk-size", "1", "--json"], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["computed"] == 3
+    ds = xr.open_zarr(tmp_path / "w.zarr", consolidated=False).load()
+    for i, (k, mu) in enumerate(((0.2, 0.2), (0.3, 0.25), (0.15, 0.3))):
+        expected = mw.simulate(mw.parameters(k=k, mu=mu), times=[5.0, 25.0])
+        np.testing.assert_array_equal(ds.wound_radius.values[i], expected.wound_radius)
