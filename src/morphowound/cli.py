@@ -56,8 +56,13 @@ def _guard(fn: Callable[..., None]) -> Callable[..., None]:
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> None:
+        import numpy as np
+
         try:
-            fn(*args, **kwargs)
+            # floating-point warnings of extreme inputs are noise here: every result is
+            # checked (non-finite states end a run as failed, with a message)
+            with np.errstate(all="ignore"):
+                fn(*args, **kwargs)
         except KeyboardInterrupt:
             click.echo("interrupted: nothing half-written was left (outputs are written "
                        "atomically)", err=True)
@@ -567,6 +572,8 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
     from .designs import read_design
     from .sweeps import sweep
 
+    _check_output(export, "--export", ("nc",))
+    _check_output(str(Path(out) / "x.zarr") if Path(out).is_dir() else out, "--out", ("zarr",))
     start = _time.perf_counter()
     if workers is not None and scheduler is not None:
         raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
@@ -653,10 +660,8 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
                              "not both")
     if workers is not None and workers < 1:
         raise ParameterError(f"--workers = {workers} must be >= 1")
-    if out is not None and Path(out).suffix.lower() != ".nc":
-        raise ParameterError(f"--out {out}: the file must end in .nc (NetCDF)")
-    if plot is not None and Path(plot).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ParameterError(f"--plot {plot}: the file must end in .png, .pdf or .svg")
+    _check_output(out, "--out", ("nc",))
+    _check_output(plot, "--plot", IMAGE_FORMATS)
     kwargs = load_spec(spec)
     if method is not None:
         kwargs["method"] = method

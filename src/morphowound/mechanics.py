@@ -78,7 +78,8 @@ def deformation(grid: Grid, g: Array, a: Array | float, lam: Array | float) -> t
     J = grid.cumulative(g * grid.R0)
     a = np.asarray(a)[..., None]
     lam = np.asarray(lam)[..., None]
-    r2 = a * a + 2.0 * J / lam
+    with np.errstate(over="ignore", invalid="ignore"):  # huge domains: inf, refused upstream
+        r2 = a * a + 2.0 * J / lam
     if np.any(r2 <= 0.0):
         raise SolverError("the deformation folds over (r^2 <= 0): the wound has closed")
     return np.sqrt(r2), J

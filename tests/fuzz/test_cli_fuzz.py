@@ -70,7 +70,7 @@ def _check(result, workdir, before) -> None:
 
 
 @pytest.mark.parametrize("command", ["reference", "heal", "figure"])
-@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 @given(data=st.data())
 def test_cli_arguments_never_give_a_traceback(command, data, tmp_path_factory):
     workdir = tmp_path_factory.mktemp("cli")
@@ -97,7 +97,7 @@ TOML_FILES = st.one_of(
 )
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 @given(content=TOML_FILES, command=st.sampled_from(["reference", "params"]))
 def test_parameter_files_never_give_a_traceback(content, command, tmp_path_factory):
     workdir = tmp_path_factory.mktemp("toml")
@@ -120,7 +120,7 @@ PROTOCOL_FILES = st.one_of(
 )
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 @given(content=PROTOCOL_FILES)
 def test_protocol_files_never_give_a_traceback(content, tmp_path_factory):
     workdir = tmp_path_factory.mktemp("proto")

@@ -72,7 +72,8 @@ def far_parameters(draw):
         axial=draw(st.sampled_from(["spring", "spring_intact", "free"])))
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          derandomize=True)  # the same inputs in CI as here (no database on a clean clone)
 @given(far_parameters())
 def test_a_successful_run_is_physical_and_any_other_says_why(p):
     """Never a silent non-physical success: success means finite outputs, 0 < a < b and a
