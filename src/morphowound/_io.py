@@ -14,7 +14,7 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["atomic_write"]
+__all__ = ["atomic_write", "read_text"]
 
 _MARK = ".mwtmp-"
 _umask_lock = threading.Lock()
@@ -105,3 +105,19 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> 
         raise
     _fsync_dir(folder)
     return target
+
+
+def read_text(path: str | os.PathLike[str], where: str) -> str:
+    """The UTF-8 text of an input file (a BOM is dropped); ``where`` names the file in the
+    :class:`~morphowound.ParameterError` raised when it is missing, unreadable or binary."""
+    from .errors import ParameterError
+
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"{where} does not exist")
+    try:
+        return p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{where} is not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ParameterError(f"{where} cannot be read: {exc.strerror or exc}") from None

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from ._io import atomic_write
+from ._io import atomic_write, read_text
 from .errors import ParameterError
 from .parameters import OPTIONS, PARAMETERS, ParameterInfo, Parameters, resolve_name
 
@@ -662,12 +662,7 @@ def read_design(path: str | os.PathLike[str]) -> Design:
     suffix = p.suffix.lower()
     if suffix not in (".csv", ".toml"):
         raise ParameterError(f"design file {str(p)!r}: expected a .csv or .toml file")
-    if not p.is_file():
-        raise ParameterError(f"design file {str(p)!r} does not exist")
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"design file {str(p)!r} cannot be read: {exc}") from None
+    text = read_text(p, f"design file {str(p)!r}")
     return _read_csv(p, text) if suffix == ".csv" else _read_toml(p, text)
 
 

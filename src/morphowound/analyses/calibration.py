@@ -45,6 +45,7 @@ from typing import Any, TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from .._io import read_text
 from ..batch import Sample, default_workers, run_samples
 from ..designs import (
     _INFO,
@@ -335,12 +336,7 @@ def read_wound_data(path: str | os.PathLike[str], *, observable: str | None = No
     """
     p = Path(path)
     where = f"data file {str(p)!r}"
-    if not p.is_file():
-        raise ParameterError(f"{where} does not exist")
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"{where} cannot be read: {exc}") from None
+    text = read_text(p, where)
     reader = csv.reader(text.splitlines())
     header: list[str] | None = None
     head = "line 1"

@@ -15,7 +15,7 @@ and 14): each named parameter scaled by each fraction, the others at the base.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
@@ -237,8 +237,3 @@ def one_at_a_time(
                     failed_runs=str(failed) if failed else "none",
                     until_day=float(until))
     return ds
-
-
-def parameter_units(names: Sequence[str]) -> Mapping[str, str]:
-    """The unit of each parameter of ``names`` (for labels)."""
-    return {n: _BY_SYMBOL[resolve_name(n)].unit for n in names}

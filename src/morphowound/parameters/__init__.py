@@ -16,7 +16,7 @@ from typing import Any
 
 import tomli_w
 
-from .._io import atomic_write
+from .._io import atomic_write, read_text
 from ..errors import ParameterError
 from ._core import OPTIONS, PARAMETERS, OptionInfo, ParameterInfo, Parameters, resolve_name
 
@@ -65,14 +65,7 @@ def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
                 f"parameter set {str(source)!r} is neither a file nor a shipped set; "
                 f"shipped sets: {', '.join(available_parameter_sets())}"
             )
-        try:
-            text = path.read_text(encoding="utf-8")
-        except UnicodeDecodeError as exc:
-            raise ParameterError(f"parameter file {str(source)!r} is not UTF-8 text (byte "
-                                 f"{exc.start}); a parameter file is TOML") from None
-        except OSError as exc:
-            raise ParameterError(f"cannot read parameter file {str(source)!r}: "
-                                 f"{exc.strerror or exc}") from None
+        text = read_text(path, f"parameter file {str(source)!r}")
         name = path.stem
     try:
         data = tomllib.loads(text)
