@@ -14,7 +14,7 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["atomic_write", "read_text"]
+__all__ = ["atomic_write", "check_output_folder", "read_text"]
 
 _MARK = ".mwtmp-"
 _umask_lock = threading.Lock()
@@ -121,3 +121,26 @@ def read_text(path: str | os.PathLike[str], where: str) -> str:
         raise ParameterError(f"{where} is not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise ParameterError(f"{where} cannot be read: {exc.strerror or exc}") from None
+
+
+def check_output_folder(path: str | os.PathLike[str], where: str) -> Path:
+    """Refuse an output folder before any work: empty, an existing file, or a missing folder
+    whose nearest existing ancestor is not a writable folder. Returns the folder (which is
+    created only when the first file is written into it)."""
+    from .errors import ParameterError
+
+    if not str(path).strip():
+        raise ParameterError(f"{where} is empty; give a folder")
+    root = Path(path)
+    if root.exists() and not root.is_dir():
+        raise ParameterError(f"{where} {path} is a file; give a folder")
+    parent = root
+    while not parent.exists():
+        if parent.parent == parent:
+            break
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ParameterError(f"{where} {path}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ParameterError(f"{where} {path}: the folder {parent} is not writable")
+    return root

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from . import __version__
-from ._io import atomic_write
+from ._io import atomic_write, check_output_folder
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from .result import Status
@@ -254,12 +254,15 @@ def _protocol_path(out: str) -> Path:
               help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
 @click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
               show_default=True, help="Refine the grid until the solution is resolved, or not.")
+@click.option("--time-limit", type=float, default=600.0, show_default=True, metavar="SECONDS",
+              help="Wall-clock limit of the run [s]: a longer run ends as failed and says how "
+                   "far it got (inf: no limit).")
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
          changes: Sequence[str], protocol_file: str | None, out: str | None,
          plot: str | None, as_json: bool,
-         rtol: float | None, nodes: int | None, resolution: str) -> None:
+         rtol: float | None, nodes: int | None, resolution: str, time_limit: float) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
 
@@ -274,7 +277,8 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     p = _params(params_file, sets)
     t_out = _parse_times(times)
     protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal, changes)
-    kwargs: dict[str, Any] = {"resolution": resolution}
+    kwargs: dict[str, Any] = {"resolution": resolution,
+                              "time_limit": None if time_limit == math.inf else time_limit}
     if rtol is not None:
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
     if nodes is not None:
@@ -361,6 +365,7 @@ def _summary_json(result: Any) -> dict[str, Any]:
         "edge_T_zz": edge("T_zz"),
         "T_res": _num(result.reference.T_res),
         "steady_state_time": _num(result.steady_state_time),
+        "end_time": _num(result.end_time),
         "protocol": result.protocol.as_dict(),
         "status": result.status.value,
         "message": result.message,
@@ -512,6 +517,7 @@ def figures(out: str, fmt: str, only: str | None, quick: bool, dpi: float) -> No
 
     from .figures.catalog import FIGURES, make_all
 
+    check_output_folder(out, "--out")
     numbers = None
     if only is not None:
         try:
@@ -962,8 +968,7 @@ def identifiability_command(out: str, seed: int, grid: int, starts: int, quick: 
     """
     from .analyses.identifiability import identifiability_study, write_study
 
-    if Path(out).exists() and not Path(out).is_dir():
-        raise ParameterError(f"--out {out} is a file; give a folder")
+    check_output_folder(out, "--out")
     if quick:
         grid, starts = min(grid, 5), min(starts, 2)
 

@@ -66,7 +66,15 @@ MECH_BALANCE, MECH_POINTWISE = 0, 1
 N_MEM = 10
 # -- integrator status ------------------------------------------------------------------------
 ST_END, ST_CLOSED, ST_CHUNK, ST_STEADY = 0, 1, 2, 3
-ST_NONFINITE, ST_UNDERFLOW, ST_MAXSTEPS, ST_INCONSISTENT = -1, -2, -3, -4
+ST_NONFINITE, ST_UNDERFLOW, ST_MAXSTEPS, ST_INCONSISTENT, ST_UNPHYSICAL = -1, -2, -3, -4, -5
+# -- the physical domain of a state (docs/validity.md): every growth stretch gamma, the
+# axial stretch lambda and the hoop stretch of the edge a / A0 within [1 / STRETCH_LIMIT,
+# STRETCH_LIMIT]; beyond it the run ends as failed (ST_UNPHYSICAL, an event located on the
+# dense output). The lower bound of a / A0 is the closure event (a < 1e-3 A0). det G =
+# exp(sum ln gamma) is positive by construction, and a < b since b^2 - a^2 = (2 / lambda)
+# times a quadrature with positive weights of g R0 > 0 (Eq 4).
+STRETCH_LIMIT = 1e3
+LN_STRETCH_LIMIT = math.log(STRETCH_LIMIT)
 # -- counters -----------------------------------------------------------------------------------
 C_NFEV, C_NCALLS, C_NJEV, C_NSTEPS, C_NREJECTED = range(5)
 # -- workspace of one state: rows of node vectors, then the n x n coupling matrix -------------
@@ -708,6 +716,55 @@ def _finite(x):  # type: ignore[no-untyped-def]
     return True
 
 
+@njit(cache=True, nogil=True)
+def _inside(v, j, n, a0):  # type: ignore[no-untyped-def]
+    """Whether component j (of n) of a state, value v, lies in the physical domain
+    (a0: the edge's radius in the reference state [mm])."""
+    if j < n - 2:  # ln gamma
+        return -LN_STRETCH_LIMIT <= v <= LN_STRETCH_LIMIT
+    if j == n - 1:  # lambda
+        return 1.0 / STRETCH_LIMIT <= v <= STRETCH_LIMIT
+    return v <= STRETCH_LIMIT * a0  # a (from below: the closure event)
+
+
+@njit(cache=True, nogil=True)
+def _bound(v, j, n, a0):  # type: ignore[no-untyped-def]
+    """The bound of the physical domain that component j, value v outside, crossed."""
+    if j < n - 2:
+        return LN_STRETCH_LIMIT if v > 0.0 else -LN_STRETCH_LIMIT
+    if j == n - 1:
+        return STRETCH_LIMIT if v > 1.0 else 1.0 / STRETCH_LIMIT
+    return STRETCH_LIMIT * a0
+
+
+@njit(cache=True, nogil=True)
+def outside_domain(y, a0):  # type: ignore[no-untyped-def]
+    """The first component of the state y outside the physical domain, or -1 (a0: the
+    edge's radius in the reference state, R0[0] [mm])."""
+    n = y.size
+    for j in range(n):
+        if not _inside(y[j], j, n, a0):
+            return j
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def _crossing(Qd, t_old, h, y_old, j, level):  # type: ignore[no-untyped-def]
+    """The first time in [t_old, t_old + h] at which component j of the step's dense
+    output reaches ``level`` from the side of y_old[j] (bisection to round-off)."""
+    below = y_old[j] < level
+    lo, hi = t_old, t_old + h
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        x = (mid - t_old) / h
+        v = y_old[j] + x * (Qd[0, j] + x * (Qd[1, j] + x * Qd[2, j]))
+        if (v < level) != below:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
 @njit(cache=True, nogil=True, inline="always")  # no compile of its own (it calls the RHS)
 def _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rate, ws, start):  # type: ignore[no-untyped-def]
     """The fields of the output rows start .. iw - 1 into ``fields``; returns iw."""
@@ -769,9 +826,11 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
 
     Outputs: rows of ``outs`` for ``t_eval[iw:]`` reached (t_eval[iw] may be t itself),
     and their fields T_rr, r, T_tt - T_rr, T_zz - T_rr into ``fields`` (rows, 4, N).
-    Events: the wound closing (a < P[0, P_A_CLOSED], terminal) and, where the segment
-    asks for it, steady state (every |d gamma/dt| < P[0, P_SS]; time in mem[M_STEADY_T];
-    terminal if seg[S_SS_STOP]). Returns (t, y, status, iw).
+    Events: the wound closing (a < P[0, P_A_CLOSED], terminal, ST_CLOSED), the state
+    leaving the physical domain (:func:`outside_domain`; terminal, ST_UNPHYSICAL; the
+    earliest crossing of any component) and, where the segment asks for it, steady
+    state (every |d gamma/dt| < P[0, P_SS]; time in mem[M_STEADY_T]; terminal if
+    seg[S_SS_STOP]). Returns (t, y, status, iw).
     """
     n = y0.size
     nn = R0.size
@@ -970,22 +1029,26 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
             t = t1
         counters[C_NSTEPS] += 1
         _poly(Z, Qd)
-        if y[n - 2] < a_closed <= y_old[n - 2]:  # the wound closes: locate it, stop
-            lo, hi = t_old, t
-            for _ in range(80):
-                mid = 0.5 * (lo + hi)
-                x = (mid - t_old) / h
-                j = n - 2
-                if y_old[j] + x * (Qd[0, j] + x * (Qd[1, j] + x * Qd[2, j])) < a_closed:
-                    hi = mid
-                else:
-                    lo = mid
+        closes = y[n - 2] < a_closed <= y_old[n - 2]
+        if closes or outside_domain(y, R0[0]) >= 0:  # a terminal event: locate it, stop
+            hi = t
+            event = ST_UNPHYSICAL
+            if closes:
+                hi = _crossing(Qd, t_old, h, y_old, n - 2, a_closed)
+                event = ST_CLOSED
+            for j in range(n):
+                if _inside(y[j], j, n, R0[0]) or not _inside(y_old[j], j, n, R0[0]):
+                    continue
+                tj = _crossing(Qd, t_old, h, y_old, j, _bound(y[j], j, n, R0[0]))
+                if tj < hi:  # the earliest event ends the run
+                    hi = tj
+                    event = ST_UNPHYSICAL
             while iw < t_eval.size and t_eval[iw] <= hi:
                 _dense(Qd, t_old, h, y_old, t_eval[iw], outs[iw])
                 iw += 1
             _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rw[R_RATE], ws, n_fields)
             _dense(Qd, t_old, h, y_old, hi, y)
-            return hi, y.copy(), ST_CLOSED, iw
+            return hi, y.copy(), event, iw
         h_abs_old = h
         err_old = err
         h_abs = h * fac

@@ -79,7 +79,9 @@ VARIABLES: dict[str, tuple[str, str]] = {
 class Result:
     """A run: time series [day, mm, MPa, N] and fields on the nodes, with provenance.
 
-    ``status``/``message`` say how the run ended; ``steady_state_time`` [day] is the
+    ``status``/``message`` say how the run ended, ``end_time`` [day] when (the end time,
+    or the time of the event that ended it: closure, steady state, the physical domain's
+    bound, a failure); ``steady_state_time`` [day] is the
     time of the run at which remodelling reached steady state (NaN if it did not);
     ``stats`` holds solver statistics; ``solver`` the settings and the grids used;
     ``segments`` the protocol segments that ran; ``warnings`` says where the run left
@@ -99,6 +101,7 @@ class Result:
     segments: list[dict[str, Any]] = field(default_factory=list)
     steady_state_time: float = math.nan
     warnings: list[str] = field(default_factory=list)
+    end_time: float = math.nan
 
     @property
     def success(self) -> bool:
@@ -165,6 +168,7 @@ class Result:
             status=self.status.value,
             message=self.message,
             steady_state_time_day=self.steady_state_time,
+            end_time_day=self.end_time,
             warnings=json.dumps(self.warnings),
             T_res_MPa=self.reference.T_res,
         )

@@ -357,6 +357,11 @@ def simulate(
     setup.stats["wall_time_s"] = _time.perf_counter() - wall
     result = _build_result(setup, runs, initial, status, message, steady_time, history,
                            segments, protocol)
+    end = runs[-1].t_end if runs else 0.0
+    unphysical = _unphysical_output(result)
+    if unphysical is not None:  # never a success (nor a closure) with an impossible state
+        result = replace(result, status=Status.FAILED, message=unphysical)
+    result = replace(result, end_time=float(end))
     if resolution == "adaptive" and any(h["tail"] > tail_tolerance(rtol) for h in history
                                         if h["accepted"]):
         result.solver["warning"] = (f"Chebyshev tail above {tail_tolerance(rtol):g} at the finest "
@@ -486,15 +491,67 @@ def _failure_message(run: _SegmentRun) -> str:
     K = _kernels()
     n = run.grid.n
     u = run.y_end[: 3 * n]
+    if run.status == K.ST_UNPHYSICAL:
+        return _domain_message(run)
     why = {K.ST_NONFINITE: "the right-hand side is not finite or Newton did not converge",
            K.ST_UNDERFLOW: "step size underflow",
            K.ST_MAXSTEPS: f"more than {MAX_STEPS} steps in one segment",
            K.ST_INCONSISTENT: "no consistent (a, lambda) for q = 0",
-           ST_TIMEOUT: "it took longer than its time limit"}.get(run.status, "failed")
+           ST_TIMEOUT: "it took longer than its time limit (time_limit, heal --time-limit)"
+           }.get(run.status, "failed")
     return (f"the time integrator failed after t = {run.t_end:.6g} day ({why}; last state: "
             f"a = {run.y_end[3 * n]:.6g} mm, lambda = {run.y_end[3 * n + 1]:.6g}, max gamma_r = "
             f"{np.exp(u[:n]).max():.4g}); a finer grid (nodes, cluster) may resolve the growth "
             "layer at the wound edge")
+
+
+def _domain_message(run: _SegmentRun) -> str:
+    """Which stretch left the physical domain (kernels.STRETCH_LIMIT), where and when."""
+    K = _kernels()
+    n, y, limit = run.grid.n, run.y_end, K.STRETCH_LIMIT
+    ln_gamma = y[: 3 * n].reshape(3, n)
+    lam = y[3 * n + 1]
+    state = f"a = {y[3 * n]:.6g} mm, lambda = {lam:.6g}"
+    if y[3 * n] >= limit * run.grid.A0 * (1 - 1e-9):
+        what = (f"the wound opened to {limit:g} times its radius in the reference state "
+                f"(a = {y[3 * n]:.4g} mm, A0 = {run.grid.A0:.4g} mm)")
+    elif not lam > 0.0 or abs(math.log(lam)) >= math.log(limit) * (1 - 1e-9):
+        what = (f"the dermis thinned to 1/{limit:g} of its thickness L0 (lambda = {lam:.3g})"
+                if lam < 1.0 else
+                f"the dermis thickened to {limit:g} times its thickness L0 (lambda = {lam:.3g})")
+    else:
+        k, i = np.unravel_index(int(np.argmax(np.abs(ln_gamma))), ln_gamma.shape)
+        name = ("gamma_r", "gamma_theta", "gamma_z")[k]
+        what = (f"the growth stretch {name} = {math.exp(ln_gamma[k, i]):.3g} at R0 = "
+                f"{run.grid.R0[i]:.4g} mm is beyond [1/{limit:g}, {limit:g}]")
+    return (f"the state left the model's physical domain at t = {run.t_end:.6g} day: {what} "
+            f"(state: {state}); the run stops there (docs/validity.md)")
+
+
+def _unphysical_output(result: Result) -> str | None:
+    """The first output that is not a physical state (non-finite, a <= 0, b <= a,
+    l <= 0, det G <= 0), as a sentence; None if every output is physical.
+
+    The kernels' events stop a run before any of these (kernels.STRETCH_LIMIT, the
+    closure event); this check of the result itself holds for every backend and method.
+    """
+    s, f = result.series, result.fields
+    if result.times.size == 0:
+        return None
+    a, b, thick = s["wound_radius"], s["outer_radius"], s["thickness"]
+    det_g = f["gamma_r"] * f["gamma_theta"] * f["gamma_z"]
+    with np.errstate(invalid="ignore"):
+        finite = np.all([np.all(np.isfinite(v.reshape(len(a), -1)), axis=1) for v in (
+            a, b, thick, f["r"], f["T_rr"], f["T_tt"], f["T_zz"], det_g)], axis=0)
+        bad = ~finite | ~(a > 0) | ~(b > a) | ~(thick > 0) | ~np.all(det_g > 0, axis=1)
+    if not np.any(bad):
+        return None
+    i = int(np.argmax(bad))
+    why = ("a value is not finite" if not finite[i] else
+           f"the annulus is inverted or vanishing (a = {a[i]:.6g} mm, b = {b[i]:.6g} mm)"
+           if not (a[i] > 0 and b[i] > a[i]) else
+           f"the thickness is {thick[i]:.6g} mm" if not thick[i] > 0 else "det G <= 0")
+    return f"the output at t = {result.times[i]:.6g} day is not a physical state: {why}"
 
 
 def _initial_state(setup: _Setup, grid: Grid, first: Segment) -> Array:
@@ -537,7 +594,12 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
         run = _integrate(setup, seg, grid, y0, t_out, include_start)
         run.tail = _tail(setup, run)
         resolved = run.tail <= tail_tolerance(setup.rtol) and run.status >= 0
-        final = (resolution == "fixed" or resolved or grid.n >= MAX_NODES
+        # a state beyond the physical domain on a resolved grid is final (a finer grid
+        # would say the same); on an unresolved one it may be an artefact of the grid
+        # (a coarse edge layer overshoots), so the grid is refined as for any failure
+        left_resolved = (run.status == _kernels().ST_UNPHYSICAL
+                         and run.tail <= tail_tolerance(setup.rtol))
+        final = (resolution == "fixed" or resolved or left_resolved or grid.n >= MAX_NODES
                  or run.status == ST_TIMEOUT or _time.perf_counter() > setup.deadline)
         history.append({"t0": seg.t0, "t1": seg.t1, "nodes": grid.n,
                         "cluster_mm": grid.cluster or grid.A0, "tail": run.tail,
@@ -580,9 +642,10 @@ def _move(old: Grid, new: Grid, y: Array) -> Array:
 
 def _tail(setup: _Setup, run: _SegmentRun) -> float:
     """Largest relative Chebyshev tail of ln gamma_r, ln gamma_theta and r [-]."""
-    if run.status < 0 and run.times.size == 0:
-        return math.inf
     Y = np.vstack([run.states, run.y_end[None]])
+    Y = Y[np.all(np.isfinite(Y), axis=1)]  # a failed run's end state may not be a state
+    if Y.size == 0:
+        return math.inf
     grid = run.grid
     n = grid.n
     # r from the kinematics alone (Eq 4): r^2 = a^2 + (2 / lambda) int g R dR
@@ -641,7 +704,9 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
         t_stop = float(seg.t1 if not chunked else min(
             seg.t1, (math.floor(t / chunk + 1e-9) + 1) * chunk))
         done = int(counters[K.C_NSTEPS] + counters[K.C_NREJECTED])
-        step = STEP_CHUNK if chunked else DEADLINE_CHUNK  # both resume exactly
+        # (the deadline's chunk shrinks with the cost of a step, ~ n^2, to stay ~ 0.1 s)
+        step = STEP_CHUNK if chunked else max(STEP_CHUNK, int(
+            DEADLINE_CHUNK * (DEFAULT_NODES / grid.n) ** 2))  # both resume exactly
         budget = min(MAX_STEPS, done + step) if math.isfinite(setup.deadline) or chunked \
             else MAX_STEPS
         t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
@@ -718,38 +783,61 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
     def steady(t: float, y: Array) -> float:
         return float(K.growth_speed(y, fun(t, y)) - P[0, K.P_SS])
 
-    closed.terminal = True  # type: ignore[attr-defined]
-    closed.direction = -1  # type: ignore[attr-defined]
+    def domain(t: float, y: Array) -> float:  # kernels.STRETCH_LIMIT: > 0 inside
+        lam, edge = y[n - 1], y[n - 2] / grid.A0
+        if not lam > 0.0 or not edge > 0.0:
+            return -1.0
+        return float(K.LN_STRETCH_LIMIT - max(np.max(np.abs(y[: n - 2])), abs(math.log(lam)),
+                                              math.log(edge)))
+
+    for event in (closed, domain):
+        event.terminal = True  # type: ignore[attr-defined]
+        event.direction = -1  # type: ignore[attr-defined]
     steady.terminal = seg.stop_at_steady_state  # type: ignore[attr-defined]
     steady.direction = -1  # type: ignore[attr-defined]
-    events = [closed, steady] if seg.steady_state else [closed]
+    events = [closed, domain, steady] if seg.steady_state else [closed, domain]
     # SciPy's BDF starts from D = np.empty(...) and computes D[order + 2] = d - D[order + 1]
     # before that row is written: a NaN in the garbage warns (and nothing else; see e.g.
     # open-atmos/PySDM#293), depending on what the memory held before. Folded states are
     # caught below from the solution itself.
-    with np.errstate(invalid="ignore"):
-        sol = solve_ivp(fun, (seg.t0, seg.t1), y0, method="BDF",
-                        t_eval=np.union1d(sel, [seg.t1]), rtol=setup.rtol, atol=setup.atol,
-                        jac=jac, events=events, first_step=min(1e-3, seg.t1 - seg.t0))
+    try:
+        with np.errstate(invalid="ignore"):
+            sol = solve_ivp(fun, (seg.t0, seg.t1), y0, method="BDF",
+                            t_eval=np.union1d(sel, [seg.t1]), rtol=setup.rtol, atol=setup.atol,
+                            jac=jac, events=events, first_step=min(1e-3, seg.t1 - seg.t0))
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+        # SciPy's BDF factors a Jacobian with non-finite entries (a state far outside the
+        # model) with lu_factor's finiteness check: that is a failed step, not a crash.
+        # solve_ivp keeps no partial solution, so the segment fails from its start.
+        return _SegmentRun(grid, seg, sel[:0].copy(), np.zeros((0, n)), float(seg.t0),
+                           y0.astype(float).copy(), K.ST_NONFINITE, math.nan)
     setup.stats["nfev"] += sol.nfev
     setup.stats["njev"] += sol.njev
-    good = np.all(np.isfinite(sol.y), axis=0)
-    keep = np.isin(sol.t, sel) & good
+    # (when the integration fails, solve_ivp leaves its outputs as lists of pieces)
+    t_sol, y_sol = sol.t, sol.y
+    if not isinstance(y_sol, np.ndarray):
+        t_sol = np.hstack(t_sol) if len(t_sol) else np.zeros(0)
+        y_sol = np.hstack(y_sol) if len(y_sol) else np.zeros((n, 0))
+    good = np.all(np.isfinite(y_sol), axis=0)
+    keep = np.isin(t_sol, sel) & good
     steady_time = math.nan
-    if seg.steady_state and sol.t_events[1].size:
-        steady_time = float(sol.t_events[1][0])
+    # (solve_ivp leaves t_events as lists when the integration fails: len, not .size)
+    if seg.steady_state and len(sol.t_events[2]):
+        steady_time = float(sol.t_events[2][0])
     elif seg.steady_state and steady(seg.t0, y0) < 0:
         steady_time = seg.t0
-    status, t_end, y_end = K.ST_END, seg.t1, sol.y[:, -1] if sol.y.size else y0
+    status, t_end, y_end = K.ST_END, seg.t1, y_sol[:, -1] if y_sol.size else y0
     if sol.status == -1 or not np.all(good):
         status = K.ST_NONFINITE
-        t_end = float(sol.t[good][-1]) if np.any(good) else seg.t0
-        y_end = sol.y[:, good][:, -1] if np.any(good) else y0
-    elif sol.status == 1 and sol.t_events[0].size:
+        t_end = float(t_sol[good][-1]) if np.any(good) else seg.t0
+        y_end = y_sol[:, good][:, -1] if np.any(good) else y0
+    elif sol.status == 1 and len(sol.t_events[0]):
         status, t_end, y_end = K.ST_CLOSED, float(sol.t_events[0][0]), sol.y_events[0][0]
+    elif sol.status == 1 and len(sol.t_events[1]):
+        status, t_end, y_end = K.ST_UNPHYSICAL, float(sol.t_events[1][0]), sol.y_events[1][0]
     elif sol.status == 1:
-        status, t_end, y_end = K.ST_STEADY, steady_time, sol.y_events[1][0]
-    return _SegmentRun(grid, seg, sol.t[keep].copy(), sol.y.T[keep].copy(), t_end,
+        status, t_end, y_end = K.ST_STEADY, steady_time, sol.y_events[2][0]
+    return _SegmentRun(grid, seg, t_sol[keep].copy(), y_sol.T[keep].copy(), t_end,
                        np.array(y_end, dtype=float), status, steady_time)
 
 

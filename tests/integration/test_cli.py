@@ -391,6 +391,41 @@ def test_ctrl_c_ends_a_long_run_quickly_with_exit_130_and_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_heal_killed_while_writing_leaves_no_result_and_the_next_run_cleans_up(tmp_path):
+    """SIGKILL of `heal --out` during the write of its result: the target never appears
+    half-written; the hidden temporary the kill leaves is removed by the next write."""
+    import os
+    import signal
+    import time
+
+    from morphowound.result import read_result_dataset
+
+    out = tmp_path / "r.nc"
+    # 10,001 output times: a 14 MB result, whose write takes long enough to be caught
+    times = ",".join(f"{i * 0.0025:.4f}" for i in range(10001))
+    proc = subprocess.Popen([sys.executable, "-m", "morphowound", "heal", "--times", times,
+                             "--out", str(out)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    caught = False
+    while proc.poll() is None and time.monotonic() < deadline:
+        if any(name.startswith(".r.nc.mwtmp-") for name in os.listdir(tmp_path)):
+            os.kill(proc.pid, signal.SIGKILL)
+            caught = True
+            break
+        time.sleep(0.001)
+    proc.wait(timeout=30)
+    assert caught, "the write finished before it could be interrupted"
+    left = sorted(os.listdir(tmp_path))
+    assert not out.exists() and len(left) == 1 and left[0].startswith(".r.nc.mwtmp-")
+    done = subprocess.run([sys.executable, "-m", "morphowound", "heal", "--until", "5",
+                           "--out", str(out)], capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stderr
+    assert sorted(os.listdir(tmp_path)) == ["r.nc", "r.protocol.toml"]
+    with read_result_dataset(out) as ds:
+        assert float(ds["time"][-1]) == 5.0
+
+
 def test_runs_outside_the_models_regime_succeed_with_warnings(runner):
     """docs/validity.md: the equations have a solution, but the user must be told."""
     quiet = _json(runner.invoke(main, ["heal", "--times", "5,25", "--json"]))

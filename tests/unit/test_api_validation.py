@@ -44,13 +44,15 @@ def test_long_runs_get_a_bounded_default_output_spacing():
 
 
 def test_a_stiff_extreme_fails_cleanly_within_its_time_limit():
-    """Issue 10: k = 1e6 once ran for ever; now the wall-clock limit ends it, with status
-    failed and a message saying how far it got, and no exception."""
+    """Issue 10: q = 1e3 once ran for ever (it refines to 160 nodes); the wall-clock limit
+    ends it, with status failed and a message saying how far it got, and no exception.
+    (k = 1e6, the other one, now leaves the physical domain at once:
+    tests/verification/test_physical_domain.py.)"""
     import time
 
     start = time.perf_counter()
-    res = mw.simulate(mw.parameters(k=1e6), throw=False, time_limit=1.0)
-    assert time.perf_counter() - start < 10.0
+    res = mw.simulate(mw.parameters(q=1e3), throw=False, time_limit=1.0)
+    assert time.perf_counter() - start < 10.0  # the deadline's chunks shrink with the grid
     assert res.status is mw.Status.FAILED and "time limit" in res.message
     assert "t = " in res.message and np.all(np.isfinite(res.wound_radius))
     with pytest.raises(mw.ParameterError, match="time_limit"):

@@ -50,7 +50,7 @@ def test_results_come_back_in_the_order_of_the_runs(direct):
 
 def test_a_refused_or_failed_run_gives_nan_and_says_why_and_the_others_succeed(direct):
     runs = [BASE, CUT_OUTSIDE, BASE.with_values(k=50.0), BASE.with_values(k=0.4)]
-    # a fixed grid: k = 50 fails at t = 6.3 day instead of refining for half a minute
+    # k = 50: gamma_r at the edge reaches 1000 (the physical domain's bound) at t = 5.3 day
     out = simulate_each(runs, ["wound_radius", "net_volume_change"], until=25.0,
                         times=[5.0, 25.0], resolution="fixed")
     assert [s.status for s in out] == ["success", "failed", "failed", "success"]
@@ -58,7 +58,7 @@ def test_a_refused_or_failed_run_gives_nan_and_says_why_and_the_others_succeed(d
         assert set(s.values) == {"wound_radius", "net_volume_change"}
         assert all(math.isnan(v) for v in s.values.values())
     assert "Cut radius = 50 mm" in out[1].message and "outside the tissue" in out[1].message
-    assert "time integrator failed" in out[2].message
+    assert "left the model's physical domain at t = 5.3" in out[2].message
     for s, k in ((out[0], 0.2), (out[3], 0.4)):
         assert all(math.isfinite(v) for v in s.values.values())
         assert s.values["wound_radius"] == pytest.approx(direct[k], rel=1e-9)  # fixed grid
@@ -213,13 +213,13 @@ def test_a_change_from_t_c_equals_the_whole_run_change_and_a_later_one_does_not(
 
 
 def test_a_failed_run_of_a_study_is_nan_and_named():
-    # k = 0.2 * 250 = 50: the integrator fails on a fixed grid
+    # k = 0.2 * 250 = 50: gamma_r leaves the physical domain (1000) on day 5.3
     ds = one_at_a_time(BASE, ["k"], (0.5, 249.0), times=[5.0, 25.0], resolution="fixed")
     assert ds.status.values.tolist() == [["success", "failed"]]
     assert np.isfinite(float(ds.wound_radius.sel(parameter="k", fraction=0.5)))
     assert np.isnan(float(ds.wound_radius.sel(parameter="k", fraction=249.0)))
     assert ds.attrs["base_status"] == "success" and np.isfinite(float(ds.wound_radius_base))
-    assert "'k'" in ds.attrs["failed_runs"] and "time integrator failed" in ds.attrs[
+    assert "'k'" in ds.attrs["failed_runs"] and "physical domain at t = 5.3" in ds.attrs[
         "failed_runs"]
 
 

@@ -200,15 +200,18 @@ def test_failure_is_reported_with_time_and_state():
 
 
 def test_adaptive_resolution_refines_until_the_tail_is_small():
-    """The same extreme case: the adaptive grid clusters below the edge layer and succeeds."""
+    """The same extreme case: the adaptive grid clusters below the edge layer and succeeds
+    (to day 11: on day 11.47 gamma_r at the edge reaches 1000, the physical domain's bound,
+    tests/verification/test_physical_domain.py)."""
     p = mw.parameters(f=1.3, k=2.0, m=0.5)
-    res = mw.simulate(p, times=[25.0], nodes=16)
+    res = mw.simulate(p, times=[11.0], until=11.0, nodes=16)
     history = res.solver["resolution"]
     assert len(history) > 1 and history[-1]["tail"] <= tail_tolerance(1e-6)
     assert history[-1]["cluster_mm"] < history[0]["cluster_mm"]
     assert res.success
     # an independent, much finer fixed grid agrees to the tolerance of the time integration
-    fine = mw.simulate(p, times=[25.0], nodes=160, cluster=history[-1]["cluster_mm"] / 3,
+    fine = mw.simulate(p, times=[11.0], until=11.0, nodes=160,
+                       cluster=history[-1]["cluster_mm"] / 3,
                        resolution="fixed", rtol=1e-8, atol=1e-10)
     assert res.wound_radius[-1] == pytest.approx(fine.wound_radius[-1], abs=1e-6)
 

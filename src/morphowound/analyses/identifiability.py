@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._io import atomic_write
+from .._io import atomic_write, check_output_folder
 from ..batch import simulate_many
 from ..designs import _INFO, _resolve_unique
 from ..errors import MorphowoundError, ParameterError
@@ -1002,9 +1002,7 @@ def write_study(study: IdentifiabilityStudy, out: str | Path, *, images: bool = 
     """Everything into ``out``: ``data/`` (:func:`write_datasets`), ``results.json``,
     ``results.md`` and (``images``) the plots ``data.png``, ``profiles.png``,
     ``joint.png`` and ``pairs.png``."""
-    root = Path(out)
-    if root.exists() and not root.is_dir():
-        raise ParameterError(f"--out {out} is a file; give a folder")
+    root = check_output_folder(out, "out")
     root.mkdir(parents=True, exist_ok=True)
     paths = write_datasets(study, root / "data")
     paths.append(_write_text(root / "results.json",

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._io import atomic_write
+from .._io import atomic_write, check_output_folder
 from ..analyses import healing as dyn
 from ..analyses import static as st
 from ..errors import ParameterError, SolverError
@@ -175,8 +175,7 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
     if isinstance(dpi, bool) or not isinstance(dpi, (int, float)) or not 10 <= dpi <= 2000:
         raise ParameterError(f"dpi = {dpi!r} must be a number in [10, 2000]")
     todo = list(FIGURES) if numbers is None else [_spec(n).number for n in numbers]
-    root = Path(out)
-    root.mkdir(parents=True, exist_ok=True)
+    root = check_output_folder(out, "out")
     written: list[Path] = []
     rows: list[tuple[FigureSpec, str, float]] = []
     for k, n in enumerate(todo):
@@ -190,6 +189,7 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         except ParameterError as exc:
             raise ParameterError(f"Fig {n}: {exc}") from exc
         image, data = root / f"fig{n:02d}.{fmt}", root / f"fig{n:02d}.nc"
+        root.mkdir(parents=True, exist_ok=True)  # once the first figure is ready
         _write_figure(fig, image, fmt, dpi)
         _write_dataset(ds, data)
         written += [image, data]
