@@ -60,3 +60,25 @@ def test_a_stiff_extreme_fails_cleanly_within_its_time_limit():
     # the limit's chunks resume exactly: the default run is bitwise the same without one
     np.testing.assert_array_equal(mw.simulate(P).wound_radius,
                                   mw.simulate(P, time_limit=None).wound_radius)
+
+
+@pytest.mark.parametrize(("values", "resolution", "status", "words"), [
+    ({"k": 1e3}, "fixed", mw.Status.FAILED, ["physical domain", "gamma_r = 1e+03"]),
+    ({"k": 1e6}, "fixed", mw.Status.FAILED, ["physical domain", "gamma_r = 0.001"]),
+    ({"mu": 1e10}, "fixed", mw.Status.FAILED, ["wound opened to 1000 times"]),
+    ({"eta": 1e300}, "fixed", mw.Status.FAILED, ["step size underflow", "t = 0 day"]),
+    ({"f": 1e10}, "adaptive", mw.Status.CLOSED, ["the wound closed", "t = 2.00"]),
+])
+def test_the_issues_extremes_end_with_a_status_never_a_foreign_exception(
+        values, resolution, status, words):
+    """Issue 10 found LinAlgError and ZeroDivisionError from the compiled path for these
+    (even with throw=False). Each now ends with its own status and reason (on a fixed grid:
+    adaptive refinement of such extremes runs into the time limit, whose outcome depends on
+    the machine); throw=True raises morphowound's SolverError with the same message."""
+    res = mw.simulate(mw.parameters(**values), throw=False, resolution=resolution)
+    assert res.status is status
+    assert all(w in res.message for w in words), res.message
+    assert np.all(np.isfinite(res.wound_radius))
+    if status is mw.Status.FAILED:
+        with pytest.raises(mw.SolverError, match="t = "):
+            mw.simulate(mw.parameters(**values), resolution=resolution)
