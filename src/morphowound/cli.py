@@ -73,7 +73,7 @@ def _guard(fn: Callable[..., None]) -> Callable[..., None]:
                 sys.exit(130)
             raise
         except (MorphowoundError, OSError) as exc:
-            bad_input = isinstance(exc, ParameterError)
+            bad_input = isinstance(exc, (ParameterError, OSError))  # I/O errors: exit 2 too
             prefix = "solver error" if isinstance(exc, SolverError) else "error"
             click.echo(f"{prefix}: {exc}", err=True)
             sys.exit(2 if bad_input else 1)
@@ -305,16 +305,22 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
                    "no output file written", err=True)
         sys.exit(1)
     written: list[str] = []
-    if out:
-        result.to_netcdf(out)
-        proto_path = _protocol_path(out)
-        result.protocol.save(proto_path)
-        written += [out, str(proto_path)]
-    if plot:
-        from .figures.healing import plot_healing_curve
+    try:  # all the outputs or none: a failed write removes the ones before it
+        if out:
+            result.to_netcdf(out)
+            written.append(out)
+            proto_path = _protocol_path(out)
+            result.protocol.save(proto_path)
+            written.append(str(proto_path))
+        if plot:
+            from .figures.healing import plot_healing_curve
 
-        _save(plot_healing_curve(result.to_xarray()), plot)
-        written.append(plot)
+            _save(plot_healing_curve(result.to_xarray()), plot)
+            written.append(plot)
+    except BaseException:
+        for path in written:
+            Path(path).unlink(missing_ok=True)
+        raise
     if as_json:
         click.echo(json.dumps(_summary_json(result), allow_nan=False))
     else:

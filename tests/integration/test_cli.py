@@ -391,6 +391,23 @@ def test_ctrl_c_ends_a_long_run_quickly_with_exit_130_and_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_failed_write_of_heal_removes_the_outputs_written_before_it(runner, tmp_path,
+                                                                     monkeypatch):
+    """The outputs of heal are all written or none: a plot that cannot be written (here a
+    full disk, simulated) removes the NetCDF and protocol written before it, exit 2."""
+    import morphowound.cli as cli
+
+    def full_disk(fig: object, path: str) -> None:
+        raise OSError(28, "No space left on device", path)
+
+    monkeypatch.setattr(cli, "_save", full_disk)
+    out = runner.invoke(main, ["heal", "--until", "3", "--out", str(tmp_path / "r.nc"),
+                               "--plot", str(tmp_path / "r.png")])
+    assert out.exit_code == 2 and "No space left on device" in out.output
+    assert "Traceback" not in out.output
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_heal_killed_while_writing_leaves_no_result_and_the_next_run_cleans_up(tmp_path):
     """SIGKILL of `heal --out` during the write of its result: the target never appears
     half-written; the hidden temporary the kill leaves is removed by the next write."""
