@@ -184,7 +184,14 @@ def read_result_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
     """A saved run (:meth:`Result.to_netcdf`), checked before use.
 
     Raises :class:`~morphowound.ParameterError` naming the file when it is not NetCDF,
-    not a morphowound result, of a newer format, misses a variable or has no times.
+    not a morphowound result, of a newer format, or not the layout and content of a run:
+    a variable missing, on other dimensions or not numeric; no output times, or times
+    not finite and strictly increasing; fewer than two nodes; an infinite value; node
+    radii R0 not finite, positive and increasing; no finite wound radius, or one not
+    between 0 and the outer radius; a JSON attribute (parameters, options,
+    reference_state, protocol, segments, solver, solver_stats, warnings) that does not
+    parse or is not of its type. Every reader of saved runs (``morphowound plot``,
+    ``morphowound report``) relies on these checks.
     """
     import xarray as xr
 
@@ -202,12 +209,133 @@ def read_result_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
         raise ParameterError(f"{path}: not a morphowound result (attribute format = "
                              f"{fmt or 'missing'!r}; expected {FORMAT!r}; results written by "
                              "morphowound heal --out or Result.to_netcdf)")
-    if not version.isdigit() or int(version) > int(_FORMAT_VERSION):
+    if not version.isdigit():
+        raise ParameterError(f"{path}: unknown result format {fmt!r} (this morphowound reads "
+                             f"{FORMAT!r})")
+    if int(version) > int(_FORMAT_VERSION):
         raise ParameterError(f"{path}: result format {fmt!r} is newer than this morphowound "
                              f"reads ({FORMAT!r}); upgrade morphowound")
-    missing = [v for v in VARIABLES if v not in ds.variables]
+    missing = [v for v in ("time", *VARIABLES) if v not in ds.variables]
     if missing:
         raise ParameterError(f"{path}: the result misses the variables {', '.join(missing)}")
-    if ds.sizes.get("time", 0) == 0:
-        raise ParameterError(f"{path}: the result has no output times")
+    problem = _layout_problem(ds) or _value_problem(ds) or _attribute_problem(ds.attrs)
+    if problem:
+        raise ParameterError(f"{path}: not a valid morphowound result: {problem}")
     return ds
+
+
+#: The JSON attributes of a saved run and the type each holds.
+_JSON_ATTRIBUTES: dict[str, type] = {
+    "parameters": dict, "options": dict, "reference_state": dict, "protocol": dict,
+    "segments": list, "solver": dict, "solver_stats": dict, "warnings": list,
+}
+
+
+_JSON_KIND: dict[type, str] = {dict: "a JSON object", list: "a JSON list", str: "a JSON string",
+                               int: "a JSON number", float: "a JSON number",
+                               bool: "a JSON boolean", type(None): "JSON null"}
+
+
+def _layout_problem(ds: xr.Dataset) -> str | None:
+    """What is wrong with the dimensions and types of the variables, if anything."""
+    for name in ("time", *VARIABLES):
+        dims = ("time",) if name == "time" or name in _SERIES else ("time", "node")
+        var = ds[name]
+        if var.dims != dims:
+            return (f"the variable {name} is on the dimensions ({', '.join(map(str, var.dims))})"
+                    f", not ({', '.join(dims)})")
+        if var.dtype.kind not in "iuf":
+            return f"the variable {name} is not numeric (it holds {var.dtype} values)"
+    if ds.sizes["time"] == 0:
+        return "the result has no output times"
+    if ds.sizes["node"] < 2:
+        n = ds.sizes["node"]
+        return f"the result has {n} node{'' if n == 1 else 's'} (a run has at least 2)"
+    return None
+
+
+#: The time series of a saved run (on ``time``); the other variables are fields (``time``,
+#: ``node``).
+_SERIES = ("wound_radius", "outer_radius", "axial_stretch", "thickness", "contraction_stress",
+           "inner_traction", "outer_traction", "axial_load", "tissue_volume",
+           "net_volume_change", "mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")
+
+
+def _value_problem(ds: xr.Dataset) -> str | None:
+    """What is wrong with the values (times, node radii, wound radius), if anything."""
+    t = np.asarray(ds["time"].values, dtype=float)
+    if not np.all(np.isfinite(t)):
+        return f"{int(np.sum(~np.isfinite(t)))} of its {t.size} output times are not finite"
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        i = int(np.argmax(~(np.diff(t) > 0)))
+        return (f"the output times are not strictly increasing (day {t[i]:g} is followed by "
+                f"day {t[i + 1]:g})")
+    for name in VARIABLES:
+        values = np.asarray(ds[name].values, dtype=float)
+        if np.any(np.isinf(values)):
+            return f"the variable {name} holds infinite values"
+    r0 = np.asarray(ds["R0"].values, dtype=float)
+    if not (np.all(np.isfinite(r0)) and np.all(r0 > 0) and np.all(np.diff(r0, axis=1) > 0)):
+        return ("the node radii R0 are not finite, positive and increasing from the wound "
+                "edge at every output time")
+    a = np.asarray(ds["wound_radius"].values, dtype=float)
+    b = np.asarray(ds["outer_radius"].values, dtype=float)
+    finite = np.isfinite(a)
+    if not np.any(finite):
+        return "the wound radius has no finite value"
+    if np.any(a[finite] <= 0):
+        i = int(np.argmax(finite & (a <= 0)))
+        return (f"the wound radius is not positive ({a[i]:g} mm at day {t[i]:g}); a run "
+                "never writes such a state")
+    both = finite & np.isfinite(b)
+    if np.any(a[both] >= b[both]):
+        i = int(np.argmax(both & (a >= b)))
+        return (f"the wound radius {a[i]:g} mm is not below the outer radius {b[i]:g} mm at "
+                f"day {t[i]:g}; a run never writes such a state")
+    return None
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _attribute_problem(attrs: dict[str, Any]) -> str | None:
+    """What is wrong with the JSON attributes, if anything. Absent ones (of older files)
+    are left to the readers' defaults, except ``reference_state``, which they need."""
+    if "reference_state" not in attrs:
+        return "the attribute reference_state is missing"
+    parsed: dict[str, Any] = {}
+    for name, kind in _JSON_ATTRIBUTES.items():
+        if name not in attrs:
+            continue
+        text = attrs[name]
+        try:
+            if not isinstance(text, str):
+                raise TypeError(f"a {type(text).__name__}, not JSON text")
+            parsed[name] = value = json.loads(text)
+        except (TypeError, ValueError) as exc:
+            return f"the attribute {name} is not valid JSON ({exc})"
+        if not isinstance(value, kind):
+            return (f"the attribute {name} holds {_JSON_KIND.get(type(value), 'a value')}, "
+                    f"not {_JSON_KIND[kind]}")
+    numbers = {"parameters": "parameter values", "reference_state": "reference-state values"}
+    for name, what in numbers.items():
+        bad = [k for k, v in parsed.get(name, {}).items() if not _is_number(v)]
+        if bad:
+            return f"the attribute {name} has {what} that are not finite numbers: {', '.join(bad)}"
+    if not parsed["reference_state"].get("A", 0) > 0:
+        return "the attribute reference_state gives no positive wound radius A as cut"
+    steps = parsed.get("protocol", {}).get("step", [])
+    if not (isinstance(steps, list) and all(
+            isinstance(s, dict) and isinstance(s.get("values", {}), dict) for s in steps)):
+        return "the attribute protocol does not hold a list of steps (JSON objects) under 'step'"
+    if not all(isinstance(s, dict) for s in parsed.get("segments", [])):
+        return "the attribute segments is not a list of JSON objects"
+    grids = parsed.get("solver", {}).get("grids", [])
+    if not (isinstance(grids, list) and all(
+            isinstance(g, dict) and isinstance(g.get("rows"), list) and len(g["rows"]) == 2
+            and all(_is_number(r) for r in g["rows"]) for g in grids)):
+        return "the attribute solver has grids that are not objects with two output rows"
+    if not all(isinstance(w, str) for w in parsed.get("warnings", [])):
+        return "the attribute warnings is not a list of texts"
+    return None

@@ -218,10 +218,15 @@ class Views:
         t = data.times
         self.run.data = _series_columns(data)
         a = data.series["wound_radius"]
-        top = max([float(np.nanmax(a))] + [float(np.nanmax(s.data["a"])) for s in self.pins
-                                           if len(s.data["a"])]) if a.size else 5.0
+        tops = [float(np.max(v[np.isfinite(v)])) for v in
+                [np.asarray(a, dtype=float)] + [np.asarray(s.data["a"], dtype=float)
+                                                for s in self.pins]
+                if np.isfinite(v).any()]
+        top = max(tops) if tops and a.size else 5.0
         self.radius.y_range.start, self.radius.y_range.end = 0.0, 1.15 * top
-        low = float(np.nanmin(closed_percent(data))) if a.size else 0.0
+        closed = closed_percent(data) if a.size else np.zeros(0)
+        finite = closed[np.isfinite(closed)]
+        low = float(finite.min()) if finite.size else 0.0  # NaN-free (a checked run has some)
         self.closed_range.start = min(0.0, 5.0 * math.floor(low / 5.0))
         self.t_c.location = float(data.values.get("t_c", math.nan))
         self.t_m.location = float(data.values.get("t_m", math.nan))

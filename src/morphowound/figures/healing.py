@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
+    "default_field_times",
     "plot_fields",
     "plot_healing_curve",
     "plot_pressure_therapy",
@@ -64,14 +65,21 @@ def plot_healing_curve(ds: xr.Dataset) -> Figure:
     contraction switch times t_c, t_m marked."""
     fig, ax = new_figure()
     t, a = ds.time.values, ds.wound_radius.values
-    ax.plot(t, a, color=COLORS[0], ls=LINESTYLES[0], label="wound radius $a(t)$")
+    # one output time: a point (a line of one point is invisible)
+    ax.plot(t, a, color=COLORS[0], ls=LINESTYLES[0], marker="o" if t.size == 1 else None,
+            label="wound radius $a(t)$")
     t_c, t_m = _switch_times(ds)
     for k, (tt, name) in enumerate(((t_c, "$t_c$"), (t_m, "$t_m$"))):
         if tt is not None and t[0] <= tt <= t[-1]:
             ax.axvline(tt, color="0.55", lw=0.8, ls=LINESTYLES[1 + k],
                        label=f"{name} = {tt:g} day (contraction {'starts' if k == 0 else 'full'})")
-    ax.set_xlim(float(t[0]), float(t[-1]))
+    if t[-1] > t[0]:
+        ax.set_xlim(float(t[0]), float(t[-1]))
+    else:  # one output time: a day either side of it
+        ax.set_xlim(float(t[0]) - 1.0, float(t[0]) + 1.0)
     top = float(np.nanmax(a)) * 1.22
+    if not (np.isfinite(top) and top > 0):  # only a checked run is drawn; stay drawable
+        top = 1.0
     ax.set_ylim(0.0, top)
     if t_c is not None and t_m is not None and t[-1] > t_m:
         # the three phases of Sec 3.2, named at the top of the axes
@@ -93,17 +101,29 @@ def plot_healing_curve(ds: xr.Dataset) -> Figure:
 # --------------------------------------------------------------------------- Fig 10
 
 
+def default_field_times(times: Any) -> list[float]:
+    """The days of the field profiles of a run with output ``times`` [day]: every output
+    (at most five), else those of days 2, 14, 25 within the run, else its first, middle and
+    last output."""
+    t_all = np.asarray(times, dtype=float)
+    if t_all.size <= 5:
+        return [float(t) for t in t_all]
+    inside = [t for t in (2.0, 14.0, 25.0) if t_all[0] <= t <= t_all[-1]]
+    return inside or [float(t_all[0]), float(t_all[t_all.size // 2]), float(t_all[-1])]
+
+
 @styled
 def plot_fields(ds: xr.Dataset, times: Sequence[float] | None = None) -> Figure:
     """Fig 10: stresses [MPa] (a-c) and growth [-] (d-f) against R0 [mm] at a few days.
 
-    ``times`` [day] default to those of the dataset (at most five), or 2, 14, 25 for a run
-    with more output times.
+    ``times`` [day] default to those of the dataset (at most five), or those of days 2, 14,
+    25 within the run for a run with more output times (its first, middle and last output
+    when none is).
     """
     fig, axes = new_figure(2, 3, width=7.2, height=4.6, sharex=True)
     t_all = ds.time.values
     if times is None:
-        times = list(t_all) if t_all.size <= 5 else [2.0, 14.0, 25.0]
+        times = default_field_times(t_all)
     outside = [t for t in times if not t_all[0] <= t <= t_all[-1]]
     if outside or not len(times):
         from ..errors import ParameterError
