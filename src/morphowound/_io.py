@@ -78,9 +78,12 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> 
     data is flushed to disk before the rename. The result gets the usual permissions
     (0666 less the umask).
     """
+    from .errors import ParameterError
+
+    text = os.fspath(path)
     target = Path(path)
-    if not target.name:
-        raise OSError(f"cannot write to {str(path)!r}: not a file name")
+    if not str(text).strip() or not target.name or str(text).endswith(("/", os.sep)):
+        raise ParameterError(f"cannot write to {str(text)!r}: not a file name")
     folder = target.parent if str(target.parent) else Path(".")
     _remove_stale(folder, target.name)
     tmp = folder / (f".{target.name}{_MARK}{os.getpid()}-{secrets.token_hex(4)}"

@@ -21,6 +21,7 @@ from ._io import atomic_write, check_output_folder
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from .result import Status
+from .simulation import DEFAULT_TIME_LIMIT
 
 if TYPE_CHECKING:
     from .protocols import Protocol
@@ -46,6 +47,8 @@ def _overrides(sets: Sequence[str]) -> dict[str, Any]:
 
 
 def _params(params_file: str | None, sets: Sequence[str]) -> Parameters:
+    if params_file is not None and not params_file.strip():
+        raise ParameterError("--params is empty; give a shipped set's name or a TOML file")
     base = load_parameters(params_file) if params_file else load_parameters()
     return base.with_values(**_overrides(sets))
 
@@ -177,6 +180,8 @@ def _check_output(path: str | None, option: str, suffixes: Sequence[str]) -> Non
         return
     if not path.strip():
         raise ParameterError(f"{option} is empty; give a file name")
+    if path.endswith(("/", "\\")):
+        raise ParameterError(f"{option} {path} ends with a separator; give a file name")
     target = Path(path)
     if target.suffix.lower().lstrip(".") not in suffixes:
         raise ParameterError(f"{option} {path}: the file must end in "
@@ -199,7 +204,10 @@ def _dask_executor(stack: Any, workers: int | None, scheduler: str | None) -> An
         raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
                              "not both")
     if scheduler is not None:
-        client = stack.enter_context(Client(scheduler))
+        try:
+            client = stack.enter_context(Client(scheduler, timeout="20s"))
+        except (ValueError, OSError, TimeoutError) as exc:  # a bad address, or none there
+            raise ParameterError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     else:
         if workers is None or workers < 1:
             raise ParameterError(f"--workers = {workers} must be >= 1")
@@ -254,7 +262,8 @@ def _protocol_path(out: str) -> Path:
               help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
 @click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
               show_default=True, help="Refine the grid until the solution is resolved, or not.")
-@click.option("--time-limit", type=float, default=600.0, show_default=True, metavar="SECONDS",
+@click.option("--time-limit", type=float, default=DEFAULT_TIME_LIMIT, show_default=True,
+              metavar="SECONDS",
               help="Wall-clock limit of the run [s]: a longer run ends as failed and says how "
                    "far it got (inf: no limit).")
 @_guard
@@ -304,23 +313,16 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
                    "no output file written", err=True)
         sys.exit(1)
-    written: list[str] = []
-    try:  # all the outputs or none: a failed write removes the ones before it
-        if out:
-            result.to_netcdf(out)
-            written.append(out)
-            proto_path = _protocol_path(out)
-            result.protocol.save(proto_path)
-            written.append(str(proto_path))
-        if plot:
-            from .figures.healing import plot_healing_curve
+    jobs: list[tuple[str, Callable[[], object]]] = []
+    if out:
+        proto_path = str(_protocol_path(out))
+        jobs += [(out, lambda: result.to_netcdf(out)),
+                 (proto_path, lambda: result.protocol.save(proto_path))]
+    if plot:
+        from .figures.healing import plot_healing_curve
 
-            _save(plot_healing_curve(result.to_xarray()), plot)
-            written.append(plot)
-    except BaseException:
-        for path in written:
-            Path(path).unlink(missing_ok=True)
-        raise
+        jobs.append((plot, lambda: _save(plot_healing_curve(result.to_xarray()), plot)))
+    written = _write_all(jobs)  # all the outputs or none
     if as_json:
         click.echo(json.dumps(_summary_json(result), allow_nan=False))
     else:
@@ -332,6 +334,21 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     if not result.success:
         click.echo(f"run ended early: {result.message}", err=True)
         sys.exit(1)
+
+
+def _write_all(jobs: Sequence[tuple[str, Callable[[], object]]]) -> list[str]:
+    """Write the outputs of a command in order, all or none: each job writes its path
+    (atomically); if one fails, the ones written before it are removed."""
+    written: list[str] = []
+    try:
+        for path, write in jobs:
+            write()
+            written.append(path)
+    except BaseException:
+        for path in written:
+            Path(path).unlink(missing_ok=True)
+        raise
+    return written
 
 
 def _save(fig: Any, path: str) -> None:
@@ -444,21 +461,28 @@ def _describe_step(step: Any) -> str:
 @click.option("--out", default=None, metavar="PREFIX",
               help="Output prefix (default: PATH without .nc); writes PREFIX_fig9.png, "
                    "PREFIX_fig10.png.")
-@click.option("--times", default="2,14,25", show_default=True, metavar="T1,T2,...",
-              help="Times [day] of the field profiles.")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="Times [day] of the field profiles (default: days 2, 14 and 25 where the "
+                   "run has them, else its first, middle and last output).")
 @_guard
-def plot(path: str, out: str | None, times: str) -> None:
+def plot(path: str, out: str | None, times: str | None) -> None:
     """Draw Fig 9- and Fig 10-style figures from a saved result (NetCDF)."""
     from .figures.healing import plot_fields, plot_healing_curve
     from .result import read_result_dataset
 
+    if out is not None and not out.strip():
+        raise ParameterError("--out is empty; give a prefix (PREFIX_fig9.png is written)")
     prefix = out or str(Path(path).with_suffix(""))
-    _check_output(f"{prefix}_fig9.png", "--out", ("png",))
+    names = (f"{prefix}_fig9.png", f"{prefix}_fig10.png")
+    for name in names:
+        _check_output(name, "--out", ("png",))
     ds = read_result_dataset(path)
-    ts = _parse_times(times) or [2.0, 14.0, 25.0]
+    ts = _parse_times(times) if times is not None else None
+    if ts == []:
+        raise ParameterError(f"--times {times!r} gives no time; give days like 2,14,25")
     figures = (plot_healing_curve(ds), plot_fields(ds, ts))  # both drawn before any file
-    _save(figures[0], f"{prefix}_fig9.png")
-    _save(figures[1], f"{prefix}_fig10.png")
+    _write_all([(names[0], lambda: _save(figures[0], names[0])),
+                (names[1], lambda: _save(figures[1], names[1]))])
     click.echo(f"wrote {prefix}_fig9.png and {prefix}_fig10.png")
 
 
@@ -481,10 +505,10 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
     """
     from .figures.catalog import FIGURES, FORMATS, figure_data, paper_parameters
 
-    fmt = Path(out).suffix[1:].lower()
-    if fmt not in FORMATS:
-        raise ParameterError(f"--out {out}: the file must end in one of "
-                             f"{', '.join('.' + f for f in FORMATS)}")
+    _check_output(out, "--out", FORMATS)
+    _check_output(data, "--data", ("nc",))
+    if data is not None and Path(data).resolve() == Path(out).resolve():
+        raise ParameterError(f"--data {data} is the --out image; give another file")
     if number not in FIGURES:
         raise ParameterError(f"figure {number} is not available; valid: "
                              f"{', '.join(map(str, FIGURES))}")
@@ -494,11 +518,12 @@ def figure(number: int, out: str, data: str | None, params_file: str | None,
         p = base.with_values(**_overrides(sets))
     ds = figure_data(number, p)
     fig = FIGURES[number].plot(ds)
-    _save(fig, out)
-    click.echo(f"wrote {out}")
+    jobs: list[tuple[str, Callable[[], object]]] = [(out, lambda: _save(fig, out))]
     if data:
-        atomic_write(data, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
-        click.echo(f"wrote {data}")
+        jobs.append((data, lambda: atomic_write(
+            data, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))))
+    for path in _write_all(jobs):
+        click.echo(f"wrote {path}")
 
 
 @main.command()
@@ -529,8 +554,9 @@ def figures(out: str, fmt: str, only: str | None, quick: bool, dpi: float) -> No
         try:
             numbers = [int(x) for x in only.split(",") if x.strip()]
         except ValueError:
-            raise ParameterError(f"--only expects figure numbers like 9,10,11, got {only!r}"
-                                 ) from None
+            numbers = []
+        if not numbers:
+            raise ParameterError(f"--only expects figure numbers like 9,10,11, got {only!r}")
     total = len(numbers) if numbers is not None else len(FIGURES)
     start = time.perf_counter()
     bar: Any
@@ -834,6 +860,8 @@ def report_command(run: str, out: str | None) -> None:
     its interactive plots, parameters, protocol, solver statistics, provenance and
     citation. It loads nothing from anywhere: it reads offline and can be sent by e-mail.
     """
+    if out is not None and not out.strip():
+        raise ParameterError("--out is empty; give an .html file")
     out = out or str(Path(run).with_suffix(".html"))
     _check_output(out, "--out", ("html", "htm"))
     try:

@@ -1,6 +1,8 @@
 r"""One source for the time integration: a segment's right-hand side and Radau IIA.
 
-Everything here is written in the subset of Python and NumPy that numba compiles.
+Everything here is written in the subset of Python and NumPy that numba compiles, with
+NumPy's error model: a division by zero gives inf or NaN (which the integrator treats as a
+failed step), never an exception from compiled code.
 The same functions run two ways (:func:`namespace`):
 
 * **compiled** (default): the module's functions as decorated, with the strain
@@ -126,7 +128,7 @@ def workspace(nn: int) -> np.ndarray:
 # ============================================================================ primitives
 # Dense linear algebra at n ~ 20-50: hand-written loops when compiled (no temporaries, no
 # BLAS call overhead); the interpreted namespace binds them to NumPy (see `namespace`).
-@njit(cache=True, nogil=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FAST)
 def mat_rows(M, X, out):  # type: ignore[no-untyped-def]
     """out[r] = M @ X[r] for every row r of X (M: n x n; X, out: m x n)."""
     n = M.shape[0]
@@ -141,7 +143,7 @@ def mat_rows(M, X, out):  # type: ignore[no-untyped-def]
             o[i] = s
 
 
-@njit(cache=True, nogil=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FAST)
 def dot(a, b):  # type: ignore[no-untyped-def]
     """a . b of two vectors."""
     s = 0.0
@@ -158,7 +160,7 @@ E2, E3, E4, E5, E6, E7, E8, E9, E10, E11, E12, E13 = (1.0 / math.factorial(k)
                                                       for k in range(2, 14))
 
 
-@njit(cache=True, nogil=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FAST)
 def vexp(x):  # type: ignore[no-untyped-def]
     """x = exp(x) in place, in a loop that vectorises (libm's exp does not): exp(x) =
     2^k exp(r), |r| <= ln2 / 2, exp(r) by its Taylor polynomial to r^13 (truncation
@@ -193,7 +195,7 @@ def vexp(x):  # type: ignore[no-untyped-def]
         bits[i] += np.int64(k) << 52
 
 
-@njit(cache=True, nogil=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FAST)
 def coupling_matrix(Q, d1, d2, c, A, M):  # type: ignore[no-untyped-def]
     """A = I - c (Q diag(d1) Q) diag(d2); M (n x n) is scratch. The product is one dgemm."""
     n = Q.shape[0]
@@ -210,7 +212,7 @@ def coupling_matrix(Q, d1, d2, c, A, M):  # type: ignore[no-untyped-def]
         ai[i] += 1.0
 
 
-@njit(cache=True, nogil=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", fastmath=FAST)
 def solve_rows(A, X):  # type: ignore[no-untyped-def]
     """Solve A x = X[r] for the three rows r of X in place; A is overwritten.
 
@@ -277,7 +279,7 @@ def solve_rows(A, X):  # type: ignore[no-untyped-def]
 
 
 # ============================================================================ laws (hooks)
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]
     """(T_tt - T_rr, T_zz - T_rr) [MPa] of W = c1 (I1 - 3) + c2 (I2 - 3) (Eqs 8-9)."""
     c1, c2 = p[P_C1], p[P_C2]
@@ -289,7 +291,7 @@ def stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]
         d_z[i] = (az2 - ar2) * (2.0 * c1 + 2.0 * c2 * at2)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  # type: ignore[no-untyped-def]
     """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 at fixed kinematics (Eq 24, exact).
 
@@ -301,7 +303,7 @@ def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  # type: ignore[no-un
         s0[i] = m * d_t[i] + n * d_z[i] - c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def growth_log_rates(t_rr, d_t, d_z, y, p, rate):  # type: ignore[no-untyped-def]
     """d(ln gamma_i)/dt [1/day] of Eq 24 into rate[:3N] (r, theta, z blocks)."""
     nn = t_rr.size
@@ -314,7 +316,7 @@ def growth_log_rates(t_rr, d_t, d_z, y, p, rate):  # type: ignore[no-untyped-def
 
 
 # ============================================================================ one instant
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
     """The prescribed axial load N_z [N] (Eq 29j and SPEC §8)."""
     kind = seg[S_AXIAL]
@@ -327,7 +329,7 @@ def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
     return 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def pointwise_stress(d_t, d_z, y, p, t, kappa, s0):  # type: ignore[no-untyped-def]
     """T_rr [MPa] into ``t`` for which det G does not change at any point (Eq 33a for Eq 24)."""
     for i in range(t.size):
@@ -343,7 +345,7 @@ def pointwise_stress(d_t, d_z, y, p, t, kappa, s0):  # type: ignore[no-untyped-d
             break
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def evaluate_row(t, y, p, seg, Q, wts, R0, rate, ws):  # type: ignore[no-untyped-def]
     """Rates dy/dt of one state into ``rate``; T_rr, r, D_t, D_z into ws[:4] (the fields).
 
@@ -412,7 +414,7 @@ def evaluate_row(t, y, p, seg, Q, wts, R0, rate, ws):  # type: ignore[no-untyped
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _balance(t, a, lam, y, growth, p, seg, Q, wts, ws):  # type: ignore[no-untyped-def]
     """Radial balance with drag (Eq 29b) and the boundary conditions of the segment.
 
@@ -534,7 +536,7 @@ def _balance(t, a, lam, y, growth, p, seg, Q, wts, ws):  # type: ignore[no-untyp
     return a_rate, l_rate
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _rates(ts, Y, P, seg, Q, wts, R0, out, ws, counters):  # type: ignore[no-untyped-def]
     """Rates of the rows of Y at times ts into the rows of ``out``; counted."""
     for b in range(Y.shape[0]):
@@ -544,7 +546,7 @@ def _rates(ts, Y, P, seg, Q, wts, R0, out, ws, counters):  # type: ignore[no-unt
     counters[C_NCALLS] += 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def evaluate(ts, Y, P, seg, Q, wts, R0, out, fields):  # type: ignore[no-untyped-def]
     """Batched right-hand side: rows of Y (B, 3N+2) at times ts (B,) into ``out``.
 
@@ -562,7 +564,7 @@ def evaluate(ts, Y, P, seg, Q, wts, R0, out, fields):  # type: ignore[no-untyped
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
     """The rates of the rows of Y, allocated and counted (SciPy's BDF calls this)."""
     out = np.empty(Y.shape)
@@ -571,7 +573,7 @@ def _call(ts, Y, P, seg, Q, wts, R0, counters):  # type: ignore[no-untyped-def]
 
 
 # ============================================================================ Radau IIA
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters):  # type: ignore[no-untyped-def]
     """f(t, y) into ``f``; the columns of the fast variables (a, lambda: the last two) into
     Jf (n, 2), by forward differences, in one batch of three evaluations."""
@@ -596,7 +598,7 @@ def _jacobian(t, y, P, seg, Q, wts, R0, Jf, f, rw, ws, counters):  # type: ignor
         f[j] = fp[0, j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-untyped-def]
     """f(t, y) (returned) and the fast columns into Jf (n, 2) (see :func:`_jacobian`)."""
     n = y.size
@@ -606,7 +608,7 @@ def fast_jacobian(t, y, P, seg, Q, wts, R0, Jf, counters):  # type: ignore[no-un
     return f
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _fast_lu(Jf, cr, ci, mass, lu, k):  # type: ignore[no-untyped-def]
     """The inverse of the fast 2x2 block (c M_f - J_ff), c = cr + i ci, into lu[k:k + 8]
     as (re, im) of its entries 00, 01, 10, 11 (real arithmetic throughout)."""
@@ -628,7 +630,7 @@ def _fast_lu(Jf, cr, ci, mass, lu, k):  # type: ignore[no-untyped-def]
     lu[k + 7] = p * ei + q * er
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _solve_real(Jf, c, lu, b, x):  # type: ignore[no-untyped-def]
     """Solve (c M - J) x = b, real c: J is zero but its last two columns Jf (n, 2); M is
     the identity but on the fast rows, whose 2x2 block's inverse is in lu[0:8]."""
@@ -641,7 +643,7 @@ def _solve_real(Jf, c, lu, b, x):  # type: ignore[no-untyped-def]
     x[n - 1] = xf1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _solve_complex(Jf, cr, ci, lu, br, bi, xr, xi):  # type: ignore[no-untyped-def]
     """As :func:`_solve_real` for c = cr + i ci and b = br + i bi, into xr + i xi; the
     inverse of the fast block is in lu[8:16]."""
@@ -662,7 +664,7 @@ def _solve_complex(Jf, cr, ci, lu, br, bi, xr, xi):  # type: ignore[no-untyped-d
     xr[n - 1], xi[n - 1] = x1r, x1i
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _scaled_sq(x, scale, w):  # type: ignore[no-untyped-def]
     """sum_i w_i (x_i / scale_i)^2: the squared error norm (weights summing to 1)."""
     s = 0.0
@@ -672,7 +674,7 @@ def _scaled_sq(x, scale, w):  # type: ignore[no-untyped-def]
     return s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _poly(Z, Qd):  # type: ignore[no-untyped-def]
     """Coefficients (3, n) of the collocation polynomial of a step into Qd."""
     for j in range(3):
@@ -680,7 +682,7 @@ def _poly(Z, Qd):  # type: ignore[no-untyped-def]
             Qd[j, i] = Z[0, i] * RP[0, j] + Z[1, i] * RP[1, j] + Z[2, i] * RP[2, j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _dense(Qd, t_old, h, y_old, s, out):  # type: ignore[no-untyped-def]
     """The collocation polynomial of the step [t_old, t_old + h] at time s, into out."""
     x = (s - t_old) / h
@@ -688,7 +690,7 @@ def _dense(Qd, t_old, h, y_old, s, out):  # type: ignore[no-untyped-def]
         out[i] = y_old[i] + x * (Qd[0, i] + x * (Qd[1, i] + x * Qd[2, i]))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
     """Gustafsson's predictive step-size factor (Hairer & Wanner IV.8)."""
     if err == 0:
@@ -699,7 +701,7 @@ def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
     return min(1.0, mult) * err**-0.25
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def growth_speed(y, f):  # type: ignore[no-untyped-def]
     """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, SPEC §11)."""
     s = 0.0
@@ -708,7 +710,7 @@ def growth_speed(y, f):  # type: ignore[no-untyped-def]
     return s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _finite(x):  # type: ignore[no-untyped-def]
     for i in range(x.size):  # noqa: SIM110 (a generator does not compile)
         if not math.isfinite(x[i]):
@@ -716,7 +718,7 @@ def _finite(x):  # type: ignore[no-untyped-def]
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _inside(v, j, n, a0):  # type: ignore[no-untyped-def]
     """Whether component j (of n) of a state, value v, lies in the physical domain
     (a0: the edge's radius in the reference state [mm])."""
@@ -727,7 +729,7 @@ def _inside(v, j, n, a0):  # type: ignore[no-untyped-def]
     return v <= STRETCH_LIMIT * a0  # a (from below: the closure event)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _bound(v, j, n, a0):  # type: ignore[no-untyped-def]
     """The bound of the physical domain that component j, value v outside, crossed."""
     if j < n - 2:
@@ -737,7 +739,7 @@ def _bound(v, j, n, a0):  # type: ignore[no-untyped-def]
     return STRETCH_LIMIT * a0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def outside_domain(y, a0):  # type: ignore[no-untyped-def]
     """The first component of the state y outside the physical domain, or -1 (a0: the
     edge's radius in the reference state, R0[0] [mm])."""
@@ -748,7 +750,7 @@ def outside_domain(y, a0):  # type: ignore[no-untyped-def]
     return -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _crossing(Qd, t_old, h, y_old, j, level):  # type: ignore[no-untyped-def]
     """The first time in [t_old, t_old + h] at which component j of the step's dense
     output reaches ``level`` from the side of y_old[j] (bisection to round-off)."""
@@ -765,7 +767,8 @@ def _crossing(Qd, t_old, h, y_old, j, level):  # type: ignore[no-untyped-def]
     return hi
 
 
-@njit(cache=True, nogil=True, inline="always")  # no compile of its own (it calls the RHS)
+# (inline: no compile of its own; it calls the RHS)
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rate, ws, start):  # type: ignore[no-untyped-def]
     """The fields of the output rows start .. iw - 1 into ``fields``; returns iw."""
     nn = R0.size
@@ -777,7 +780,7 @@ def _fill_fields(t_eval, outs, fields, iw, P, seg, Q, wts, R0, rate, ws, start):
     return iw
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore[no-untyped-def]
     """Newton iteration on the algebraic fast variables (mass 0) to a consistent state."""
     n = y.size
@@ -806,7 +809,7 @@ def project_algebraic(t, y, P, seg, Q, wts, R0, mass, counters):  # type: ignore
     return False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, outs,  # type: ignore[no-untyped-def]
           fields, mem, Jf, Zp, f, counters, max_steps):
     """Radau IIA (order 5, L-stable) on [t, t1] for one trajectory, resumable.
@@ -912,12 +915,14 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
         rejected = False
         converged = False
         while not accepted:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # (a NaN step size too: it would never be accepted)
                 status = ST_UNDERFLOW
                 break
             h = min(h_abs, t1 - t)
-            if t1 - t - h < 1e-12 * max(1.0, abs(t1)):
-                h = t1 - t
+            rest = t1 - t - h
+            if rest < 1e-12 * max(1.0, abs(t1)) and rest < 1e-3 * h:  # no sliver left
+                h = t1 - t  # (relative to h too: a rejected step must shrink, even on a
+                #             sliver of an interval such as until = 1e-300)
             if have_prev:  # extrapolate the last collocation polynomial to the new stages
                 _poly(Zp, Qp)
                 _predict(Zp, Qp, h / h_prev, Z0)
@@ -1115,7 +1120,7 @@ def radau(t, t1, t_stop, y0, P, seg, Q, wts, R0, mass, rtol, tol, t_eval, iw, ou
     return t, y.copy(), status, iw
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _predict(Zp, Qp, ratio, Z0):  # type: ignore[no-untyped-def]
     """The last step's collocation polynomial extrapolated to the new stages (Z0)."""
     for k in range(3):
@@ -1124,14 +1129,14 @@ def _predict(Zp, Qp, ratio, Z0):  # type: ignore[no-untyped-def]
             Z0[k, i] = -Zp[2, i] + x * (Qp[0, i] + x * (Qp[1, i] + x * Qp[2, i]))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _scale(y, z, tol, scale):  # type: ignore[no-untyped-def]
     """The error scale atol_i + rtol_i max(|y_i|, |z_i|)."""
     for i in range(y.size):
         scale[i] = tol[0, i] + max(abs(y[i]), abs(z[i])) * tol[1, i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _newton_start(Z0, W, Zc):  # type: ignore[no-untyped-def]
     """W = T^-1 Z0 (the transformed stages), Zc = Z0."""
     for k in range(3):
@@ -1140,7 +1145,7 @@ def _newton_start(Z0, W, Zc):  # type: ignore[no-untyped-def]
             Zc[k, i] = Z0[k, i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _stages(y, Z, Y):  # type: ignore[no-untyped-def]
     """Y[k] = y + Z[k] for every row k."""
     for k in range(Z.shape[0]):
@@ -1148,7 +1153,7 @@ def _stages(y, Z, Y):  # type: ignore[no-untyped-def]
             Y[k, i] = y[i] + Z[k, i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _error_rhs(y, Z, f, h, m0, m1, y_new, ZE, fz):  # type: ignore[no-untyped-def]
     """y_new = y + Z[2]; ZE = M (RE . Z) / h; fz = f + ZE (the error estimate's system)."""
     n = y.size
@@ -1161,7 +1166,7 @@ def _error_rhs(y, Z, f, h, m0, m1, y_new, ZE, fz):  # type: ignore[no-untyped-de
         fz[i] = f[i] + ZE[i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _newton_residual(F, W, mr, mcr, mci, m0, m1, er, fr, fi):  # type: ignore[no-untyped-def]
     """The right-hand sides of the real and complex Newton systems (T^-1 F - mu M W)."""
     n = F.shape[1]
@@ -1191,7 +1196,7 @@ def _newton_residual(F, W, mr, mcr, mci, m0, m1, er, fr, fi):  # type: ignore[no
         fi[i] -= mcr * w2 + mci * w1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _newton_update(W, dW, Zc):  # type: ignore[no-untyped-def]
     """W += dW; Zc = RT @ W."""
     for i in range(W.shape[1]):

@@ -72,6 +72,8 @@ def contraction_switch(t: float, t_c: float, t_m: float) -> float:
 
 def _finite(name: str, value: Any, low: float, *, open_low: bool = False,
             infinite_ok: bool = False) -> float:
+    if isinstance(value, (bool, str, bytes)):  # float() would take True and "10"
+        raise ParameterError(f"{name} = {value!r} must be a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -259,6 +261,9 @@ class Protocol:
     steps: tuple[Step, ...] = ()
 
     def __post_init__(self) -> None:
+        if isinstance(self.steps, (str, bytes, Mapping)) or not hasattr(self.steps, "__iter__"):
+            raise ParameterError(f"Protocol steps = {self.steps!r} must be a sequence of steps "
+                                 "(AxialCondition, Halt, Cut, ParameterChange)")
         object.__setattr__(self, "steps", tuple(self.steps))
         for s in self.steps:
             if not isinstance(s, Step) or type(s) not in STEP_TYPES.values():
@@ -267,6 +272,15 @@ class Protocol:
                     "ParameterChange")
         if sum(isinstance(s, Halt) for s in self.steps) > 1:
             raise ParameterError("a protocol may halt the wound edge once (one Halt step)")
+        set_at: dict[tuple[float, str], float] = {}
+        for s in self.steps:
+            if isinstance(s, ParameterChange):
+                for symbol, value in s.values.items():
+                    if (s.time, symbol) in set_at:  # (any alias: values hold symbols)
+                        raise ParameterError(
+                            f"{symbol} is changed twice at t = {s.time:g} day (to "
+                            f"{set_at[s.time, symbol]:g} and {value:g}); change it once")
+                    set_at[s.time, symbol] = value
 
     def with_steps(self, *steps: Step) -> Protocol:
         """A copy with more steps appended (later steps override earlier ones)."""
@@ -290,11 +304,20 @@ class Protocol:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Protocol:
         """Build from ``{"step": [{"type": "halt", "time": 25}, ...]}`` (see docs/protocols.md)."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"protocol = {data!r} must be a table with a 'step' list")
         unknown = set(data) - {"step"}
         if unknown:
             raise ParameterError(f"protocol: unknown keys {sorted(unknown)}; expected 'step'")
+        listed = data.get("step", [])
+        if not isinstance(listed, (list, tuple)):
+            raise ParameterError(f"protocol: step = {listed!r} must be a list of tables "
+                                 "([[step]] entries)")
         steps = []
-        for i, entry in enumerate(data.get("step", [])):
+        for i, entry in enumerate(listed):
+            if not isinstance(entry, Mapping):
+                raise ParameterError(f"protocol step {i + 1} = {entry!r} must be a table "
+                                     "(type = ..., and its fields)")
             entry = dict(entry)
             kind = entry.pop("type", None)
             if kind not in STEP_TYPES:
@@ -328,10 +351,13 @@ class Protocol:
     @classmethod
     def load(cls, path: str | Path) -> Protocol:
         """Read a protocol TOML file (schema: docs/protocols.md)."""
+        text = _io.read_text(path, f"protocol file {str(path)!r}")
         try:
-            data = tomllib.loads(Path(path).read_text())
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ParameterError(f"protocol file {path}: {exc}") from None
+        except RecursionError:  # arrays nested thousands deep
+            raise ParameterError(f"protocol file {path}: nested too deeply") from None
         return cls.from_dict(data)
 
 

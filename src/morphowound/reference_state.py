@@ -564,8 +564,19 @@ def solve_reference_state(
         When the strain energy gives a non-finite stress in the states that the
         search needs, or the imposed tension has no recoiled equilibrium.
     """
-    if material is not None:
-        return _solve_reference_state(params, material)
+    if not isinstance(params, Parameters):
+        hint = (f" (for a shipped set: mw.parameters({params!r}))" if isinstance(params, str)
+                else " (from mw.parameters())")
+        raise ParameterError(f"params = {params!r} must be a Parameters object{hint}")
+    if material is not None and not isinstance(material, StrainEnergy):
+        raise ParameterError(f"material = {material!r} must be a StrainEnergy object or None")
+    with np.errstate(all="ignore"):  # huge geometries: non-finite values are refused below
+        if material is not None:
+            return _solve_reference_state(params, material)
+        return _solved(params)
+
+
+def _solved(params: Parameters) -> ReferenceState:
     return _cached(params.A, params.a_R, params.B, params.L, params.mu, params.c2,
                    params.material, params.residual_stress)
 

@@ -48,6 +48,11 @@ STEP_CHUNK = 5  # with a progress callback the integrator reports back every 5 s
 DEADLINE_CHUNK = 500  # without one, it still checks the wall-clock limit this often
 ST_TIMEOUT = -10  # the run took longer than its time_limit (a status of this module)
 PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps unchanged)
+#: Wall-clock limit of one run [s]: 16,000 times the default run (3.6 ms), and far beyond
+#: the slowest run of the paper's figures (a century of remodelling: about a second);
+#: stiff extremes far outside the model (q = 1e3, k = 1e3) reach it instead of running on
+DEFAULT_TIME_LIMIT = 60.0
+MIN_SPAN = 1e-9  # day (86 us): a segment this short is not integrated (its state is kept)
 
 ProgressCallback = Callable[[float, float], None]
 
@@ -238,7 +243,7 @@ def simulate(
     method: str = "radau",
     backend: str = "auto",
     resolution: str = "adaptive",
-    time_limit: float | None = 600.0,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
 ) -> Result:
     """Simulate healing and the experiments of ``protocol`` from t = 0 to ``until`` [day].
 
@@ -290,7 +295,8 @@ def simulate(
         ``auto``: compiled for the built-in laws, interpreted for user-defined ones.
         Both run the same code and take the same steps.
     time_limit : float or None
-        Wall-clock limit of the run [s] (default 600; None: none). A run that takes
+        Wall-clock limit of the run [s] (default :data:`DEFAULT_TIME_LIMIT`, 60 s; None:
+        none). A run that takes
         longer ends with status ``failed`` and says how far it got, e.g. for stiff
         extremes far outside the model's regime.
     """
@@ -303,6 +309,9 @@ def simulate(
         raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
     segments = compile_protocol(params, protocol, until)
     _check_supported(params, segments, material, growth)
+    if progress is not None and not _takes_two(progress):
+        raise ParameterError(f"progress = {progress!r} must be None or a function "
+                             "progress(t, until) of two floats [day]")
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(
             time_limit, bool) and time_limit > 0):
         raise ParameterError(f"time_limit = {time_limit!r} must be None or a time > 0 [s]")
@@ -453,6 +462,21 @@ def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rto
         c = _real("cluster", cluster, "mm")
         if not (math.isfinite(c) and 0 < c <= 100):
             raise ParameterError(f"cluster = {cluster!r} mm must be None or in (0, 100] mm")
+
+
+def _takes_two(fn: Any) -> bool:
+    """Whether fn can be called with two positional arguments (as far as Python can tell)."""
+    import inspect
+
+    if not callable(fn):
+        return False
+    try:
+        inspect.signature(fn).bind(0.0, 0.0)
+    except TypeError:
+        return False
+    except ValueError:  # no signature (some builtins): trust it
+        pass
+    return True
 
 
 def _check_memory(n_times: int, nodes: int, resolution: str) -> None:
@@ -693,9 +717,16 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
     P = setup.constants(seg)
     status = K.ST_CHUNK
     tol = _tolerances(setup, n, seg)
-    if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
-            t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
-        status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
+    # (non-finite values fail a step; on the interpreted backend NumPy would also warn)
+    with np.errstate(all="ignore"):
+        if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
+                t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
+            status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
+    if status == K.ST_CHUNK and seg.t1 - seg.t0 <= MIN_SPAN:
+        # a sliver of a segment (e.g. until = 1e-300): the state cannot change measurably
+        # (|dy/dt| MIN_SPAN < atol), and a Radau step that short would divide by ~0
+        return _SegmentRun(grid, seg, sel.copy(), np.repeat(y[None], sel.size, axis=0),
+                           float(seg.t1), y.copy(), K.ST_END, math.nan)
     while status == K.ST_CHUNK:
         # chunks only to report progress (every 1/100 of the run, and every STEP_CHUNK
         # steps, so that a long piece reports in wall-clock time and Ctrl-C acts at once):
@@ -709,9 +740,10 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
             DEADLINE_CHUNK * (DEFAULT_NODES / grid.n) ** 2))  # both resume exactly
         budget = min(MAX_STEPS, done + step) if math.isfinite(setup.deadline) or chunked \
             else MAX_STEPS
-        t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
-                                 grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
-                                 outs, fields, mem, Jf, Zp, f, counters, budget)
+        with np.errstate(all="ignore"):
+            t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
+                                     grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
+                                     outs, fields, mem, Jf, Zp, f, counters, budget)
         if status == K.ST_MAXSTEPS and budget < MAX_STEPS:
             status = K.ST_CHUNK
         if status == K.ST_CHUNK and _time.perf_counter() > setup.deadline:

@@ -471,3 +471,64 @@ def test_figures_options_act(runner, tmp_path):
     assert runner.invoke(main, ["figures", "--out", str(pdf), "--only", "16", "--quick",
                                 "--format", "pdf"]).exit_code == 0
     assert (pdf / "fig16.pdf").read_bytes()[:5] == b"%PDF-" and not (pdf / "fig16.png").exists()
+
+
+@pytest.fixture(scope="module")
+def saved_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("saved") / "good.nc"
+    mw.simulate(mw.parameters(), until=3.0).to_netcdf(path)
+    return path
+
+
+@pytest.mark.parametrize(("args", "word"), [
+    (["plot", "{run}", "--out", ""], "--out is empty"),
+    (["report", "{run}", "--out", ""], "--out is empty"),
+    (["figure", "3", "--out", "f.png", "--data", ""], "--data is empty"),
+    (["figure", "3", "--out", "f.png", "--data", "f.png"], "must end in .nc"),
+    (["figure", "3", "--out", "f.png", "--data", "d.xyz"], "must end in .nc"),
+    (["figure", "3", "--out", "nodir/f.png"], "does not exist"),
+    (["figure", "3", "--out", "f.png", "--data", "nodir/d.nc"], "does not exist"),
+    (["figures", "--out", "figs", "--only", ""], "--only expects figure numbers"),
+    (["figures", "--out", "figs", "--only", ","], "--only expects figure numbers"),
+    (["heal", "--until", "3", "--out", "run.nc/"], "ends with a separator"),
+    (["heal", "--until", "3", "--params", ""], "--params is empty"),
+    (["heal", "--until", "5", "--change", "mu=0.3@3", "--change", "shear_modulus=0.4@3"],
+     "mu is changed twice at t = 3 day"),
+])
+def test_bad_output_and_input_options_are_refused_before_any_work(args, word, saved_run,
+                                                                  tmp_path, monkeypatch):
+    """Cases of the campaign against main (issue 10) that were accepted silently, wrote a
+    partial set of files or exited 1: each now exits 2 with its reason, writing nothing."""
+    monkeypatch.chdir(tmp_path)
+    out = CliRunner().invoke(main, [a.format(run=saved_run) for a in args])
+    assert out.exit_code == 2 and word in out.output, out.output
+    assert "Traceback" not in out.output and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("content", "word"), [
+    ("[values]\naxial = 'free'\n", "belongs in [options]"),
+    ("[options]\nk = 0.3\n", "belongs in [values]"),
+    ("name = 3\n[values]\nk = 0.3\n", "name must be a string"),
+    ("a = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),
+])
+def test_parameter_files_are_checked_as_a_whole(content, word, tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text(content)
+    out = CliRunner().invoke(main, ["heal", "--until", "3", "--params", str(f)])
+    assert out.exit_code == 2 and word in out.output, out.output
+    assert "Traceback" not in out.output
+
+
+@pytest.mark.parametrize(("content", "word"), [
+    ("[[step]]\ntype = 'halt'\ntime = true\n", "must be a number"),
+    ("[[step]]\ntype = 'load'\nvalue = '10'\nstart = 1\nend = 2\n", "must be a number"),
+    ("step = 3\n", "must be a list of tables"),
+    ("step = [3]\n", "must be a table"),
+    ("a = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),
+])
+def test_protocol_files_refuse_values_of_the_wrong_type(content, word, tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(content)
+    out = CliRunner().invoke(main, ["heal", "--until", "5", "--protocol", str(f)])
+    assert out.exit_code == 2 and word in out.output, out.output
+    assert "Traceback" not in out.output

@@ -44,8 +44,11 @@ def test_the_thickness_bound_ends_the_run_where_an_independent_integrator_puts_i
 
 
 def test_the_domain_event_is_one_algorithm_on_both_backends():
-    compiled = mw.simulate(mw.parameters(k=1e6), throw=False)
-    interpreted = mw.simulate(mw.parameters(k=1e6), throw=False, backend="interpreted")
+    # a fixed grid: adaptive refinement of this extreme on the interpreted backend would
+    # take longer than the time limit
+    compiled = mw.simulate(mw.parameters(k=1e6), throw=False, resolution="fixed")
+    interpreted = mw.simulate(mw.parameters(k=1e6), throw=False, backend="interpreted",
+                              resolution="fixed")
     for res in (compiled, interpreted):
         assert res.status is mw.Status.FAILED
         assert "growth stretch gamma_r = 0.001" in res.message

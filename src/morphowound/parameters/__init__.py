@@ -54,6 +54,9 @@ def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
     """
     text: str
     name: str
+    if not isinstance(source, (str, os.PathLike)) or not str(source).strip():
+        raise ParameterError(f"parameter set = {source!r}: give a shipped set's name "
+                             f"({', '.join(available_parameter_sets())}) or a TOML file")
     shipped = isinstance(source, str) and source in available_parameter_sets()
     if shipped:
         text = resources.files(__package__).joinpath("sets", f"{source}.toml").read_text()
@@ -71,6 +74,9 @@ def load_parameters(source: str | os.PathLike[str] = DEFAULT_SET) -> Parameters:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"cannot read parameter file {str(source)!r}: {exc}") from None
+    except RecursionError:  # arrays nested thousands deep
+        raise ParameterError(f"cannot read parameter file {str(source)!r}: nested too deeply"
+                             ) from None
     try:
         return Parameters.from_dict(data, name=str(data.get("name", name)))
     except ParameterError as exc:
@@ -91,6 +97,10 @@ def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: A
 
 def save_parameters(params: Parameters, path: str | os.PathLike[str]) -> None:
     """Write ``params`` to a TOML file (atomically) that :func:`load_parameters` reads back."""
+    if not isinstance(params, Parameters):
+        raise ParameterError(f"params = {params!r} is not a Parameters (mw.parameters())")
+    if not str(path).strip():
+        raise ParameterError("path is empty; give a .toml file")
     data = params.to_dict()
 
     def write(tmp: str) -> None:

@@ -200,6 +200,10 @@ def _as_float(symbol: str, value: Any, valid: str = "a finite number") -> float:
         x = float(value)
     except (TypeError, ValueError):
         raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}") from None
+    except OverflowError:  # an int beyond a float (10**400)
+        digits = len(str(abs(int(value))))
+        raise ParameterError(f"{symbol} = an integer of {digits} digits is not finite as a "
+                             f"float; valid range {valid}") from None
     if not math.isfinite(x):
         raise ParameterError(f"{symbol} = {value!r} is not finite; valid range {valid}")
     return x
@@ -354,8 +358,11 @@ class Parameters:
                 f"unknown top-level keys {sorted(unknown)}; expected values, options, "
                 "name, description, source"
             )
+        if not isinstance(data.get("name", ""), str):
+            raise ParameterError(f"name must be a string, got {data['name']!r}")
         fields: dict[str, Any] = {}
         given: dict[str, str] = {}
+        numbers = {p.symbol for p in PARAMETERS}
         for table in ("values", "options"):
             part = data.get(table, {})
             if not isinstance(part, Mapping):
@@ -364,6 +371,11 @@ class Parameters:
                     f"{type(part).__name__} {part!r}")
             for key, value in part.items():
                 field_name = resolve_name(str(key))
+                if (field_name in numbers) != (table == "values"):
+                    where = "[values]" if field_name in numbers else "[options]"
+                    raise ParameterError(
+                        f"{key!r} belongs in {where}, not in [{table}] (values are the "
+                        "numbers of Table 1, options the model's choices)")
                 if field_name in given:
                     raise ParameterError(
                         f"{field_name} is given twice, as {given[field_name]!r} and {key!r}; "
