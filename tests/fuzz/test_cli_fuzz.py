@@ -27,14 +27,17 @@ SET = st.builds(lambda k, v: f"{k}={v}", NAMES, NUMBERS | st.sampled_from(
 TEXT = st.text(alphabet=string.printable, max_size=40)
 
 OPTION_VALUES = {
-    "heal": {"--until": st.sampled_from(["0", "-1", "nan", "2", "3", "1e300", "abc", "1e9"]),
+    "heal": {"--until": st.sampled_from(["0", "-1", "nan", "2", "3", "1e300", "abc", "1e9",
+                                         "1e-300"]),
              "--times": st.sampled_from(["0,1,2", "2,1", "nan", "", "a,b", "-5", "0,100"]),
              "--nodes": st.sampled_from(["0", "4", "16", "1000000", "x"]),
              "--rtol": st.sampled_from(["0", "1e-6", "0.5", "nan", "-1"]),
              "--load": st.sampled_from(["10@1:2", "10@2:1", "x", "@:", "1e300@0:1"]),
-             "--cut": st.sampled_from(["1@1", "50@1", "0@1", "x", "1@-1"]),
-             "--halt-at": st.sampled_from(["1", "0", "-1", "nan", "100"]),
-             "--change": st.sampled_from(["mu=0.3@1", "A=3@1", "x", "mu=-1@1", "k=0.3@100"])},
+             "--cut": st.sampled_from(["1@1", "50@1", "0@1", "x", "1@-1", "1@1e-300"]),
+             "--halt-at": st.sampled_from(["1", "0", "-1", "nan", "100", "1e-300"]),
+             "--change": st.sampled_from(["mu=0.3@1", "A=3@1", "x", "mu=-1@1", "k=0.3@100",
+                                          "k=1e300@1", "mu=0.3@1e-300"]),
+             "--time-limit": st.sampled_from(["0", "-1", "nan", "inf", "x", "30"])},
     "reference": {},
     "figure": {},
 }
@@ -139,3 +142,51 @@ def test_malformed_netcdf_files_are_refused_by_plot(tmp_path):
         f.write_bytes(content)
         before = {p.name for p in tmp_path.iterdir()}
         _check(runner.invoke(main, ["plot", str(f)]), tmp_path, before)
+
+
+#: output paths of every writing command: empty, unsupported, missing or file-as-folder
+#: parents, a trailing separator, a folder, an over-long name, and good ones
+PATHS = st.sampled_from(["", "x.{ext}", "x.xyz", "nodir/x.{ext}", "afile/x.{ext}", "x.{ext}/",
+                         "adir", "y" * 300 + ".{ext}", "adir/x.{ext}"])
+WRITERS = {
+    "heal": (["heal", "--until", "2"], [("--out", "nc"), ("--plot", "png")]),
+    "plot": (["plot", "{run}"], [("--out", "png")]),
+    "report": (["report", "{run}"], [("--out", "html")]),
+    "figure": (["figure", "3"], [("--out", "png"), ("--data", "nc")]),
+    "figures": (["figures", "--only", "3", "--quick"], [("--out", "d")]),
+}
+
+
+@pytest.fixture(scope="module")
+def saved_run(tmp_path_factory):
+    from morphowound import parameters, simulate
+
+    path = tmp_path_factory.mktemp("run") / "run.nc"
+    simulate(parameters(), until=3.0).to_netcdf(path)
+    return path
+
+
+@pytest.mark.parametrize("command", sorted(WRITERS))
+@settings(max_examples=12, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@given(data=st.data())
+def test_output_paths_are_checked_before_any_work(command, data, saved_run, tmp_path_factory):
+    """Any output path: a clean refusal (exit 2) that writes nothing, or the outputs."""
+    workdir = tmp_path_factory.mktemp("out")
+    (workdir / "afile").write_text("x")
+    (workdir / "adir").mkdir()
+    base, options = WRITERS[command]
+    args = [a.format(run=saved_run) for a in base]
+    for option, ext in options:
+        args += [option, data.draw(PATHS).format(ext=ext)]
+    if command == "figure" and "--out" not in args:
+        args += ["--out", "f.png"]
+    before = {p.name for p in workdir.iterdir()}
+    old = os.getcwd()
+    os.chdir(workdir)
+    try:
+        result = CliRunner().invoke(main, args)
+    finally:
+        os.chdir(old)
+    _check(result, workdir, before)
+    for p in workdir.rglob("*"):  # nothing hidden inside the folders either
+        assert not p.name.startswith("."), p
