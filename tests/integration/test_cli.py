@@ -532,3 +532,18 @@ def test_protocol_files_refuse_values_of_the_wrong_type(content, word, tmp_path)
     out = CliRunner().invoke(main, ["heal", "--until", "5", "--protocol", str(f)])
     assert out.exit_code == 2 and word in out.output, out.output
     assert "Traceback" not in out.output
+
+
+def test_heal_time_limit_acts(runner):
+    """--time-limit ends a stiff extreme (q = 1e3 refines to 160 nodes and runs for minutes)
+    as a failed run that says so; the default run is unaffected by a generous limit."""
+    import time
+
+    start = time.perf_counter()
+    out = runner.invoke(main, ["heal", "--set", "q=1e3", "--time-limit", "1", "--json"])
+    assert time.perf_counter() - start < 15.0
+    assert out.exit_code == 1 and "time limit" in out.output
+    ok = runner.invoke(main, ["heal", "--until", "3", "--time-limit", "inf", "--json"])
+    assert ok.exit_code == 0, ok.output
+    bad = runner.invoke(main, ["heal", "--until", "3", "--time-limit", "0"])
+    assert bad.exit_code == 2 and "time_limit" in bad.output
