@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,8 +29,9 @@ from .parameters import Parameters
 from .protocols import Protocol
 from .result import Result
 
-__all__ = ["SERIES", "Outcome", "Sample", "default_workers", "outcome_of", "run_chunk",
-           "run_samples", "simulate_many"]
+__all__ = ["SERIES", "Outcome", "Sample", "check_protocol", "check_run_options",
+           "check_workers", "default_workers", "outcome_of", "run_chunk", "run_samples",
+           "simulate_many"]
 
 Array = npt.NDArray[np.float64]
 
@@ -109,6 +110,9 @@ def outcome_of(result: Result, t_out: Array, outputs: Sequence[str]) -> Outcome:
 
 def _check(outputs: Sequence[str], times: Sequence[float] | Array | None, until: float
            ) -> Array:
+    if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
+        raise ParameterError(f"outputs = {outputs!r} must be a list of series names; choose "
+                             f"from {', '.join(AVAILABLE)}")
     for name in outputs:
         if name not in AVAILABLE:
             raise ParameterError(f"output {name!r} is not a series of a run; choose from "
@@ -116,6 +120,87 @@ def _check(outputs: Sequence[str], times: Sequence[float] | Array | None, until:
     from .simulation import _check_times
 
     return _check_times(times, until)
+
+
+def check_workers(workers: Any) -> int:
+    """The number of threads: ``workers`` (an integer >= 1), or every core for None."""
+    if workers is None:
+        return default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ParameterError(f"workers = {workers!r} must be an integer >= 1 (or None: every "
+                             "core)")
+    return int(workers)
+
+
+#: Keywords of :func:`morphowound.simulate` that a batch sets itself, per run.
+_PER_BATCH = ("params", "protocol", "until", "times", "throw", "progress")
+
+
+def check_run_options(options: Mapping[str, Any], t_out: Array,
+                      params: Parameters | None = None) -> None:
+    """Refuse, before any run, keywords of :func:`morphowound.simulate` that would refuse
+    every run of a batch: an unknown name, or a value simulate refuses (rtol, atol, nodes,
+    cluster, growth, material, method, backend, resolution, time_limit, and the memory of
+    ``t_out`` output times). What depends on one sample's parameters is left to its run.
+    """
+    import inspect
+
+    from . import simulation as S
+
+    signature = inspect.signature(S.simulate).parameters
+    allowed = [k for k in signature if k not in _PER_BATCH]
+    for key in options:
+        if key in ("throw", "progress"):
+            raise ParameterError(f"{key}: a batch runs every sample to its end; throw and "
+                                 "progress are not per-run options here")
+        if key not in allowed:
+            raise ParameterError(f"{key} = {options[key]!r} is not a keyword of simulate; "
+                                 f"choose from {', '.join(allowed)}")
+    kw = {k: signature[k].default for k in allowed}
+    kw.update(options)
+    if params is None:
+        from .parameters import load_parameters
+
+        params = load_parameters()
+    S._check_arguments(params, None, kw.get("growth"), kw.get("material"), kw.get("rtol"),
+                       kw.get("atol"), kw.get("nodes"), kw.get("cluster"))
+    choices = {"method": ("radau", "bdf"), "backend": ("auto", "compiled", "interpreted"),
+               "resolution": ("adaptive", "fixed")}
+    for key, allowed_values in choices.items():
+        if key in kw and kw[key] not in allowed_values:
+            raise ParameterError(f"{key} = {kw[key]!r}; choose one of "
+                                 f"{', '.join(map(repr, allowed_values))}")
+    limit = kw.get("time_limit")
+    if limit is not None and (isinstance(limit, bool) or not isinstance(
+            limit, (int, float, np.integer, np.floating)) or not limit > 0):
+        raise ParameterError(f"time_limit = {limit!r} must be None (no limit) or a time > 0 "
+                             "[s] per run")
+    nodes = kw.get("nodes")
+    S._check_memory(int(t_out.size), S.starting_nodes(float(kw["rtol"])) if nodes is None
+                    else int(nodes), str(kw.get("resolution", "adaptive")))
+
+
+def check_protocol(protocol: Protocol | None, candidates: Iterable[Parameters],
+                   until: float, what: str = "run") -> None:
+    """Refuse a protocol that no run could take (a step at or after ``until``, a cut after
+    the halt, ...: :func:`morphowound.protocols.compile_protocol`, as simulate does): it
+    is compiled for the candidates in turn until one takes it; when none does, the first
+    refusal is raised, for every ``what``."""
+    if protocol is None:
+        return
+    if not isinstance(protocol, Protocol):
+        raise ParameterError(f"protocol = {protocol!r} is not a Protocol")
+    from .protocols import compile_protocol
+
+    first: ParameterError | None = None
+    for params in candidates:
+        try:
+            compile_protocol(params, protocol, until)
+            return
+        except ParameterError as exc:
+            first = first or exc
+    if first is not None:
+        raise ParameterError(f"protocol: {first} (for every {what}; nothing was run)")
 
 
 def _nan_outcome(status: str, message: str, outputs: Sequence[str], n: int) -> Outcome:
@@ -151,13 +236,15 @@ def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
         raise ParameterError("a batch runs every sample to its end: throw and progress "
                              "are not per-run options here")
     t_out = _check(outputs, times, until)
+    if isinstance(samples, (str, bytes)) or not isinstance(samples, Iterable):
+        raise ParameterError(f"samples = {samples!r} must be a list of Sample objects")
     samples = list(samples)
     for i, s in enumerate(samples):
         if not isinstance(s, Sample):
             raise ParameterError(f"samples[{i}] = {s!r} is not a Sample")
-    n_workers = default_workers() if workers is None else int(workers)
-    if n_workers < 1:
-        raise ParameterError(f"workers = {workers!r} must be >= 1")
+    n_workers = check_workers(workers)
+    check_run_options(options, t_out, next((s.params for s in samples if s.params is not None),
+                                           None))
     outputs = tuple(outputs)
 
     def one(s: Sample) -> Outcome:
@@ -216,11 +303,16 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
 
     if "throw" in options:
         raise ParameterError("simulate_many never raises for one sample: no throw option")
+    if isinstance(samples, (str, bytes, Parameters)) or not isinstance(samples, Iterable):
+        raise ParameterError(f"samples = {samples!r} must be a list of Parameters objects")
     samples = list(samples)
     for i, p in enumerate(samples):
         if not isinstance(p, Parameters):
             raise ParameterError(f"samples[{i}] = {p!r} is not a Parameters object")
     t_out = _check((), times, until)
+    n_workers = check_workers(workers)
+    check_run_options(options, t_out, samples[0] if samples else None)
+    check_protocol(protocol, samples, until, "sample")
 
     def one(p: Parameters) -> Result | MorphowoundError:
         try:
@@ -228,9 +320,6 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
         except MorphowoundError as exc:
             return exc
 
-    n_workers = default_workers() if workers is None else int(workers)
-    if n_workers < 1:
-        raise ParameterError(f"workers = {workers!r} must be >= 1")
     if n_workers == 1:
         return [one(p) for p in samples]
     with ThreadPoolExecutor(n_workers) as pool:

@@ -31,6 +31,7 @@ raises :class:`~morphowound.ParameterError` at once.
 
 from __future__ import annotations
 
+import collections
 import csv
 import hashlib
 import itertools
@@ -50,12 +51,19 @@ from ._io import atomic_write, read_text
 from .errors import ParameterError
 from .parameters import OPTIONS, PARAMETERS, ParameterInfo, Parameters, resolve_name
 
-__all__ = ["METHODS", "SAMPLED_METHODS", "Design", "read_design"]
+__all__ = ["MAX_SAMPLES", "METHODS", "SAMPLED_METHODS", "Design", "read_design"]
 
 #: Every design method; ``list`` covers CSV files too.
 METHODS: tuple[str, ...] = ("list", "grid", "random", "latin_hypercube", "sobol")
 #: The methods that draw samples from ranges with a seed.
 SAMPLED_METHODS: tuple[str, ...] = ("random", "latin_hypercube", "sobol")
+#: Samples of a design at most. Each sample is one run of the model (0.1 s to a few s of
+#: CPU): a million runs are days of CPU time, the far end of a cluster sweep; the table
+#: itself is then 8 bytes x columns per sample (112 MB for all 14 parameters), and the
+#: sweep's Dataset at the default daily outputs about 1.3 GB. Beyond it a design is
+#: refused before anything is allocated (a typo such as 1e12 samples would otherwise end
+#: in a MemoryError of terabytes).
+MAX_SAMPLES = 1_000_000
 
 _INFO: dict[str, ParameterInfo] = {p.symbol: p for p in PARAMETERS}
 _OPTION_NAMES = frozenset(o.name for o in OPTIONS)
@@ -112,12 +120,22 @@ def _finite(value: Any, what: str) -> float:
     return x
 
 
-def _count(value: Any, what: str, minimum: int) -> int:
+def _count(value: Any, what: str, minimum: int, maximum: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ParameterError(f"{what} must be an integer >= {minimum}, got {value!r}")
     if int(value) < minimum:
         raise ParameterError(f"{what} must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None and int(value) > maximum:
+        raise ParameterError(f"{what} = {value!r} is beyond the limit of {maximum:,} "
+                             "(MAX_SAMPLES: each sample is one run of the model)")
     return int(value)
+
+
+def _check_size(n: int, what: str) -> None:
+    """Refuse a design of more than :data:`MAX_SAMPLES` samples, before building it."""
+    if n > MAX_SAMPLES:
+        raise ParameterError(f"{what} has {n:,} samples; at most {MAX_SAMPLES:,} (MAX_SAMPLES: "
+                             "each sample is one run of the model); split the sweep")
 
 
 def _check_in_bounds(symbol: str, value: float, what: str) -> None:
@@ -273,6 +291,12 @@ class Design:
 
     def _checked_rows(self, names: tuple[str, ...]) -> np.ndarray:
         raw = self.rows
+        try:
+            size = len(raw)
+        except TypeError:
+            raise ParameterError(f"design rows must be a table (n_samples, {len(names)}), got "
+                                 f"{type(raw).__name__}") from None
+        _check_size(size, "a design")
         options = [n in _OPTION_NAMES for n in names]
         if not any(options):
             try:
@@ -340,6 +364,7 @@ class Design:
             raise ParameterError(
                 "a list design needs a non-empty sequence of samples {name: value}"
             )
+        _check_size(len(rows), "a list design")
         names: tuple[str, ...] | None = None
         table: list[list[Any]] = []
         for i, row in enumerate(rows):
@@ -407,13 +432,16 @@ class Design:
                 raise ParameterError(
                     f"grid: {_label(name)} needs a non-empty list of values, got {values!r}"
                 )
+            _check_size(len(values), f"grid axis {_label(name)}")
             column = [_finite(v, f"grid: value of {_label(name)}") for v in values]
             for x in column:
                 _check_in_bounds(name, x, "grid")
             if len(set(column)) != len(column):
-                dup = next(x for x in column if column.count(x) > 1)
+                dup = next(x for x, c in collections.Counter(column).items() if c > 1)
                 raise ParameterError(f"grid: {_label(name)} repeats the value {dup!r}")
             columns.append(column)
+        _check_size(math.prod(len(c) for c in columns), "grid " + " x ".join(
+            f"{len(c)} ({_label(n)})" for n, c in zip(names, columns, strict=True)))
         rows = np.array(list(itertools.product(*columns)), dtype=float)
         spans = {n: (min(c), max(c)) for n, c in zip(names, columns, strict=True)}
         return cls(names, rows, "grid", None, spans)
@@ -519,7 +547,7 @@ class Design:
         method: str, n: Any, ranges: Any, seed: Any
     ) -> tuple[int, int, dict[str, tuple[float, float]]]:
         return (
-            _count(n, f"number of samples of a {method} design", 1),
+            _count(n, f"number of samples of a {method} design", 1, MAX_SAMPLES),
             _count(seed, f"seed of a {method} design", 0),
             _resolve_ranges(ranges),
         )
@@ -702,6 +730,11 @@ def _read_csv(path: Path, text: str) -> Design:
                     raise ParameterError(f"{at}: {cell!r} is not a finite number")
                 row.append(x)
             table.append(row)
+            if len(table) > MAX_SAMPLES:
+                raise ParameterError(
+                    f"{where}: more than {MAX_SAMPLES:,} samples (MAX_SAMPLES: each sample is "
+                    "one run of the model); split the sweep"
+                )
     except csv.Error as exc:
         raise ParameterError(f"{where}, line {reader.line_num}: {exc}") from None
     if header is None:

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import __version__
-from .batch import SERIES, Outcome, Sample, default_workers, run_chunk, run_samples
+from .batch import SERIES, Outcome, Sample, run_chunk, run_samples
 from .errors import ParameterError
 from .parameters import Parameters, load_parameters
 from .protocols import Halt, Protocol
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
 
     from .designs import Design
 
-__all__ = ["SweepStoreError", "sweep"]
+__all__ = ["SweepStoreError", "check_scheduler_address", "check_store", "sweep"]
 
 STATUS = ("success", "closed", "failed", "invalid")
 
@@ -81,13 +81,75 @@ def _samples(design: Design | None, base: Parameters, params: Sequence[Parameter
     return out
 
 
+def _effective_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The keywords every run gets: simulate's defaults, overridden by ``options`` (so that
+    a store records the tolerances, grid, method and time limit that were in force, even
+    when they were left to simulate, and a changed default is not mixed in)."""
+    import inspect
+
+    from .simulation import simulate
+
+    signature = inspect.signature(simulate).parameters
+    out = {k: v.default for k, v in signature.items()
+           if v.default is not inspect.Parameter.empty
+           and k not in ("protocol", "until", "times", "throw", "progress")}
+    out.update(options)
+    return out
+
+
 def _fingerprint(design_fp: str, protocol: Protocol | None, t_out: np.ndarray, until: float,
                  outputs: Sequence[str], base: Parameters, options: Mapping[str, Any]) -> str:
     data = {"design": design_fp, "protocol": (protocol or Protocol()).as_dict(),
             "times": [float(t).hex() for t in t_out], "until": float(until).hex(),
             "outputs": list(outputs), "base": base.to_dict(),
-            "options": {k: repr(v) for k, v in sorted(options.items())}}
+            "options": {k: repr(v) for k, v in sorted(_effective_options(options).items())},
+            "version": __version__}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def check_store(store: str | Path | None, where: str = "store") -> Path | None:
+    """Refuse a store path before any work: empty, an existing file, a folder that does
+    not exist or is not writable. An existing store is opened (and matched) later."""
+    import os
+
+    if store is None:
+        return None
+    if not isinstance(store, (str, os.PathLike)):
+        raise ParameterError(f"{where} = {store!r} must be a path (a Zarr folder) or None")
+    if not str(store).strip():
+        raise ParameterError(f"{where} is empty; give a Zarr folder, e.g. sweep.zarr")
+    path = Path(store)
+    if path.exists() and not path.is_dir():
+        raise SweepStoreError(f"{where} {path} is a file, not a sweep store (a Zarr folder); "
+                              "choose another path")
+    folder = path.parent
+    if not folder.is_dir():
+        raise ParameterError(f"{where} {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (
+            path.is_dir() and not os.access(path, os.W_OK | os.X_OK)):
+        raise ParameterError(f"{where} {path}: the folder "
+                             f"{path if path.is_dir() else folder} is not writable")
+    return path
+
+
+def _memory_budget() -> int:
+    """Bytes a sweep's Dataset may hold: simulation.MEMORY_BUDGET, that of one run."""
+    from .simulation import MEMORY_BUDGET
+
+    return int(MEMORY_BUDGET)
+
+
+def _check_size(n: int, n_times: int, n_outputs: int) -> None:
+    """Refuse a sweep whose Dataset (held whole in memory at the end) would exceed the
+    memory budget: 8 bytes per output and time, and about 100 bytes of status, message,
+    done and coordinates per sample."""
+    need = n * (8 * n_times * max(n_outputs, 1) + 100)
+    budget = _memory_budget()
+    if need > budget:
+        raise ParameterError(
+            f"the sweep of {n:,} samples x {n_times} output times x {n_outputs} outputs would "
+            f"need about {need / 1024**3:.1f} GB (the budget is {budget / 1024**3:g} GB); "
+            "ask for fewer samples, times or outputs, or split the sweep")
 
 
 def _template(n: int, t_out: np.ndarray, outputs: Sequence[str], with_steady: bool,
@@ -152,13 +214,17 @@ class _Store:
                                       ) from None
             if old_fp != fp:
                 raise SweepStoreError(
-                    f"store {path} holds another sweep (its design, protocol, times, outputs or "
-                    "options differ); refusing to mix them: choose another path or delete it")
+                    f"store {path} holds another sweep (its design, protocol, until, times, "
+                    "outputs, base parameters, simulate options (tolerances, grid, time "
+                    "limit) or morphowound version differ); refusing to mix them: choose "
+                    "another path or delete it")
+            if done.shape != (template.sizes["sample"],):
+                raise SweepStoreError(f"store {path} has {done.size} samples, the sweep "
+                                      f"{template.sizes['sample']}; choose another path")
             self.done = done
         else:
             encoding = {v: {"chunks": (chunk, *template[v].shape[1:])}
                         for v in template.data_vars}
-            path.parent.mkdir(parents=True, exist_ok=True)
             template.to_zarr(path, mode="w", encoding=encoding, consolidated=False)
             self.done = np.zeros(template.sizes["sample"], dtype=bool)
 
@@ -249,22 +315,62 @@ def sweep(
     progress : callable(done, total), optional
         Called as chunks finish, with the samples done (reused ones included).
     **simulate_options
-        Further keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
+        Further keywords of :func:`morphowound.simulate` (rtol, nodes, ...), checked before
+        any run. ``time_limit`` [s] is the wall-clock limit of each run (default: that of
+        simulate); a run that exceeds it is recorded as ``failed``, and the sweep goes on.
 
     Returns
     -------
     xarray.Dataset
         Dims ``sample``, ``time``; attributes ``samples_computed``, ``samples_reused``,
         ``seconds`` [s] and the sweep's provenance.
+
+    Raises
+    ------
+    ParameterError
+        Before any run: a bad until (finite, > 0, at most ``simulation.MAX_UNTIL``), times,
+        outputs, workers, chunk size or simulate option; a design beyond
+        ``designs.MAX_SAMPLES`` samples or a Dataset beyond ``simulation.MEMORY_BUDGET``;
+        a protocol that no sample can take (a step at or after until, ...); a store in a
+        missing or unwritable folder. :class:`SweepStoreError`: a store of another sweep.
     """
+    from .batch import AVAILABLE, check_protocol, check_run_options, check_workers
+    from .designs import MAX_SAMPLES
     from .simulation import _check_times
 
     start_clock = _time.perf_counter()
+    store_path = check_store(store)
+    _check_times(None, until)  # until first: finite, > 0, within simulation.MAX_UNTIL
+    t_out = _check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
+                         until)
+    if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
+        raise ParameterError(f"outputs = {outputs!r} must be a list of series names; choose "
+                             f"from {', '.join(AVAILABLE)}")
+    outputs = tuple(outputs)
+    for name in outputs:
+        if name not in AVAILABLE:
+            raise ParameterError(f"output {name!r} is not a series of a run; choose from "
+                                 f"{', '.join(AVAILABLE)}")
+    if len(set(outputs)) != len(outputs):
+        raise ParameterError(f"outputs {list(outputs)} repeat a name")
+    n_workers = check_workers(workers)
+    if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(
+            chunk_size, (int, np.integer)) or chunk_size < 1):
+        raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ParameterError(f"executor = {executor!r} is not an Executor (no submit method)")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {progress!r} is not callable")
     if (samples is None) == (params is None):
         raise ParameterError("give either samples (a Design or rows) or params (a list of "
                              "Parameters), not both")
     design = _design_of(samples) if samples is not None else None
     if params is not None:
+        if isinstance(params, (str, bytes, Parameters)) or not isinstance(params, Sequence):
+            raise ParameterError(f"params = {params!r} must be a list of Parameters objects")
+        if len(params) > MAX_SAMPLES:
+            raise ParameterError(f"params holds {len(params):,} parameter sets; at most "
+                                 f"{MAX_SAMPLES:,} (designs.MAX_SAMPLES: each is one run)")
         params = list(params)
         for i, p in enumerate(params):
             if not isinstance(p, Parameters):
@@ -274,26 +380,17 @@ def sweep(
         raise ParameterError(f"base = {base!r} is not a Parameters object")
     if protocol is not None and not isinstance(protocol, Protocol):
         raise ParameterError(f"protocol = {protocol!r} is not a Protocol")
-    t_out = _check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
-                         until)
-    outputs = tuple(outputs)
-    from .batch import AVAILABLE
-
-    for name in outputs:
-        if name not in AVAILABLE:
-            raise ParameterError(f"output {name!r} is not a series of a run; choose from "
-                                 f"{', '.join(AVAILABLE)}")
-    n_workers = default_workers() if workers is None else int(workers)
-    if n_workers < 1:
-        raise ParameterError(f"workers = {workers!r} must be >= 1")
-    all_samples = _samples(design, base, params, protocol)
-    n = len(all_samples)
+    n = len(design) if design is not None else len(params or [])
     if n == 0:
         raise ParameterError("the sweep has no samples")
+    _check_size(n, t_out.size, len(outputs))
+    check_run_options(simulate_options, t_out, base)
+    all_samples = _samples(design, base, params, protocol)
+    valid = [s.params for s in all_samples if s.params is not None]
+    check_protocol(protocol, valid or [base], until, "sample of the sweep")
     if chunk_size is None:
         chunk_size = max(1, min(64, math.ceil(n / (4 * n_workers))))
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
+    chunk_size = int(chunk_size)
     with_steady = protocol is not None and any(isinstance(s, Halt) for s in protocol.steps)
     design_fp = design.fingerprint() if design is not None else hashlib.sha256(
         json.dumps([p.to_dict() for p in params or []], sort_keys=True).encode()).hexdigest()
@@ -312,7 +409,7 @@ def sweep(
         "simulate_options": json.dumps({k: repr(v) for k, v in simulate_options.items()}),
     }
     template = _template(n, t_out, outputs, with_steady, _coords(design, params), attrs)
-    zstore = _Store(Path(store), template, chunk_size) if store is not None else None
+    zstore = _Store(store_path, template, chunk_size) if store_path is not None else None
     done = zstore.done.copy() if zstore is not None else np.zeros(n, dtype=bool)
     reused = int(done.sum())
     chunks = [(i, all_samples[i:i + chunk_size]) for i in range(0, n, chunk_size)
@@ -355,3 +452,27 @@ def sweep(
     out.attrs.update(samples_computed=n - reused, samples_reused=reused,
                      seconds=_time.perf_counter() - start_clock)
     return out
+
+
+def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
+    """Refuse a Dask scheduler address that names no transport Dask knows (``bogus://x``),
+    or no host, before connecting (a Client would raise a bare ValueError); an address
+    that is well formed but unreachable is left to the connection."""
+    if not isinstance(address, str) or not address.strip():
+        raise ParameterError(f"{where} = {address!r}: give a Dask scheduler address, e.g. "
+                             "tcp://10.0.0.1:8786")
+    try:
+        from distributed.comm import parse_address
+        from distributed.comm.registry import get_backend
+    except ImportError:
+        raise ParameterError(f"{where} {address}: joining a Dask scheduler needs the "
+                             "distributed package (pip install distributed)") from None
+    try:
+        scheme, location = parse_address(address.strip())
+        get_backend(scheme)
+    except (ValueError, TypeError, ImportError) as exc:
+        raise ParameterError(f"{where} = {address!r} is not a Dask scheduler address ({exc}); "
+                             "e.g. tcp://10.0.0.1:8786") from None
+    if not location.strip() or any(c.isspace() for c in location):
+        raise ParameterError(f"{where} = {address!r} names no host; e.g. tcp://10.0.0.1:8786")
+    return address.strip()

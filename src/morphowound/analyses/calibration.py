@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._io import read_text
-from ..batch import Sample, default_workers, run_samples
+from ..batch import Sample, run_samples
 from ..designs import (
     _INFO,
     Design,
@@ -61,6 +61,8 @@ from ..protocols import Protocol, compile_protocol
 
 __all__ = [
     "CAP_FACTOR",
+    "MAX_PROFILE_POINTS",
+    "MAX_STARTS",
     "OBSERVABLES",
     "FitResult",
     "Observable",
@@ -85,6 +87,12 @@ DIFF_STEP = 1e-3
 #: ftol, xtol and gtol of the re-optimisations along a profile: D to about 1e-3 (the
 #: intervals need D to ~0.01 near the threshold 3.84).
 PROFILE_TOL = 1e-4
+#: Optimiser starts at most: each start is a least-squares fit (tens to hundreds of runs),
+#: so 1000 starts are 10**4-10**5 runs; a multistart search gains little beyond a few
+#: dozen. Refused beyond it before any run.
+MAX_STARTS = 1000
+#: Profile points per direction at most (each is a re-optimisation).
+MAX_PROFILE_POINTS = 1000
 #: A row whose run failed gets the residual PENALTY * (max |y| + 1) / s (in sd units).
 PENALTY = 10.0
 #: The id of the one wound of a data set without a ``wound`` column.
@@ -1043,29 +1051,44 @@ def fit(
             f"{wd.source}: {n} data point{'s' if n != 1 else ''} ({wd.span()}) for {p} free "
             f"parameter{'s' if p != 1 else ''} ({', '.join(names)}); need at least {need}"
             f"{why}")
-    for what, value, low in (("starts", starts, 1), ("seed", seed, 0),
-                             ("max_profile_points", max_profile_points, 1)):
+    limits = {"starts": (1, MAX_STARTS, "MAX_STARTS"), "seed": (0, None, ""),
+              "max_profile_points": (1, MAX_PROFILE_POINTS, "MAX_PROFILE_POINTS")}
+    for what, value in (("starts", starts), ("seed", seed),
+                        ("max_profile_points", max_profile_points)):
+        low, high, name = limits[what]
         if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
             raise ParameterError(f"{what} = {value!r} must be an integer >= {low}")
+        if high is not None and value > high:
+            raise ParameterError(f"{what} = {value!r} is beyond the limit of {high:,} "
+                                 f"(calibration.{name})")
     if isinstance(level, bool) or not isinstance(level, numbers.Real) or not 0 < level < 1:
         raise ParameterError(f"level = {level!r} must lie in (0, 1), e.g. 0.95")
-    if not (isinstance(diff_step, numbers.Real) and 0 < diff_step <= 0.1):
+    if isinstance(diff_step, bool) or not (isinstance(diff_step, numbers.Real)
+                                           and 0 < diff_step <= 0.1):
         raise ParameterError(f"diff_step = {diff_step!r} must lie in (0, 0.1]")
-    if not (isinstance(tol, numbers.Real) and 0 < tol < 1):
+    if isinstance(tol, bool) or not (isinstance(tol, numbers.Real) and 0 < tol < 1):
         raise ParameterError(f"tol = {tol!r} must lie in (0, 1)")
-    n_workers = default_workers() if workers is None else int(workers)
-    if n_workers < 1:
-        raise ParameterError(f"workers = {workers!r} must be >= 1")
+    if not isinstance(profile, bool):
+        raise ParameterError(f"profile = {profile!r} must be true or false")
+    from ..batch import check_workers
+
+    n_workers = check_workers(workers)
     last = float(wd.day.max())
     if until is None:
         if not last > 0:
             raise ParameterError(f"{wd.source}: every row is at day 0; the model needs data "
                                  "after the wounding")
         until = last
-    elif isinstance(until, bool) or not isinstance(until, numbers.Real) or not until >= last:
-        raise ParameterError(f"until = {until!r} day must be a number >= the last data day "
-                             f"{last:g}")
+    elif isinstance(until, bool) or not isinstance(until, numbers.Real) or not (
+            math.isfinite(until) and until >= last):
+        raise ParameterError(f"until = {until!r} day must be a finite number >= the last data "
+                             f"day {last:g}")
     until = float(until)
+    from ..simulation import MAX_UNTIL
+
+    if until > MAX_UNTIL:
+        raise ParameterError(f"until = {until!r} day is beyond the {MAX_UNTIL:g}-day limit of "
+                             "a run (simulation.MAX_UNTIL)")
     protocols = _protocols(protocol, wd, base, until)
     box = fit_bounds(names, base, bounds)
     lo = np.array([box[k][0] for k in names])

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 import numbers
 import time as _time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
 
@@ -57,6 +57,7 @@ __all__ = [
     "DEFAULT_CUT_RADII",
     "DEFAULT_SD",
     "DEFAULT_UNTIL",
+    "MAX_CANDIDATES",
     "REL_STEP",
     "CandidateDesign",
     "ExperimentDesign",
@@ -94,6 +95,11 @@ REL_STEP = 1e-2
 #: standard errors below its value (above if that is invalid), the others fitted: the
 #: edge of the 95 % region, a set the healing data cannot reject (chi2 ~ 3.84).
 PARTNER_Z = 1.96
+#: Candidate cuts (cut days x cut radii) at most: each runs the 2 p + 1 stencil runs of
+#: the sensitivities (and the partner's), so 1000 candidates of two free parameters are
+#: about 6000 runs, an hour or so on a few cores; beyond it a grid of cuts is refused
+#: before any run.
+MAX_CANDIDATES = 1000
 #: Two candidates whose ln det F agree to this are ties (e.g. two cuts smaller than the
 #: wound: both only free the edge).
 TIE = 1e-6
@@ -569,13 +575,24 @@ def _positive(what: str, value: Any) -> float:
 
 
 def _numbers(what: str, values: Any, unit: str) -> tuple[float, ...]:
+    from ..simulation import MAX_OUTPUTS
+
     if isinstance(values, numbers.Real):
         values = (values,)
+    if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+        raise ParameterError(f"{what} = {values!r} must be a number or a list of numbers "
+                             f"[{unit}]")
+    values = list(values)
+    if len(values) > MAX_OUTPUTS:
+        raise ParameterError(f"{what} has {len(values):,} values; at most {MAX_OUTPUTS:,} "
+                             "(simulation.MAX_OUTPUTS)")
     out: list[float] = []
+    seen: set[float] = set()
     for v in values:
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
             raise ParameterError(f"{what}: {v!r} is not a finite number [{unit}]")
-        if float(v) not in out:
+        if float(v) not in seen:
+            seen.add(float(v))
             out.append(float(v))
     if not out:
         raise ParameterError(f"{what}: give at least one value [{unit}]")
@@ -702,10 +719,17 @@ def design_experiment(
     sd = _positive("sd", sd)
     cut_sd = sd if cut_sd is None else _positive("cut_sd", cut_sd)
     until = _positive("until", until)
-    if not (isinstance(rel_step, numbers.Real) and 0 < rel_step <= 0.1):
+    from ..simulation import MAX_UNTIL
+
+    if until > MAX_UNTIL:
+        raise ParameterError(f"until = {until!r} day is beyond the {MAX_UNTIL:g}-day limit of "
+                             "a run (simulation.MAX_UNTIL)")
+    if isinstance(rel_step, bool) or not (isinstance(rel_step, numbers.Real)
+                                          and 0 < rel_step <= 0.1):
         raise ParameterError(f"rel_step = {rel_step!r} must lie in (0, 0.1]")
-    days_h = np.unique(np.asarray(_numbers("healing_days", list(np.atleast_1d(
-        np.asarray(healing_days, dtype=float))), "day"), dtype=float))
+    if isinstance(healing_days, np.ndarray):
+        healing_days = healing_days.tolist()
+    days_h = np.unique(np.asarray(_numbers("healing_days", healing_days, "day"), dtype=float))
     if days_h[0] <= 0 or days_h[-1] > until:
         raise ParameterError(f"healing_days must lie in (0, until = {until:g}] day; got "
                              f"{days_h[0]:g} to {days_h[-1]:g}")
@@ -715,8 +739,17 @@ def design_experiment(
     offsets = tuple(sorted(offsets))
     days_c = _numbers("cut_days", cut_days, "day")
     radii_c = _numbers("cut_radii", cut_radii, "mm")
+    if len(days_c) * len(radii_c) > MAX_CANDIDATES:
+        raise ParameterError(f"{len(days_c)} cut days x {len(radii_c)} cut radii = "
+                             f"{len(days_c) * len(radii_c):,} candidates; at most "
+                             f"{MAX_CANDIDATES:,} (MAX_CANDIDATES: each runs the stencil of "
+                             "the sensitivities)")
     if reheal is not None and not isinstance(reheal, bool):
         raise ParameterError(f"reheal = {reheal!r} must be true, false or None")
+    if not isinstance(curves, bool):
+        raise ParameterError(f"curves = {curves!r} must be true or false")
+    if partner is not None and not isinstance(partner, Mapping):
+        raise ParameterError(f"partner = {partner!r} must be a mapping {{name: value}}")
     x0 = np.array([float(getattr(base, k)) for k in names])
     steps = _steps(names, base, x0, float(rel_step))
     lo = np.array([_INFO[k].low for k in names])

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -45,7 +46,14 @@ from ..errors import MorphowoundError, ParameterError
 from ..parameters import Parameters, describe_set, load_parameters
 from ..protocols import Cut, Protocol
 from ..result import Result
-from .calibration import OBSERVABLES, FitResult, WoundData, fit, wound_data_from_table
+from .calibration import (
+    MAX_STARTS,
+    OBSERVABLES,
+    FitResult,
+    WoundData,
+    fit,
+    wound_data_from_table,
+)
 
 __all__ = [
     "CASES",
@@ -54,6 +62,7 @@ __all__ = [
     "DEFAULT_SEED",
     "DEFAULT_TRUTH",
     "FIG15_CASES",
+    "MAX_GRID",
     "SAMPLINGS",
     "WEEKLY_AREAS",
     "IdentifiabilityStudy",
@@ -78,6 +87,11 @@ DEFAULT_CUT = Cut(radius=1.0, time=25.0)
 #: Fig 15's two cases on bowden2016: (a) high growth, low contraction; (b) the reverse.
 FIG15_CASES: dict[str, dict[str, float]] = {"(a) k = 0.8, f = 0.3": {"k": 0.8, "f": 0.3},
                                             "(b) k = 0.1, f = 0.5": {"k": 0.1, "f": 0.5}}
+#: Points per axis of a joint profile at most: a profile is grid**2 runs (one fit each
+#: when other parameters are re-optimised), for every sampling and case; 200 is 40,000
+#: runs per profile, 160,000 for the default study (about an hour on a few cores), and a
+#: resolution far finer than the regions it draws. Refused beyond it before any work.
+MAX_GRID = 200
 #: The two fits of every sampling: healing data alone, and with the post-cut data.
 CASES = ("healing", "rewound")
 _SERIES = "wound_radius"
@@ -372,8 +386,17 @@ def joint_profile(data: WoundData, names: Sequence[str], x: Sequence[float] | Ar
     others = tuple(k for k in _resolve_unique(list(free), "free: ") if k not in pair)
     if not data.has_sd:
         raise ParameterError(f"joint profile: {data.source} needs an sd per row")
-    xs = np.asarray(x, dtype=float)
-    ys = np.asarray(y, dtype=float)
+    xs, ys = _axis(x, f"x ({pair[0]})"), _axis(y, f"y ({pair[1]})")
+    if xs.size * ys.size > MAX_GRID**2:
+        raise ParameterError(f"joint profile of {xs.size} x {ys.size} points; at most "
+                             f"{MAX_GRID**2:,} (MAX_GRID = {MAX_GRID} per axis)")
+    if not isinstance(base, Parameters):
+        raise ParameterError(f"base = {base!r} is not a Parameters object")
+    if isinstance(level, bool) or not isinstance(level, numbers.Real) or not 0 < level < 1:
+        raise ParameterError(f"level = {level!r} must lie in (0, 1), e.g. 0.95")
+    if chi2_min is not None and (isinstance(chi2_min, bool) or not isinstance(
+            chi2_min, numbers.Real) or not math.isfinite(chi2_min)):
+        raise ParameterError(f"chi2_min = {chi2_min!r} must be None or a finite number")
     grid = [(float(b), float(a)) for a in ys for b in xs]  # row-major: y outer
     chi = np.full(len(grid), math.nan)
     if not others:
@@ -410,6 +433,23 @@ def joint_profile(data: WoundData, names: Sequence[str], x: Sequence[float] | Ar
                         statistic=(chi - m).reshape(ys.size, xs.size),
                         threshold=float(chi2_dist.ppf(level, 2)), chi2_min=m,
                         reoptimised=others)
+
+
+def _axis(values: Any, what: str) -> Array:
+    """A grid axis: a non-empty 1-D list of finite numbers, at most MAX_GRID of them."""
+    if isinstance(values, (str, bytes)):
+        raise ParameterError(f"{what} = {values!r} must be a list of numbers")
+    try:
+        a = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{what} = {values!r} must be a list of numbers") from None
+    if a.ndim != 1 or a.size == 0:
+        raise ParameterError(f"{what}: give a non-empty 1-D list of values, got shape {a.shape}")
+    if a.size > MAX_GRID:
+        raise ParameterError(f"{what} has {a.size:,} points; at most {MAX_GRID} (MAX_GRID)")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{what}: every value must be finite")
+    return a
 
 
 # -- the study ---------------------------------------------------------------------------
@@ -726,8 +766,9 @@ def identifiability_study(
     seed : int
         The noise seed (sampling i uses ``default_rng([seed, i])``).
     grid : int
-        Points per axis of the joint profiles (0: none). Each case has its own grid: the
-        box of its profile intervals (an open end: the search bound) with 30 % margins.
+        Points per axis of the joint profiles (0: none; at most :data:`MAX_GRID`). Each
+        case has its own grid: the box of its profile intervals (an open end: the search
+        bound) with 30 % margins.
     profile, starts, level
         Passed to :func:`~morphowound.analyses.calibration.fit`.
     pairs : bool
@@ -745,8 +786,29 @@ def identifiability_study(
     base = base if base is not None else load_parameters()
     truth = dict(DEFAULT_TRUTH if truth is None else truth)
     names = _resolve_unique(list(free), "free: ")
-    if isinstance(grid, bool) or not isinstance(grid, int) or grid < 0 or grid == 1:
+    if isinstance(grid, bool) or not isinstance(grid, numbers.Integral) or grid < 0 \
+            or grid == 1:
         raise ParameterError(f"grid = {grid!r} must be 0 (no joint profile) or >= 2")
+    if grid > MAX_GRID:
+        raise ParameterError(f"grid = {grid!r} points per axis is beyond the limit of "
+                             f"{MAX_GRID} (MAX_GRID: a joint profile is grid x grid runs, "
+                             f"{int(grid) ** 2:,} here, for every sampling and case)")
+    grid = int(grid)
+    if isinstance(starts, bool) or not isinstance(starts, numbers.Integral) or not (
+            1 <= starts <= MAX_STARTS):
+        raise ParameterError(f"starts = {starts!r} must be an integer in [1, {MAX_STARTS}] "
+                             "(calibration.MAX_STARTS: each start is a fit)")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ParameterError(f"seed = {seed!r} must be an integer >= 0")
+    if isinstance(level, bool) or not isinstance(level, numbers.Real) or not 0 < level < 1:
+        raise ParameterError(f"level = {level!r} must lie in (0, 1), e.g. 0.95")
+    if not isinstance(base, Parameters):
+        raise ParameterError(f"base = {base!r} is not a Parameters object")
+    if not isinstance(cut, Cut):
+        raise ParameterError(f"cut = {cut!r} must be a Cut")
+    if isinstance(samplings, (str, bytes)) or not isinstance(samplings, Sequence) or not all(
+            isinstance(s, Sampling) for s in samplings):
+        raise ParameterError(f"samplings = {samplings!r} must be a list of Sampling objects")
     if grid and len(names) < 2:
         raise ParameterError("the joint profile needs two free parameters (or grid = 0)")
     seen = [s.name for s in samplings]

@@ -47,15 +47,16 @@ import numpy as np
 
 from .. import __version__
 from ..errors import ParameterError
+from ..parameters import Parameters
 
 if TYPE_CHECKING:
     import xarray as xr
 
-    from ..parameters import Parameters
     from ..protocols import Protocol
 
 __all__ = [
     "DEFAULT_N",
+    "MAX_RESAMPLES",
     "METHODS",
     "MORRIS_INDICES",
     "ON_FAILURE",
@@ -75,6 +76,10 @@ ON_FAILURE: tuple[str, ...] = ("refuse", "drop")
 SCALAR_OUTPUTS: tuple[str, ...] = ("steady_state_time",)
 #: Default ``n``: base samples of Saltelli's scheme, or Morris trajectories.
 DEFAULT_N: dict[str, int] = {"sobol": 256, "morris": 20}
+#: Bootstrap resamples at most: SALib draws (runs per index) x resamples numbers for each
+#: output and time, so 1e4 already means 10**8 draws for 10**4 base samples; confidence
+#: intervals do not improve visibly beyond a few thousand.
+MAX_RESAMPLES = 10_000
 #: The per-parameter indices of each method.
 SOBOL_INDICES: tuple[str, ...] = ("S1", "S1_conf", "ST", "ST_conf")
 SOBOL_PAIR_INDICES: tuple[str, ...] = ("S2", "S2_conf")
@@ -145,6 +150,29 @@ def _group_size(method: str, d: int, second_order: bool) -> int:
     if method == "morris":
         return d + 1
     return 2 * d + 2 if second_order else d + 2
+
+
+def _check_runs(method: str, n: int, d: int, second_order: bool) -> None:
+    """Refuse an ``n`` whose runs (n x the group size) exceed ``designs.MAX_SAMPLES``, before
+    SALib allocates the sample."""
+    from ..designs import MAX_SAMPLES
+
+    group = _group_size(method, d, second_order)
+    runs = n * group
+    if runs <= MAX_SAMPLES:
+        return
+    if method == "sobol":
+        top = 1 << max((MAX_SAMPLES // group).bit_length() - 1, 0)
+        scheme = (f"N (2D + 2) = {n:,} x {group}" if second_order
+                  else f"N (D + 2) = {n:,} x {group}")
+        hint = f"n = {top:,} at most for D = {d}{' with' if second_order else ' without'} " \
+               "second order"
+    else:
+        top = MAX_SAMPLES // group
+        scheme = f"n (D + 1) = {n:,} x {group}"
+        hint = f"n = {top:,} at most for D = {d}"
+    raise ParameterError(f"n = {n:,} means {scheme} = {runs:,} runs; at most {MAX_SAMPLES:,} "
+                         f"(designs.MAX_SAMPLES: each is one run of the model): {hint}")
 
 
 def _sample(method: str, ranges: Mapping[str, tuple[float, float]], n: int, seed: int,
@@ -415,6 +443,7 @@ def sensitivity(
     seed = _integer(seed, "seed", 0)
     if not isinstance(second_order, bool):
         raise ParameterError(f"second_order must be true or false, got {second_order!r}")
+    _check_runs(method, n, len(checked), second_order and method == "sobol")
     levels = _integer(levels, "levels (of the Morris grid)", 2)
     if levels % 2:
         raise ParameterError(f"levels = {levels}: the Morris grid needs an even number of "
@@ -423,6 +452,9 @@ def sensitivity(
             0 < conf_level < 1):
         raise ParameterError(f"conf_level must lie in (0, 1), got {conf_level!r}")
     resamples = _integer(resamples, "resamples (bootstrap)", 2)
+    if resamples > MAX_RESAMPLES:
+        raise ParameterError(f"resamples = {resamples:,} is beyond the limit of "
+                             f"{MAX_RESAMPLES:,} bootstrap resamples (MAX_RESAMPLES)")
     if on_failure not in ON_FAILURE:
         raise ParameterError(f"on_failure = {on_failure!r}; choose one of "
                              f"{', '.join(ON_FAILURE)}")
@@ -434,6 +466,10 @@ def sensitivity(
     if protocol is not None and not isinstance(protocol, Protocol):
         raise ParameterError(f"protocol = {protocol!r} is not a Protocol")
     if model is None:
+        from ..batch import check_run_options
+        from ..sweeps import check_store
+
+        check_store(store)
         for name in outputs:
             if name not in AVAILABLE and name not in SCALAR_OUTPUTS:
                 raise ParameterError(f"output {name!r} is unknown; choose from "
@@ -442,9 +478,14 @@ def sensitivity(
         if "steady_state_time" in outputs and not halts:
             raise ParameterError("output steady_state_time needs a protocol with a halt "
                                  "(remodelling reaches a steady state only after one)")
+        _check_times(None, until)  # until first: finite, > 0, within simulation.MAX_UNTIL
         if times is None:
             times = [float(t) for t in range(1, math.floor(until) + 1)] or [float(until)]
         t_out: np.ndarray | None = _check_times(times, until)
+        if base is not None and not isinstance(base, Parameters):
+            raise ParameterError(f"base = {base!r} is not a Parameters object")
+        check_run_options(simulate_options, t_out, base)
+        # a protocol that no sample can take is refused by the sweep, before any run
     else:
         if not callable(model):
             raise ParameterError(f"model = {model!r} is not callable")
