@@ -162,22 +162,7 @@ def check_run_options(options: Mapping[str, Any], t_out: Array,
         from .parameters import load_parameters
 
         params = load_parameters()
-    S._check_arguments(params, None, kw.get("growth"), kw.get("material"), kw.get("rtol"),
-                       kw.get("atol"), kw.get("nodes"), kw.get("cluster"))
-    choices = {"method": ("radau", "bdf"), "backend": ("auto", "compiled", "interpreted"),
-               "resolution": ("adaptive", "fixed")}
-    for key, allowed_values in choices.items():
-        if key in kw and kw[key] not in allowed_values:
-            raise ParameterError(f"{key} = {kw[key]!r}; choose one of "
-                                 f"{', '.join(map(repr, allowed_values))}")
-    limit = kw.get("time_limit")
-    if limit is not None and (isinstance(limit, bool) or not isinstance(
-            limit, (int, float, np.integer, np.floating)) or not limit > 0):
-        raise ParameterError(f"time_limit = {limit!r} must be None (no limit) or a time > 0 "
-                             "[s] per run")
-    nodes = kw.get("nodes")
-    S._check_memory(int(t_out.size), S.starting_nodes(float(kw["rtol"])) if nodes is None
-                    else int(nodes), str(kw.get("resolution", "adaptive")))
+    S.check_options(params, n_times=int(t_out.size), **kw)
 
 
 def check_protocol(protocol: Protocol | None, candidates: Iterable[Parameters],

@@ -88,6 +88,16 @@ params_option = click.option(
     "--params", "params_file", metavar="FILE|NAME", default=None,
     help=f"Parameter set: a TOML file or a shipped set ({', '.join(available_parameter_sets())}).",
 )
+time_limit_option = click.option(
+    "--time-limit", type=float, default=DEFAULT_TIME_LIMIT, show_default=True,
+    metavar="SECONDS", help="Wall-clock limit of a run [s]: a longer run ends as failed and "
+                            "says how far it got (inf: no limit).")
+
+
+def _time_limit(seconds: float) -> float | None:
+    return None if seconds == math.inf else seconds
+
+
 set_option = click.option(
     "--set", "sets", multiple=True, metavar="NAME=VALUE",
     help="Override a parameter or option by paper symbol or name, e.g. --set mu=0.3 "
@@ -262,10 +272,7 @@ def _protocol_path(out: str) -> Path:
               help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
 @click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
               show_default=True, help="Refine the grid until the solution is resolved, or not.")
-@click.option("--time-limit", type=float, default=DEFAULT_TIME_LIMIT, show_default=True,
-              metavar="SECONDS",
-              help="Wall-clock limit of the run [s]: a longer run ends as failed and says how "
-                   "far it got (inf: no limit).")
+@time_limit_option
 @_guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
@@ -286,8 +293,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     p = _params(params_file, sets)
     t_out = _parse_times(times)
     protocol = _protocol(protocol_file, loads, cuts, halt_at, reheal, changes)
-    kwargs: dict[str, Any] = {"resolution": resolution,
-                              "time_limit": None if time_limit == math.inf else time_limit}
+    kwargs: dict[str, Any] = {"resolution": resolution, "time_limit": _time_limit(time_limit)}
     if rtol is not None:
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
     if nodes is not None:
@@ -592,11 +598,13 @@ def figures(out: str, fmt: str, only: str | None, quick: bool, dpi: float) -> No
 @click.option("--export", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
               help="Also write the finished sweep to a NetCDF file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@time_limit_option
 @_guard
 def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequence[str],
                   until: float, times: str | None, protocol_file: str | None,
                   outputs: str | None, workers: int | None, scheduler: str | None,
-                  chunk_size: int | None, export: str | None, as_json: bool) -> None:
+                  chunk_size: int | None, export: str | None, as_json: bool,
+                  time_limit: float) -> None:
     """Run every sample of SAMPLES (a CSV of parameter values, one row per sample, or a
     TOML design: method, number, seed, ranges) and store the series per sample and time.
 
@@ -623,7 +631,8 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
     protocol = _protocol(protocol_file, (), (), None, False) if protocol_file else None
     names = tuple(x.strip() for x in outputs.split(",") if x.strip()) if outputs else SERIES
     kwargs: dict[str, Any] = dict(base=base, until=until, times=_parse_times(times),
-                                  outputs=names, store=out, chunk_size=chunk_size)
+                                  outputs=names, store=out, chunk_size=chunk_size,
+                                  time_limit=_time_limit(time_limit))
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
             kwargs["executor"] = _dask_executor(stack, workers, scheduler)
@@ -677,10 +686,12 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@time_limit_option
 @_guard
 def sensitivity_command(spec: str, method: str | None, out: str | None, plot: str | None,
                         store: str | None, params_file: str | None, sets: Sequence[str],
-                        workers: int | None, scheduler: str | None, as_json: bool) -> None:
+                        workers: int | None, scheduler: str | None, as_json: bool,
+                        time_limit: float) -> None:
     """Global sensitivity of a(t) (or other outputs) over parameter ranges: Sobol'
     indices S1, ST, S2 or Morris mu*, sigma, through SALib (docs/sensitivity.md).
 
@@ -709,6 +720,7 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
         kwargs["base"] = base.with_values(**_overrides(sets))
     if store is not None:
         kwargs["store"] = store
+    kwargs["time_limit"] = _time_limit(time_limit)
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
             kwargs["executor"] = _dask_executor(stack, workers, scheduler)

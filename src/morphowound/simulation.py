@@ -34,7 +34,7 @@ from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 
-__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "simulate"]
+__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "check_options", "simulate"]
 
 Array = npt.NDArray[np.float64]
 
@@ -52,6 +52,9 @@ PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps u
 #: the slowest run of the paper's figures (a century of remodelling: about a second);
 #: stiff extremes far outside the model (q = 1e3, k = 1e3) reach it instead of running on
 DEFAULT_TIME_LIMIT = 60.0
+METHODS = ("radau", "bdf")
+BACKENDS = ("auto", "compiled", "interpreted")
+RESOLUTIONS = ("adaptive", "fixed")
 MIN_SPAN = 1e-9  # day (86 us): a segment this short is not integrated (its state is kept)
 
 ProgressCallback = Callable[[float, float], None]
@@ -162,11 +165,6 @@ def _constants(params: Parameters, ref: ReferenceState, material: StrainEnergy,
 def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw | None,
            backend: str, method: str, rtol: float, atol: float, until: float,
            progress: ProgressCallback | None) -> _Setup:
-    if backend not in ("auto", "compiled", "interpreted"):
-        raise ParameterError(
-            f"backend = {backend!r}; choose 'auto', 'compiled' or 'interpreted'")
-    if method not in ("radau", "bdf"):
-        raise ParameterError(f"method = {method!r} is not valid; choose 'radau' or 'bdf'")
     if method == "bdf" and params.q == 0.0:
         raise ParameterError("method = 'bdf' needs drag q > 0 (with q = 0 (a, lambda) are "
                              "algebraic; use method = 'radau')")
@@ -300,21 +298,15 @@ def simulate(
         longer ends with status ``failed`` and says how far it got, e.g. for stiff
         extremes far outside the model's regime.
     """
-    _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
     t_out = _check_times(times, until)
+    check_options(params, protocol, rtol=rtol, atol=atol, nodes=nodes, cluster=cluster,
+                  growth=growth, material=material, progress=progress, method=method,
+                  backend=backend, resolution=resolution, time_limit=time_limit,
+                  n_times=t_out.size)
     if nodes is None:
         nodes = starting_nodes(float(rtol))
-    _check_memory(t_out.size, nodes, resolution)
-    if resolution not in ("adaptive", "fixed"):
-        raise ParameterError(f"resolution = {resolution!r}; choose 'adaptive' or 'fixed'")
     segments = compile_protocol(params, protocol, until)
     _check_supported(params, segments, material, growth)
-    if progress is not None and not _takes_two(progress):
-        raise ParameterError(f"progress = {progress!r} must be None or a function "
-                             "progress(t, until) of two floats [day]")
-    if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(
-            time_limit, bool) and time_limit > 0):
-        raise ParameterError(f"time_limit = {time_limit!r} must be None or a time > 0 [s]")
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
     if time_limit is not None:
         setup.deadline = _time.perf_counter() + float(time_limit)
@@ -462,6 +454,32 @@ def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rto
         c = _real("cluster", cluster, "mm")
         if not (math.isfinite(c) and 0 < c <= 100):
             raise ParameterError(f"cluster = {cluster!r} mm must be None or in (0, 100] mm")
+
+
+def check_options(params: Any, protocol: Any = None, *, rtol: Any = 1e-6, atol: Any = 1e-8,
+                  nodes: Any = None, cluster: Any = DEFAULT_CLUSTER, growth: Any = None,
+                  material: Any = None, progress: Any = None, method: Any = "radau",
+                  backend: Any = "auto", resolution: Any = "adaptive",
+                  time_limit: Any = DEFAULT_TIME_LIMIT, n_times: int = 0) -> None:
+    """Every check of :func:`simulate`'s options that needs no run, in one place (simulate
+    and the batches of :mod:`morphowound.batch` call it before any work): types and ranges,
+    the choices of method, backend and resolution, and the memory of ``n_times`` outputs.
+    Raises :class:`~morphowound.ParameterError` naming the option."""
+    _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
+    for name, value, choices in (("method", method, METHODS), ("backend", backend, BACKENDS),
+                                 ("resolution", resolution, RESOLUTIONS)):
+        if value not in choices:
+            raise ParameterError(f"{name} = {value!r}; choose one of "
+                                 f"{', '.join(map(repr, choices))}")
+    if progress is not None and not _takes_two(progress):
+        raise ParameterError(f"progress = {progress!r} must be None or a function "
+                             "progress(t, until) of two floats [day]")
+    if time_limit is not None and (isinstance(time_limit, bool) or not isinstance(
+            time_limit, (int, float, np.integer, np.floating)) or not time_limit > 0):
+        raise ParameterError(f"time_limit = {time_limit!r} must be None (no limit) or a time "
+                             "> 0 [s]")
+    _check_memory(int(n_times), starting_nodes(float(rtol)) if nodes is None else int(nodes),
+                  str(resolution))
 
 
 def _takes_two(fn: Any) -> bool:

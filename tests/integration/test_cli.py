@@ -547,3 +547,20 @@ def test_heal_time_limit_acts(runner):
     assert ok.exit_code == 0, ok.output
     bad = runner.invoke(main, ["heal", "--until", "3", "--time-limit", "0"])
     assert bad.exit_code == 2 and "time_limit" in bad.output
+
+
+def test_sweep_time_limit_reaches_every_run(runner, tmp_path):
+    """sweep --time-limit is the wall-clock limit of each run: the stiff sample fails by it,
+    the ordinary one succeeds."""
+    import xarray as xr
+
+    design = tmp_path / "s.csv"
+    design.write_text("q,k\n1000,0.2\n0.001,0.2\n")
+    store = tmp_path / "s.zarr"
+    out = runner.invoke(main, ["sweep", str(design), "--out", str(store), "--until", "5",
+                               "--time-limit", "1", "--json"])
+    assert out.exit_code == 0, out.output
+    ds = xr.open_zarr(store, consolidated=False).load()
+    status = [str(s) for s in ds["status"].values]
+    message = [str(m) for m in ds["message"].values]
+    assert status == ["failed", "success"] and "time limit" in message[0]
