@@ -75,6 +75,14 @@ VARIABLES: dict[str, tuple[str, str]] = {
 }
 
 
+#: The time series of a run (on ``time``), and its fields (on ``time``, ``node``).
+SERIES_NAMES = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
+                "contraction_stress", "inner_traction", "outer_traction", "axial_load",
+                "tissue_volume", "net_volume_change", "mean_gamma_r", "mean_gamma_theta",
+                "mean_gamma_z")
+FIELD_NAMES = ("R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
+
+
 @dataclass(frozen=True)
 class Result:
     """A run: time series [day, mm, MPa, N] and fields on the nodes, with provenance.
@@ -239,7 +247,7 @@ _JSON_KIND: dict[type, str] = {dict: "a JSON object", list: "a JSON list", str: 
 def _layout_problem(ds: xr.Dataset) -> str | None:
     """What is wrong with the dimensions and types of the variables, if anything."""
     for name in ("time", *VARIABLES):
-        dims = ("time",) if name == "time" or name in _SERIES else ("time", "node")
+        dims = ("time",) if name == "time" or name in SERIES_NAMES else ("time", "node")
         var = ds[name]
         if var.dims != dims:
             return (f"the variable {name} is on the dimensions ({', '.join(map(str, var.dims))})"
@@ -252,13 +260,6 @@ def _layout_problem(ds: xr.Dataset) -> str | None:
         n = ds.sizes["node"]
         return f"the result has {n} node{'' if n == 1 else 's'} (a run has at least 2)"
     return None
-
-
-#: The time series of a saved run (on ``time``); the other variables are fields (``time``,
-#: ``node``).
-_SERIES = ("wound_radius", "outer_radius", "axial_stretch", "thickness", "contraction_stress",
-           "inner_traction", "outer_traction", "axial_load", "tissue_volume",
-           "net_volume_change", "mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")
 
 
 def _value_problem(ds: xr.Dataset) -> str | None:

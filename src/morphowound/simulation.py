@@ -32,7 +32,7 @@ from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_par
 from .parameters import Parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
-from .result import Result, Status
+from .result import FIELD_NAMES, SERIES_NAMES, Result, Status
 
 __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "check_options", "simulate"]
 
@@ -927,13 +927,8 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
         g0, s0, y0 = initial
         blocks.insert(0, (g0, s0, np.zeros(1), y0[None], None))
     width = max((b[0].n for b in blocks), default=1)
-    names = ("R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
-    series_names = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
-                    "contraction_stress", "inner_traction", "outer_traction", "axial_load",
-                    "tissue_volume", "net_volume_change", "mean_gamma_r", "mean_gamma_theta",
-                    "mean_gamma_z")
-    fld: dict[str, list[Array]] = {k: [] for k in names}
-    ser: dict[str, list[Array]] = {k: [] for k in series_names}
+    fld: dict[str, list[Array]] = {k: [] for k in FIELD_NAMES}
+    ser: dict[str, list[Array]] = {k: [] for k in SERIES_NAMES}
     ref = setup.reference
     L0 = ref.L0
     v0 = np.pi * L0 * (ref.B0**2 - ref.A0**2)  # G = I at t = 0

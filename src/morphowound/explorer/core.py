@@ -245,16 +245,26 @@ def _until(value: Any) -> float:
     return float(x)
 
 
+def _number(value: Any) -> Any:
+    """A widget's text as a float; text that is not a number stays as it is, so that the
+    step's own check refuses it in the library's words."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return value
+
+
 def _steps(settings: Settings, errors: dict[str, str]) -> list[Step]:
     steps: list[Step] = []
     if settings.load is not None:
-        n, t1, t2 = settings.load
+        n, t1, t2 = map(_number, settings.load)
         try:
             steps.append(AxialCondition("load", value=n, start=t1, end=t2))
         except ParameterError as exc:
             errors["load"] = str(exc)
     if settings.cut is not None:
         r, t, reheal = settings.cut
+        r, t = _number(r), _number(t)
         try:
             # unticked reheal leaves it to the option rewound, as the CLI without --reheal
             steps.append(Cut(radius=r, time=t, reheal=True if reheal else None))
@@ -262,7 +272,7 @@ def _steps(settings: Settings, errors: dict[str, str]) -> list[Step]:
             errors["cut"] = str(exc)
     if settings.halt is not None:
         try:
-            steps.append(Halt(time=settings.halt))
+            steps.append(Halt(time=_number(settings.halt)))
         except ParameterError as exc:
             errors["halt"] = str(exc)
     return steps
