@@ -564,3 +564,29 @@ def test_sweep_time_limit_reaches_every_run(runner, tmp_path):
     status = [str(s) for s in ds["status"].values]
     message = [str(m) for m in ds["message"].values]
     assert status == ["failed", "success"] and "time limit" in message[0]
+
+
+def test_figures_writes_all_or_nothing(runner, tmp_path, monkeypatch):
+    """A target that is a folder is refused before any work; a write that fails after
+    other figures were written removes them (exit 2, an I/O error)."""
+    import morphowound.figures.catalog as catalog
+
+    out = tmp_path / "figs"
+    (out / "fig03.png").mkdir(parents=True)
+    res = runner.invoke(main, ["figures", "--out", str(out), "--only", "3", "--quick"])
+    assert res.exit_code == 2 and "is a folder" in res.output
+    assert sorted(p.name for p in out.iterdir()) == ["fig03.png"]
+    (out / "fig03.png").rmdir()
+    real = catalog._write_dataset
+    calls = []
+
+    def fail_second(ds, path):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device", str(path))
+        real(ds, path)
+
+    monkeypatch.setattr(catalog, "_write_dataset", fail_second)
+    res = runner.invoke(main, ["figures", "--out", str(out), "--only", "3,4", "--quick"])
+    assert res.exit_code == 2 and "No space left" in res.output and len(calls) == 2
+    assert list(out.iterdir()) == []

@@ -167,8 +167,9 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
     ``index.md``; ``dpi`` [dots per inch] of raster images. ``progress(done, total,
     number)`` is called after each figure.
 
-    Returns the paths written. Each file is written atomically; if a figure fails the
-    ones before it stay written and the error names the figure.
+    Returns the paths written. All or none: each file is written atomically, and if a
+    figure (or a write) fails, the files this call wrote before it are removed; the error
+    names the figure. The folder and every target are checked before any work.
     """
     if fmt not in FORMATS:
         raise ParameterError(f"format = {fmt!r}; choose one of {', '.join(FORMATS)}")
@@ -176,7 +177,24 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         raise ParameterError(f"dpi = {dpi!r} must be a number in [10, 2000]")
     todo = list(FIGURES) if numbers is None else [_spec(n).number for n in numbers]
     root = check_output_folder(out, "out")
+    for target in [root / "index.md"] + [root / f"fig{n:02d}.{e}" for n in todo
+                                         for e in (fmt, "nc")]:
+        if target.is_dir():
+            raise ParameterError(f"out {out}: {target} is a folder; it would be overwritten "
+                                 "by a file")
     written: list[Path] = []
+    try:
+        _make_each(root, todo, fmt, quick, dpi, progress, written)
+    except BaseException:
+        for path in written:
+            path.unlink(missing_ok=True)
+        raise
+    return written
+
+
+def _make_each(root: Path, todo: list[int], fmt: str, quick: bool, dpi: float,
+               progress: Callable[[int, int, int], None] | None, written: list[Path]) -> None:
+    """The figures of :func:`make_all` and the index, appending each path written."""
     rows: list[tuple[FigureSpec, str, float]] = []
     for k, n in enumerate(todo):
         spec = FIGURES[n]
@@ -191,8 +209,9 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         image, data = root / f"fig{n:02d}.{fmt}", root / f"fig{n:02d}.nc"
         root.mkdir(parents=True, exist_ok=True)  # once the first figure is ready
         _write_figure(fig, image, fmt, dpi)
+        written.append(image)
         _write_dataset(ds, data)
-        written += [image, data]
+        written.append(data)
         rows.append((spec, str(ds.attrs.get("parameter_set", spec.parameter_set)),
                      time.perf_counter() - start))
         if progress is not None:
@@ -204,7 +223,6 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
 
     atomic_write(index, write_index)
     written.append(index)
-    return written
 
 
 def _index(rows: list[tuple[FigureSpec, str, float]], fmt: str, quick: bool) -> str:
