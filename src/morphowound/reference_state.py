@@ -46,7 +46,7 @@ from .errors import ParameterError, SolverError
 from .grid import Grid
 from .materials import StrainEnergy, material_from_parameters
 from .mechanics import axial_load, material_scale, quasi_static_stress, solve_equilibrium
-from .parameters import Parameters
+from .parameters import Parameters, check_parameters
 
 __all__ = ["ReferenceState", "intact_tension", "solve_reference_state"]
 
@@ -564,10 +564,7 @@ def solve_reference_state(
         When the strain energy gives a non-finite stress in the states that the
         search needs, or the imposed tension has no recoiled equilibrium.
     """
-    if not isinstance(params, Parameters):
-        hint = (f" (for a shipped set: mw.parameters({params!r}))" if isinstance(params, str)
-                else " (from mw.parameters())")
-        raise ParameterError(f"params = {params!r} must be a Parameters object{hint}")
+    check_parameters(params)
     if material is not None and not isinstance(material, StrainEnergy):
         raise ParameterError(f"material = {material!r} must be a StrainEnergy object or None")
     with np.errstate(all="ignore"):  # huge geometries: non-finite values are refused below

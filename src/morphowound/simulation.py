@@ -29,7 +29,7 @@ from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, MechanosensitiveGrowth
 from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
-from .parameters import Parameters
+from .parameters import Parameters, check_parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import FIELD_NAMES, SERIES_NAMES, Result, Status
@@ -431,10 +431,7 @@ def _real(name: str, value: Any, unit: str) -> float:
 def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rtol: Any,
                      atol: Any, nodes: Any, cluster: Any) -> None:
     """Types and ranges of simulate's arguments, before any work (each refusal names it)."""
-    if not isinstance(params, Parameters):
-        hint = (f" (for a shipped set: mw.parameters({params!r}))" if isinstance(params, str)
-                else " (from mw.parameters())")
-        raise ParameterError(f"params = {params!r} must be a Parameters object{hint}")
+    check_parameters(params)
     if protocol is not None and not isinstance(protocol, Protocol):
         raise ParameterError(f"protocol = {protocol!r} must be a Protocol or None")
     if growth is not None and not isinstance(growth, GrowthLaw):

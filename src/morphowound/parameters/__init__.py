@@ -18,7 +18,15 @@ import tomli_w
 
 from .._io import atomic_write, read_text
 from ..errors import ParameterError
-from ._core import OPTIONS, PARAMETERS, OptionInfo, ParameterInfo, Parameters, resolve_name
+from ._core import (
+    OPTIONS,
+    PARAMETERS,
+    OptionInfo,
+    ParameterInfo,
+    Parameters,
+    check_parameters,
+    resolve_name,
+)
 
 __all__ = [
     "DEFAULT_SET",
@@ -28,6 +36,7 @@ __all__ = [
     "ParameterInfo",
     "Parameters",
     "available_parameter_sets",
+    "check_parameters",
     "describe_set",
     "load_parameters",
     "parameters",

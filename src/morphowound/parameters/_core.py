@@ -400,3 +400,13 @@ class Parameters:
         rows.append("")
         rows.extend(f"{o.name:<37}{getattr(self, o.name)!s}" for o in OPTIONS)
         return "\n".join(rows)
+
+
+def check_parameters(params: Any) -> Parameters:
+    """``params`` itself if it is a :class:`Parameters`; else a ParameterError that says
+    how to get one (for a shipped set's name: ``mw.parameters(name)``)."""
+    if not isinstance(params, Parameters):
+        hint = (f" (for a shipped set: mw.parameters({params!r}))" if isinstance(params, str)
+                else " (from mw.parameters())")
+        raise ParameterError(f"params = {params!r} must be a Parameters object{hint}")
+    return params
