@@ -205,7 +205,7 @@ class _Store:
         fp = template.attrs["sweep_fingerprint"]
         if path.exists():
             try:
-                with xr.open_zarr(path, consolidated=False) as old:
+                with xr.open_zarr(path, consolidated=False, chunks=None) as old:
                     old_fp = old.attrs.get("sweep_fingerprint")
                     done = old["done"].values.astype(bool)
             except Exception as exc:  # not a zarr store, or not ours
@@ -242,7 +242,9 @@ class _Store:
     def load(self) -> xr.Dataset:
         import xarray as xr
 
-        with xr.open_zarr(self.path, consolidated=False) as ds:
+        # chunks=None: NumPy arrays, no dask graph, so no scheduler is involved (a Dask
+        # client left as the process's default, even a closed one, would otherwise run it)
+        with xr.open_zarr(self.path, consolidated=False, chunks=None) as ds:
             return ds.load()
 
 

@@ -188,3 +188,23 @@ def test_cli_workers_runs_on_a_local_dask_cluster_with_the_same_numbers(tmp_path
     for i, (k, mu) in enumerate(((0.2, 0.2), (0.3, 0.25), (0.15, 0.3))):
         expected = mw.simulate(mw.parameters(k=k, mu=mu), times=[5.0, 25.0])
         np.testing.assert_array_equal(ds.wound_radius.values[i], expected.wound_radius)
+
+
+def test_a_store_is_read_without_any_dask_scheduler(tmp_path):
+    """A fresh-clone CI run once hung for ever in a store's load: the zarr arrays were
+    dask-backed, and dask ran them on a Dask client an earlier test had left as the
+    process's default. The store is read as NumPy arrays: a scheduler that refuses every
+    graph changes nothing."""
+    import dask
+
+    from morphowound.designs import Design
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a dask graph was computed")
+
+    with dask.config.set(scheduler=refuse):
+        ds = mw.sweep(Design.from_list([{"k": 0.2}, {"k": 0.3}]), until=2.0,
+                      store=tmp_path / "s.zarr")
+        again = mw.sweep(Design.from_list([{"k": 0.2}, {"k": 0.3}]), until=2.0,
+                         store=tmp_path / "s.zarr")
+    assert ds.attrs["samples_computed"] == 2 and again.attrs["samples_reused"] == 2
