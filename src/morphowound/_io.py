@@ -11,10 +11,10 @@ import contextlib
 import os
 import secrets
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
-__all__ = ["atomic_write", "check_output_folder", "read_text"]
+__all__ = ["all_or_none", "atomic_write", "check_output_folder", "read_text"]
 
 _MARK = ".mwtmp-"
 _umask_lock = threading.Lock()
@@ -147,3 +147,16 @@ def check_output_folder(path: str | os.PathLike[str], where: str) -> Path:
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ParameterError(f"{where} {path}: the folder {parent} is not writable")
     return root
+
+
+@contextlib.contextmanager
+def all_or_none() -> Iterator[list[Path]]:
+    """The outputs of one command, all or none: append each path once written; if the
+    block fails, the files written in it are removed."""
+    written: list[Path] = []
+    try:
+        yield written
+    except BaseException:
+        for path in written:
+            Path(path).unlink(missing_ok=True)
+        raise

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from . import __version__
-from ._io import atomic_write, check_output_folder
+from ._io import all_or_none, atomic_write, check_output_folder
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from .result import Status
@@ -345,16 +345,11 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 def _write_all(jobs: Sequence[tuple[str, Callable[[], object]]]) -> list[str]:
     """Write the outputs of a command in order, all or none: each job writes its path
     (atomically); if one fails, the ones written before it are removed."""
-    written: list[str] = []
-    try:
+    with all_or_none() as written:
         for path, write in jobs:
             write()
-            written.append(path)
-    except BaseException:
-        for path in written:
-            Path(path).unlink(missing_ok=True)
-        raise
-    return written
+            written.append(Path(path))
+    return [str(p) for p in written]
 
 
 def _save(fig: Any, path: str) -> None:

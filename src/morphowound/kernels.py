@@ -719,14 +719,33 @@ def _finite(x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def margin(v, j, n, a0):  # type: ignore[no-untyped-def]
+    """How far component j (of n) of a state, value v, lies inside the physical domain:
+    ln STRETCH_LIMIT - |ln stretch| (>= 0 inside; a0: the edge's radius in the reference
+    state [mm]). The one definition of the domain (the BDF path's event uses it too)."""
+    if j < n - 2:  # ln gamma
+        return LN_STRETCH_LIMIT - abs(v)
+    if j == n - 1:  # lambda
+        return LN_STRETCH_LIMIT - abs(math.log(v)) if v > 0.0 else -LN_STRETCH_LIMIT
+    # a / A0, from above only (from below: the closure event)
+    return LN_STRETCH_LIMIT - math.log(v / a0) if v > 0.0 else LN_STRETCH_LIMIT
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def domain_margin(y, a0):  # type: ignore[no-untyped-def]
+    """The smallest :func:`margin` of the state y: >= 0 inside the physical domain."""
+    n = y.size
+    m = np.inf
+    for j in range(n):
+        m = min(m, margin(y[j], j, n, a0))
+    return m
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def _inside(v, j, n, a0):  # type: ignore[no-untyped-def]
     """Whether component j (of n) of a state, value v, lies in the physical domain
-    (a0: the edge's radius in the reference state [mm])."""
-    if j < n - 2:  # ln gamma
-        return -LN_STRETCH_LIMIT <= v <= LN_STRETCH_LIMIT
-    if j == n - 1:  # lambda
-        return 1.0 / STRETCH_LIMIT <= v <= STRETCH_LIMIT
-    return v <= STRETCH_LIMIT * a0  # a (from below: the closure event)
+    (False for NaN)."""
+    return margin(v, j, n, a0) >= 0.0
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

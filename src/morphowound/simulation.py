@@ -548,18 +548,20 @@ def _domain_message(run: _SegmentRun) -> str:
     """Which stretch left the physical domain (kernels.STRETCH_LIMIT), where and when."""
     K = _kernels()
     n, y, limit = run.grid.n, run.y_end, K.STRETCH_LIMIT
-    ln_gamma = y[: 3 * n].reshape(3, n)
     lam = y[3 * n + 1]
     state = f"a = {y[3 * n]:.6g} mm, lambda = {lam:.6g}"
-    if y[3 * n] >= limit * run.grid.A0 * (1 - 1e-9):
+    # the component nearest its bound (at the event: on it), by the kernels' margin
+    j = int(np.argmin([K.margin(v, c, y.size, run.grid.A0) for c, v in enumerate(y)]))
+    if j == 3 * n:
         what = (f"the wound opened to {limit:g} times its radius in the reference state "
                 f"(a = {y[3 * n]:.4g} mm, A0 = {run.grid.A0:.4g} mm)")
-    elif not lam > 0.0 or abs(math.log(lam)) >= math.log(limit) * (1 - 1e-9):
+    elif j == 3 * n + 1:
         what = (f"the dermis thinned to 1/{limit:g} of its thickness L0 (lambda = {lam:.3g})"
                 if lam < 1.0 else
                 f"the dermis thickened to {limit:g} times its thickness L0 (lambda = {lam:.3g})")
     else:
-        k, i = np.unravel_index(int(np.argmax(np.abs(ln_gamma))), ln_gamma.shape)
+        k, i = divmod(j, n)
+        ln_gamma = y[: 3 * n].reshape(3, n)
         name = ("gamma_r", "gamma_theta", "gamma_z")[k]
         what = (f"the growth stretch {name} = {math.exp(ln_gamma[k, i]):.3g} at R0 = "
                 f"{run.grid.R0[i]:.4g} mm is beyond [1/{limit:g}, {limit:g}]")
@@ -830,12 +832,8 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
     def steady(t: float, y: Array) -> float:
         return float(K.growth_speed(y, fun(t, y)) - P[0, K.P_SS])
 
-    def domain(t: float, y: Array) -> float:  # kernels.STRETCH_LIMIT: > 0 inside
-        lam, edge = y[n - 1], y[n - 2] / grid.A0
-        if not lam > 0.0 or not edge > 0.0:
-            return -1.0
-        return float(K.LN_STRETCH_LIMIT - max(np.max(np.abs(y[: n - 2])), abs(math.log(lam)),
-                                              math.log(edge)))
+    def domain(t: float, y: Array) -> float:  # the kernels' physical domain: > 0 inside
+        return float(K.domain_margin(np.ascontiguousarray(y, dtype=float), grid.A0))
 
     for event in (closed, domain):
         event.terminal = True  # type: ignore[attr-defined]

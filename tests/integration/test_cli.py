@@ -505,31 +505,27 @@ def test_bad_output_and_input_options_are_refused_before_any_work(args, word, sa
     assert "Traceback" not in out.output and list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize(("content", "word"), [
-    ("[values]\naxial = 'free'\n", "belongs in [options]"),
-    ("[options]\nk = 0.3\n", "belongs in [values]"),
-    ("name = 3\n[values]\nk = 0.3\n", "name must be a string"),
-    ("a = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),
-])
-def test_parameter_files_are_checked_as_a_whole(content, word, tmp_path):
-    f = tmp_path / "p.toml"
-    f.write_text(content)
-    out = CliRunner().invoke(main, ["heal", "--until", "3", "--params", str(f)])
-    assert out.exit_code == 2 and word in out.output, out.output
-    assert "Traceback" not in out.output
+NESTED = "a = " + "[" * 3000 + "]" * 3000 + "\n"
 
 
-@pytest.mark.parametrize(("content", "word"), [
-    ("[[step]]\ntype = 'halt'\ntime = true\n", "must be a number"),
-    ("[[step]]\ntype = 'load'\nvalue = '10'\nstart = 1\nend = 2\n", "must be a number"),
-    ("step = 3\n", "must be a list of tables"),
-    ("step = [3]\n", "must be a table"),
-    ("a = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),
+@pytest.mark.parametrize(("option", "content", "word"), [
+    # parameter files, checked as a whole
+    ("--params", "[values]\naxial = 'free'\n", "belongs in [options]"),
+    ("--params", "[options]\nk = 0.3\n", "belongs in [values]"),
+    ("--params", "name = 3\n[values]\nk = 0.3\n", "name must be a string"),
+    ("--params", NESTED, "nested too deeply"),
+    # protocol files: values of the wrong type
+    ("--protocol", "[[step]]\ntype = 'halt'\ntime = true\n", "must be a number"),
+    ("--protocol", "[[step]]\ntype = 'load'\nvalue = '10'\nstart = 1\nend = 2\n",
+     "must be a number"),
+    ("--protocol", "step = 3\n", "must be a list of tables"),
+    ("--protocol", "step = [3]\n", "must be a table"),
+    ("--protocol", NESTED, "nested too deeply"),
 ])
-def test_protocol_files_refuse_values_of_the_wrong_type(content, word, tmp_path):
-    f = tmp_path / "s.toml"
+def test_input_files_are_refused_naming_what_is_wrong(option, content, word, tmp_path):
+    f = tmp_path / "f.toml"
     f.write_text(content)
-    out = CliRunner().invoke(main, ["heal", "--until", "5", "--protocol", str(f)])
+    out = CliRunner().invoke(main, ["heal", "--until", "5", option, str(f)])
     assert out.exit_code == 2 and word in out.output, out.output
     assert "Traceback" not in out.output
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._io import atomic_write, check_output_folder
+from .._io import all_or_none, atomic_write, check_output_folder
 from ..analyses import healing as dyn
 from ..analyses import static as st
 from ..errors import ParameterError, SolverError
@@ -182,13 +182,8 @@ def make_all(out: str | Path, *, fmt: str = "png", numbers: Sequence[int] | None
         if target.is_dir():
             raise ParameterError(f"out {out}: {target} is a folder; it would be overwritten "
                                  "by a file")
-    written: list[Path] = []
-    try:
+    with all_or_none() as written:
         _make_each(root, todo, fmt, quick, dpi, progress, written)
-    except BaseException:
-        for path in written:
-            path.unlink(missing_ok=True)
-        raise
     return written
 
 
