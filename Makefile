@@ -1,8 +1,12 @@
 # morphowound developer tasks. `make test` is the one command CI runs (.ci/run).
 #
-#   make venv       create .venv (if missing) and install the package with its test extra
-#   make test       lint (ruff), types (mypy) and the fast suite (everything not marked slow)
-#   make test-slow  the whole suite, slow verification included
+#   make venv         create .venv and install exactly what uv.lock pins (package, its
+#                     dependencies and the test tools); refuses a lock out of date
+#   make lock         re-resolve uv.lock after a change to pyproject.toml (or to take new releases)
+#   make test         lint (ruff), types (mypy) and the fast suite (everything not marked slow)
+#   make test-slow    the whole suite, slow verification included
+#   make test-latest  the same checks in .venv-latest, with the newest versions pyproject.toml
+#                     allows (not the lock): breakage from a new release, seen on purpose
 #   make demo       the main job: a default healing run -> out/heal.nc, out/heal.png, summary
 #   make clean      remove caches and build outputs (keeps .venv); distclean also removes .venv
 
@@ -11,27 +15,47 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PYTEST := $(BIN)/python -m pytest
+# uv itself is pinned and lives in its own small environment, outside the locked one.
+UV_VERSION := 0.13.15
+TOOLS  := .tools
+UV     := $(TOOLS)/bin/uv
+export UV_PYTHON_DOWNLOADS := never
+LATEST := .venv-latest
 
-.PHONY: venv test test-slow demo clean distclean
+.PHONY: venv lock test test-slow test-latest demo clean distclean
 
 venv: $(STAMP)
 
-# Created only when missing; an existing environment is reused as it is.
-$(BIN)/python:
-	$(PYTHON) -m venv $(VENV)
+$(UV):
+	$(PYTHON) -m venv $(TOOLS)
+	$(TOOLS)/bin/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
 
-# Re-installed only when pyproject.toml is newer than the stamp (editable install:
-# source changes need no re-install).
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+# --locked: install from uv.lock and fail, saying so, when pyproject.toml asks for something
+# the lock does not satisfy (run `make lock`). The package is installed editable, so source
+# changes need no re-install; the environment is synced again when either file changes.
+$(STAMP): pyproject.toml uv.lock | $(UV)
+	@$(UV) sync --locked --python $(PYTHON) --quiet || { echo "make venv: the install from uv.lock failed;" \
+	    "if uv says the lock needs updating, pyproject.toml and uv.lock disagree: run 'make lock'" \
+	    "and commit uv.lock" >&2; exit 1; }
 	@echo "compiling the kernels once (numba caches it on disk)..."
 	$(BIN)/python -c "import morphowound as mw; mw.simulate(mw.parameters(), until=3, times=[3])"
 	touch $@
+
+lock: | $(UV)
+	$(UV) lock --python $(PYTHON)
 
 test: venv
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/mypy
 	$(PYTEST) -q -m "not slow"
+
+test-latest: | $(UV)
+	rm -rf $(LATEST)
+	$(UV) venv --quiet --python $(PYTHON) $(LATEST)
+	$(UV) pip install --quiet --python $(LATEST)/bin/python --upgrade -e . --group test
+	$(LATEST)/bin/ruff check src tests benchmarks examples
+	$(LATEST)/bin/mypy
+	$(LATEST)/bin/python -m pytest -q -m "not slow"
 
 test-slow: venv
 	$(PYTEST) -q
@@ -46,4 +70,4 @@ clean:
 	find . -path ./$(VENV) -prune -o -type d -name "*.egg-info" -exec rm -rf {} +
 
 distclean: clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(LATEST) $(TOOLS)

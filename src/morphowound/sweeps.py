@@ -416,7 +416,7 @@ def sweep(
     reused = int(done.sum())
     chunks = [(i, all_samples[i:i + chunk_size]) for i in range(0, n, chunk_size)
               if not done[i:i + chunk_size].all()]
-    options = dict(simulate_options, until=until, times=t_out, outputs=outputs)
+    options: dict[str, Any] = dict(simulate_options, until=until, times=t_out, outputs=outputs)
     result = template.copy(deep=True) if zstore is None else None
     finished = reused
 

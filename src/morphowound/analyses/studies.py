@@ -128,7 +128,7 @@ def simulate_each(
             raise ParameterError(f"runs[{i}] = {run.params!r} is not a Parameters object")
         samples.append(Sample(run.params, run.protocol))
     series = [n for n in outputs if n not in SCALARS]
-    options = dict(simulate_options, until=until, times=times, outputs=series)
+    options: dict[str, Any] = dict(simulate_options, until=until, times=times, outputs=series)
     if executor is None:
         outcomes = run_samples(samples, workers=workers, progress=progress, **options)
     else:
