@@ -8,8 +8,7 @@ Units: mm, MPa, day, N.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
+from ._version import __version__
 from .batch import simulate_many
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import (

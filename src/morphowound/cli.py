@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from . import __version__
 from ._io import all_or_none, atomic_write, check_output_folder
+from ._version import __version__
 from .errors import MorphowoundError, ParameterError, SolverError
 from .parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from .result import Status

@@ -147,7 +147,7 @@ class Result:
         """The run as an :class:`xarray.Dataset` (dims ``time`` [day], ``node``)."""
         import xarray as xr
 
-        from . import __version__
+        from ._version import __version__
 
         ds = xr.Dataset(coords={"time": ("time", self.times, {"units": "day",
                                                               "long_name": "time"})})

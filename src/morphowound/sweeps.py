@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .batch import SERIES, Outcome, Sample, run_chunk, run_samples
 from .errors import ParameterError
 from .parameters import Parameters, load_parameters

@@ -30,8 +30,8 @@ import numpy.typing as npt
 import xarray as xr
 from scipy.optimize import brentq
 
-from .. import __version__
 from .. import closed_forms as cf
+from .._version import __version__
 from ..errors import ParameterError, SolverError
 from ..grid import Grid
 from ..materials import StrainEnergy, material_from_parameters

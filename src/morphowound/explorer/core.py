@@ -516,7 +516,7 @@ class RunData:
 
     @classmethod
     def from_result(cls, result: Result) -> RunData:
-        from .. import __version__
+        from .._version import __version__
 
         return cls(
             times=np.asarray(result.times, dtype=float),

@@ -176,7 +176,7 @@ def _body(data: RunData, source: str | None, digest: str | None) -> tuple[str, s
     provenance["parameter set"] = data.parameter_set
     provenance["end time [day]"] = _num(data.until)
     provenance["output times"] = str(data.times.size)
-    from .. import __version__
+    from .._version import __version__
 
     provenance["report written by"] = (
         f"morphowound {__version__} on {_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC')}")
