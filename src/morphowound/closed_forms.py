@@ -364,7 +364,7 @@ def contraction_alone_inner_stress(
         :math:`T_{rr}(A_0) = T_{res} - \Delta T` with
         :math:`\Delta T = \frac{\mu}{2\lambda}[\ln\frac{B_0^2}{A_0^2} - \ln\frac{r_b^2}{a_c^2}
         + (\frac{A_0^2}{\lambda} - a_c^2)(\frac{1}{r_b^2} - \frac{1}{a_c^2})]`,
-        :math:`r_b^2 = a_c^2 + (B_0^2 - A_0^2)/\lambda` (SPEC §5). [MPa]
+        :math:`r_b^2 = a_c^2 + (B_0^2 - A_0^2)/\lambda` (docs/model.md §5). [MPa]
 
     Notes
     -----
@@ -486,7 +486,7 @@ def homogeneous_growth_residual(
     -----
     Eq 23 is the exact integral of Eq 22b with :math:`\alpha_r = \gamma_\theta R_0/r`,
     i.e. with :math:`\gamma_\theta^2 R_0^2/r^2` as the second term; the printed
-    Eq 22b has :math:`\gamma_r^2` there (a typo, SPEC §6, verified in
+    Eq 22b has :math:`\gamma_r^2` there (a typo, docs/model.md §6, verified in
     ``tests/verification/test_paper_typos.py``).
     """
     a = _positive("a", a)

@@ -7,7 +7,7 @@ Nodes are Chebyshev-Gauss-Lobatto points in a mapped coordinate
 mapped linearly onto :math:`\xi\in[-1, 1]`. With :math:`\varepsilon = A_0` this
 is a grid uniform-Chebyshev in :math:`\ln R_0`; a small :math:`\varepsilon`
 clusters nodes at the wound edge, where growth concentrates as the wound
-closes (VALIDATION.md). Every integral the model needs is a cumulative
+closes (docs/model.md §16). Every integral the model needs is a cumulative
 integral from the wound edge, done by the exact integral of the interpolating
 polynomial (spectral accuracy for the analytic fields of the model).
 """

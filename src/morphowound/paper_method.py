@@ -11,7 +11,7 @@ level solve the boundary value problem of Eqs 29a, 29b and 30a for
 **This solver is slow and only first order in ``dt``.** It exists to verify
 the production solver and as the benchmark baseline, not for production runs.
 
-Equations (SPEC §3), with :math:`g = \gamma_r\gamma_\theta\gamma_z`:
+Equations (docs/model.md §3), with :math:`g = \gamma_r\gamma_\theta\gamma_z`:
 
 .. math::
 
@@ -22,7 +22,7 @@ Equations (SPEC §3), with :math:`g = \gamma_r\gamma_\theta\gamma_z`:
 
 with :math:`r(A_0) = a`, :math:`T_{rr}(A_0) = f a \mathcal H(t)` (Eqs 27-28),
 :math:`T_{rr}(B_0) = T_{res}`, :math:`I(A_0) = 0` and
-:math:`I(B_0) = \lambda N_z/(2\pi)` (Eq 30b as corrected in SPEC §13;
+:math:`I(B_0) = \lambda N_z/(2\pi)` (Eq 30b as corrected, docs/model.md §13;
 ``paper_eq30b=True`` uses the printed :math:`N_z/(2\pi)`).
 
 Order of operations in one step :math:`t^n \to t^{n+1} = t^n + dt`:
@@ -50,7 +50,7 @@ Accuracy at the defaults (k = 0.2, m = n = 0.1), a(25) [mm]: 1.51052 / 1.51020 /
 1.50781 / 1.51020 / 1.51052 for dx = 0.2 / 0.1 / 0.05 (the spline representation
 of the growth between nodes, ~3e-4 mm at dx = 0.1); ``bvp_tol = 1e-10`` changes
 it by < 1e-8. At the intact start the state S1 is not in axial equilibrium when
-``axial = "spring"`` (SPEC §13); the first step relaxes it with the drag.
+``axial = "spring"`` (docs/model.md §13); the first step relaxes it with the drag.
 """
 
 from __future__ import annotations
@@ -177,7 +177,7 @@ def switch(t: float, t_c: float, t_m: float) -> float:
 
 
 def _axial_load(model: _Model, lam: float) -> float:
-    """Applied axial load N_z [N] for the option ``axial`` (Eq 29j, SPEC §8)."""
+    """Applied axial load N_z [N] for the option ``axial`` (Eq 29j, docs/model.md §8)."""
     if model.axial == "spring":
         return model.eta * (1.0 - lam)
     if model.axial == "spring_intact":
@@ -396,7 +396,7 @@ def simulate_paper(
         Output times [day], multiples of ``dt`` in [0, until]; default every step.
     paper_eq30b : bool
         Use the printed Eq 30b, I(B0) = N_z/(2 pi), instead of the corrected
-        I(B0) = lambda N_z/(2 pi) (SPEC §13).
+        I(B0) = lambda N_z/(2 pi) (docs/model.md §13).
     bvp_tol : float
         ``tol`` and ``bc_tol`` of :func:`scipy.integrate.solve_bvp` [-].
 

@@ -2,7 +2,7 @@ r"""Protocols: what happens when during a run (the experiments of Secs 3.5-3.6).
 
 The healing itself is fixed by the parameters: contraction f*a*H(t; t_c, t_m) at
 the wound edge (Eqs 27-28), growth from the option ``growth_onset`` on (Eq 29e-g),
-the axial condition of the option ``axial`` (Eq 29j, SPEC §8). A
+the axial condition of the option ``axial`` (Eq 29j, docs/model.md §8). A
 :class:`Protocol` adds the experiments, each a step:
 
 * :class:`AxialCondition` - a window [start, end) [day] with another axial condition,
@@ -105,7 +105,7 @@ class Step:
 
 @dataclass(frozen=True)
 class AxialCondition(Step):
-    """Another axial condition on [start, end) [day] (SPEC §8).
+    """Another axial condition on [start, end) [day] (docs/model.md §8).
 
     ``kind``: ``load`` (N_z = ``value`` [N], pressure therapy: +10 N negative-pressure
     therapy, -10 N a pressure bandage), ``free`` (N_z = 0), ``spring``
@@ -145,7 +145,7 @@ class AxialCondition(Step):
 
 @dataclass(frozen=True)
 class Halt(Step):
-    """Remodelling from ``time`` [day] on (Sec 3.5, Eq 31; SPEC §9).
+    """Remodelling from ``time`` [day] on (Sec 3.5, Eq 31; docs/model.md §9).
 
     ``mode``: ``paper`` (the whole deformation fixed, stress from Eq 33) or
     ``equilibrium`` (edges and lambda fixed, interior in radial balance, edge tractions
@@ -175,7 +175,7 @@ class Halt(Step):
 
 @dataclass(frozen=True)
 class Cut(Step):
-    """Rewounding (Sec 3.6.1; SPEC §11): at ``time`` [day] cut a wound of current
+    """Rewounding (Sec 3.6.1; docs/model.md §11): at ``time`` [day] cut a wound of current
     radius ``radius`` [mm].
 
     Material with current radius below ``radius`` is removed (if a >= radius the cut
@@ -363,7 +363,7 @@ class Protocol:
 
 @dataclass(frozen=True)
 class Segment:
-    """An interval [t0, t1] [day] of constant boundary kinds (SPEC §3, §9, §11).
+    """An interval [t0, t1] [day] of constant boundary kinds (docs/model.md §3, §9, §11).
 
     ``inner``: ``traction`` (f a H(t), H = h0 + h1 t inside the segment) or ``fixed``;
     ``outer``: ``traction`` (T_res) or ``fixed``; ``axial``: one of the axial kinds

@@ -253,7 +253,7 @@ def remodelling_time_sensitivity(params: Parameters | None = None, *,
                              executor=executor, progress=bar)
         parts.append(part.drop_vars("status").assign_coords(mode=mode))
     ds = xr.concat(parts, dim="mode", combine_attrs="drop_conflicts")
-    ds["mode"].attrs.update(long_name="remodelling mode (SPEC §9)", units="1")
+    ds["mode"].attrs.update(long_name="remodelling mode (docs/model.md §9)", units="1")
     ds.attrs.update(_attrs(p, 14, "remodelling time under changes from the halt on",
                            halt_day=halt, steady_state_threshold_per_day=p.steady_state_threshold,
                            until_day=until))

@@ -3,7 +3,7 @@
 Every Table 1 parameter of Bowden et al. (2016) is a field named by its paper
 symbol; each also has a descriptive name (``shear_modulus`` for ``mu``), a unit,
 a valid range that is enforced and the physical range that the paper quotes.
-The model options of SPEC §11 are validated choices on the same object.
+The model options of docs/model.md §11 are validated choices on the same object.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ class ParameterInfo:
 
 @dataclass(frozen=True)
 class OptionInfo:
-    """Metadata of one model option (SPEC §11)."""
+    """Metadata of one model option (docs/model.md §11)."""
 
     name: str
     default: Any
