@@ -23,7 +23,7 @@ def _load(name: str):  # type: ignore[no-untyped-def]
 def test_healing_run_example(tmp_path):
     result = _load("healing_run").main(str(tmp_path), until=25.0)
     assert (tmp_path / "healing.nc").exists() and (tmp_path / "healing.png").exists()
-    assert 1.508 <= result.wound_radius[-1] <= 1.520  # VALIDATION.md band
+    assert 1.508 <= result.wound_radius[-1] <= 1.520  # docs/model.md §16 band
 
 
 def test_custom_laws_example():

@@ -14,9 +14,9 @@ import pytest
 from morphowound import ParameterError
 from morphowound.grid import Grid
 
-# Stress-free annulus of the default parameters (VALIDATION.md): the model's own domain [mm].
+# Stress-free annulus of the default parameters (docs/model.md §17): the model's own domain [mm].
 A0_MODEL, B0_MODEL = 3.8763779791997917, 19.38188989599896
-CLUSTER = 1e-3  # mm: the edge clustering suggested by VALIDATION.md
+CLUSTER = 1e-3  # mm: the edge clustering suggested by docs/model.md §17
 
 CASES = {
     "R^2": (lambda R: R**2, lambda R, a: (R**3 - a**3) / 3),
@@ -81,7 +81,7 @@ def test_cumulative_on_leading_axes(rng) -> None:
     np.testing.assert_allclose(out[1, 2], grid.cumulative(values[1, 2]), rtol=1e-15, atol=0)
 
 
-# -- convergence near an edge singularity (VALIDATION.md, "Spatial resolution") ---------
+# -- convergence near an edge singularity (docs/model.md §17, "Spatial resolution") ---------
 
 
 def _bernstein_rate(grid: Grid, pole_R0: float) -> float:
@@ -110,7 +110,7 @@ def _edge_errors(cluster, ns, delta: float = 0.01) -> np.ndarray:
 
 def test_clustering_restores_exponential_convergence_near_edge_pole() -> None:
     # Integrand 1/(R - A0 + delta), delta = 0.01 mm: a pole just outside the wound edge, the
-    # shape the growth fields take when the wound is nearly closed (VALIDATION.md).
+    # shape the growth fields take when the wound is nearly closed (docs/model.md §17).
     delta = 0.01
     ns = np.array([8, 16, 24, 32])
     clustered = _edge_errors(CLUSTER, ns, delta)

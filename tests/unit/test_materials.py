@@ -87,7 +87,7 @@ def test_neo_hookean_closed_form(rng) -> None:
     ar, at, az = _incompressible(rng)
     law = NeoHookean(MU)
     d_t, d_z = law.stress_differences(ar, at, az)
-    # SPEC §2: T_thth - T_rr = mu (alpha_th^2 - alpha_r^2),
+    # docs/model.md §2: T_thth - T_rr = mu (alpha_th^2 - alpha_r^2),
     #          T_zz - T_rr = mu (alpha_z^2 - alpha_r^2).
     np.testing.assert_allclose(d_t, MU * (at**2 - ar**2), rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(d_z, MU * (az**2 - ar**2), rtol=1e-14, atol=1e-15)

@@ -1,10 +1,10 @@
 """The paper's claims for Figs 9-16, asserted on the datasets the figures are drawn from.
 
-Each test names the claim (paper section or SPEC §12) and why its tolerance is what it
-is. Numbers from VALIDATION.md come from an independent reference computation (spectral
+Each test names the claim (paper section or docs/model.md §12) and why its tolerance is what it
+is. Numbers from docs/model.md §14 come from an independent reference computation (spectral
 collocation at rtol 1e-11 and a port of the paper's own method, agreeing to 2e-4 mm);
 our runs meet the reference to 1e-6 mm (docs/numerics.md), so a tolerance of 1e-3 on
-them leaves room only for the digits VALIDATION.md quotes.
+them leaves room only for the digits docs/model.md §14 quotes.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def test_figures_9_to_12_use_equal_rates_and_13_to_16_the_radial_bias(fig9):
 
 def test_fig9_recoil_to_110_percent_within_about_a_day_then_a_plateau(fig9):
     """Sec 3.2: the wound retracts to about 110 % of its size over about two days and
-    rests until t_c; VALIDATION.md: 4.0 -> about 4.40 mm at a rate of about 3 per day."""
+    rests until t_c; docs/model.md §14: 4.0 -> about 4.40 mm at a rate of about 3 per day."""
     a = fig9.wound_radius
     assert a.sel(time=0.0) == 4.0
     # "about 110 %": within 1 % of 4.4 mm by day 1 and at day 2
@@ -79,7 +79,7 @@ def test_fig10_axial_stress_at_the_edge_is_compressive_at_day_14_and_slightly_te
 
 def test_fig11_directions_and_the_size_of_each_effect():
     """Sec 3.3: a(25) falls as k, m, f rise; n has a negligible effect; it rises with mu (the
-    text's reading; the caption says the opposite). VALIDATION.md's reference: base
+    text's reading; the caption says the opposite). docs/model.md §14's reference: base
     1.32877 mm and these directions."""
     ds = an.wound_radius_sensitivity()
     base = float(ds.wound_radius_base)
@@ -95,7 +95,7 @@ def test_fig11_directions_and_the_size_of_each_effect():
 
 def test_fig12_equal_rates_lose_tissue_and_a_radial_bias_gains_it():
     """Sec 3.4: net volume change at day 25 is negative at equal rates; raising k or
-    lowering m by 50 % gives a gain (VALIDATION.md: negative for k = m = n)."""
+    lowering m by 50 % gives a gain (docs/model.md §14: negative for k = m = n)."""
     ds = an.volume_change_sensitivity()
     assert ds.net_volume_change_base < 0
     assert ds.net_volume_change.sel(parameter="k", fraction=0.5) > 0
@@ -125,7 +125,7 @@ def test_fig13_stress_relaxes_to_the_resting_state_and_growth_is_steady_by_day_1
 
 def test_fig13_edge_stresses_just_after_the_halt_match_the_papers_difference(fig13):
     """The paper quotes T_rr = 0.2451 and T_tt = -0.2621 MPa at the edge on day 25. Our Eq 33
-    stresses just after the halt are 0.2251 / -0.2420 (VALIDATION.md: about 0.226 and
+    stresses just after the halt are 0.2251 / -0.2420 (docs/model.md §15: about 0.226 and
     -0.243); the difference |T_tt| - T_rr is the paper's 0.0170 to 2e-4 (its 4 digits)."""
     rr, tt = fig13.attrs["edge_T_rr_after_halt_MPa"], fig13.attrs["edge_T_tt_after_halt_MPa"]
     assert abs(rr - 0.226) < 2e-3 and abs(tt + 0.243) < 2e-3
@@ -139,7 +139,7 @@ def fig14():
 
 def test_fig14_remodelling_times_lie_in_120_to_150_days_in_the_papers_mode(fig14):
     """Sec 3.5: 120-150 days across +-10 % variations with the threshold read per 0.05-day
-    step (2e-4 per day; VALIDATION.md: about 135 days at the defaults)."""
+    step (2e-4 per day; docs/model.md §14: about 135 days at the defaults)."""
     paper = fig14.sel(mode="paper")
     assert abs(float(paper.steady_state_time_base) - 135.0) < 1.0
     times = paper.steady_state_time.values
@@ -168,7 +168,7 @@ def test_fig14_the_change_acts_from_the_halt_only(fig14):
 
 def test_fig15_cases_heal_alike_and_case_b_recoils_far_more():
     """Sec 3.6.1: similar healing curves; the recoil after the second cut is much larger for
-    low growth and high contraction (b). VALIDATION.md: a(25) = 0.9500 (a), 1.0821 (b)."""
+    low growth and high contraction (b). docs/model.md §14: a(25) = 0.9500 (a), 1.0821 (b)."""
     ds = an.rewounding()
     before = ds.radius_before_cut.values
     assert abs(before[0] - 0.9500) < 1e-3 and abs(before[1] - 1.0821) < 1e-3
@@ -177,7 +177,7 @@ def test_fig15_cases_heal_alike_and_case_b_recoils_far_more():
 
 
 def test_fig16_pressure_therapy():
-    """Sec 3.6.2: +10 N adds about 3x the control's tissue during treatment (VALIDATION.md:
+    """Sec 3.6.2: +10 N adds about 3x the control's tissue during treatment (docs/model.md §14:
     2.6x from the equations); -10 N removes tissue; a(t) is nearly unchanged (< 0.3 %);
     thickness follows the volume."""
     ds = an.pressure_therapy()
@@ -193,7 +193,7 @@ def test_fig16_pressure_therapy():
 @pytest.mark.slow
 def test_fig10_day25_axial_edge_stress_agrees_with_the_papers_own_method():
     """The tensile day-25 T_zz is not an artefact of our discretisation: the port of the
-    paper's method (solve_bvp + forward Euler, dt = 0.05 day, first order: VALIDATION.md
+    paper's method (solve_bvp + forward Euler, dt = 0.05 day, first order: docs/model.md §14
     finds it 2e-4 mm off in a(25)) gives it too, to 1e-4 MPa."""
     from morphowound.paper_method import simulate_paper
 

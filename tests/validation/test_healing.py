@@ -1,4 +1,4 @@
-"""The paper's healing results (VALIDATION.md: what the equations reproduce)."""
+"""The paper's healing results (docs/model.md §14: what the equations reproduce)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def test_fig9_three_phases(fig9):
     t, a = fig9.times, fig9.wound_radius
     at = dict(zip(np.round(t, 2), a, strict=True))
     assert at[0.0] == 4.0
-    # recoil to about 4.4 mm within about a day (VALIDATION.md, relaxation ~3 per day)
+    # recoil to about 4.4 mm within about a day (docs/model.md §14, relaxation ~3 per day)
     assert 4.35 < at[1.0] < 4.45 and 4.37 < at[2.0] < 4.45
     # plateau until contraction starts at day 2
     assert abs(at[2.0] - at[1.5]) < 0.02
@@ -28,7 +28,7 @@ def test_fig9_three_phases(fig9):
 
 
 def test_day25_wound_radius_in_the_validated_band(fig9):
-    # VALIDATION.md: every reading of the model gives a(25) in 1.508-1.520 mm (k=0.2, m=n=0.1)
+    # docs/model.md §16: every reading of the model gives a(25) in 1.508-1.520 mm (k=0.2, m=n=0.1)
     assert 1.508 <= fig9.wound_radius[-1] <= 1.520
 
 

@@ -1,4 +1,4 @@
-"""A prescribed axial-load window is a protocol step (Sec 3.6.2, Fig 16; VALIDATION.md)."""
+"""A prescribed axial-load window is a protocol step (Sec 3.6.2, Fig 16; docs/model.md §14)."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def test_positive_load_adds_tissue_negative_load_removes_it(runs):
         return r.net_volume_change[1] - r.net_volume_change[0]
 
     ratio = added(runs[10.0]) / added(runs[0.0])
-    # VALIDATION.md: +10 N adds about 2.6x the control's volume during treatment (paper: "3x")
+    # docs/model.md §14: +10 N adds about 2.6x the control's volume during treatment (paper: "3x")
     assert 2.4 < ratio < 2.9
     assert added(runs[-10.0]) < 0
 
@@ -38,5 +38,5 @@ def test_positive_load_adds_tissue_negative_load_removes_it(runs):
 def test_wound_radius_barely_moves(runs):
     a0 = runs[0.0].wound_radius[-1]
     for load in (10.0, -10.0):
-        # VALIDATION.md: under 0.3 %
+        # docs/model.md §14: under 0.3 %
         assert abs(runs[load].wound_radius[-1] / a0 - 1) < 3e-3

@@ -1,12 +1,12 @@
-"""The reference state at the default parameters against VALIDATION.md ("Reproduced").
+"""The reference state at the default parameters against docs/model.md §14 ("Reproduced").
 
-VALIDATION.md quotes an independent reference computation: B0 = 19.38189 mm,
+docs/model.md §14 quotes an independent reference computation: B0 = 19.38189 mm,
 lambda_2 = 0.936367, lambda_1 = 0.939144, T_res = 0.0365615 MPa (A = 4, a_R = 4.4, B = 20 mm,
 mu = 0.2 MPa). Each value is checked to the digits quoted: the tolerance is half a unit in
 the last quoted digit, i.e. exactly "rounds to the quoted value".
 
 The paper itself quotes T_res = 0.0376 MPa (Sec 3.5.1), which Eqs 16-20 do not give
-(SPEC §4, §11); that discrepancy is documented, not tested as a target here.
+(docs/model.md §4, §11); that discrepancy is documented, not tested as a target here.
 """
 
 from __future__ import annotations
@@ -39,12 +39,12 @@ def test_intact_axial_stretch(ref) -> None:
 def test_residual_tension(ref) -> None:
     # "0.0365615": 7 decimals -> 5e-8 MPa.
     assert ref.T_res == pytest.approx(0.0365615, abs=5e-8)
-    # SPEC §4 / §11 quote the same value with fewer digits: 0.03656 MPa (half unit 5e-6) ...
+    # docs/model.md §4 / §11 give it with fewer digits: 0.03656 MPa (half unit 5e-6) ...
     assert ref.T_res == pytest.approx(0.03656, abs=5e-6)
 
 
 def test_spec_check_values(ref) -> None:
-    # SPEC §4 "check value": B0 ~ 19.382, lambda_2 ~ 0.9364, T_res ~ 0.0366 (half a unit in
+    # docs/model.md §4 "check value": B0 ~ 19.382, lambda_2 ~ 0.9364, T_res ~ 0.0366 (half a unit in
     # the last quoted digit each).
     assert pytest.approx(19.382, abs=5e-4) == ref.B0
     assert ref.lambda_2 == pytest.approx(0.9364, abs=5e-5)
@@ -58,6 +58,6 @@ def test_equal_rates_set_has_the_same_reference_state(ref) -> None:
 
 
 def test_paper_value_is_not_what_the_equations_give(ref) -> None:
-    # Documents the open point of SPEC §11 / VALIDATION.md: the paper's 0.0376 MPa is ~2.8 %
+    # Documents the open point of docs/model.md §11 and §15: the paper's 0.0376 MPa is ~2.8 %
     # above what Eqs 16-20 give; guards against tuning the model towards it.
     assert abs(ref.T_res - 0.0376) > 1e-3

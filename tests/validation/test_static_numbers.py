@@ -1,6 +1,6 @@
-"""The static numbers of VALIDATION.md and of the paper's Sec 2 (Figs 3-8).
+"""The static numbers of docs/model.md §14 and of the paper's Sec 2 (Figs 3-8).
 
-Every tolerance is half a unit in the last digit that VALIDATION.md (or the
+Every tolerance is half a unit in the last digit that docs/model.md §14 (or the
 paper) quotes, unless a comment says otherwise.
 """
 
@@ -27,9 +27,9 @@ def fig3():
 
 
 def test_fig3_reference_value_at_B_20(fig3):
-    # VALIDATION.md: T_res = 0.0365615 MPa (7 digits quoted -> 5e-8)
+    # docs/model.md §14: T_res = 0.0365615 MPa (7 digits quoted -> 5e-8)
     assert float(fig3.T_res.sel(mu=0.2, B=20.0)) == pytest.approx(0.0365615, abs=5e-8)
-    # VALIDATION.md: B0 = 19.38189 mm, lambda_2 = 0.936367
+    # docs/model.md §14: B0 = 19.38189 mm, lambda_2 = 0.936367
     assert float(fig3.B0.sel(mu=0.2, B=20.0)) == pytest.approx(19.38189, abs=5e-6)
     assert float(fig3.lambda_2.sel(mu=0.2, B=20.0)) == pytest.approx(0.936367, abs=5e-7)
 
@@ -43,7 +43,7 @@ def test_fig3_residual_stress_saturates_with_domain_size(fig3):
     # "saturates": from 60 to 100 mm it moves by under 0.5 %; B = 20 is within 6 % of B = 100
     assert (t[-1] - t[-2]) / t[-1] < 5e-3
     assert (t[-1] - t[1]) / t[-1] < 0.06
-    # the paper's 0.0376 MPa is not reached at B = 20 (VALIDATION.md, not reproduced)
+    # the paper's 0.0376 MPa is not reached at B = 20 (docs/model.md §15, not reproduced)
     assert t[1] < 0.0370
 
 
@@ -60,7 +60,7 @@ def test_fig4_residual_stress_is_linear_in_modulus():
     ratio = ds.T_res_per_mu.values
     # exact for neo-Hookean (Eqs 19-20 homogeneous in mu); 1e-12 covers the 1e-15 root solves
     np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)
-    assert ratio[0] == pytest.approx(0.0365615 / 0.2, rel=2e-6)  # from VALIDATION's 7 digits
+    assert ratio[0] == pytest.approx(0.0365615 / 0.2, rel=2e-6)  # from docs/model.md §14's 7 digits
     # the band 0.005-0.1 MPa implies mu in [0.0274, 0.547] MPa (the paper reads 0.02-0.52)
     assert float(ds.mu_lower) == pytest.approx(0.005 / ratio[0], rel=1e-10)
     assert float(ds.mu_upper) == pytest.approx(0.1 / ratio[0], rel=1e-10)
@@ -77,14 +77,14 @@ def fig5():
 
 
 def test_fig5_contraction_alone_edge_stress(fig5):
-    # VALIDATION.md: "about 0.598 MPa at mu = 0.2, N_z = 0"
+    # docs/model.md §14: "about 0.598 MPa at mu = 0.2, N_z = 0"
     assert float(fig5.inner_stress.sel(mu=0.2, N_z=0.0, method="nearest")) == pytest.approx(
         0.598, abs=5e-4
     )
 
 
 def test_fig5_edge_stress_exceeds_half_an_mpa_above_mu_017(fig5):
-    """VALIDATION.md: above 0.5 MPa for mu > 0.17 (N_z = 0; 2 digits quoted)."""
+    """docs/model.md §14: above 0.5 MPa for mu > 0.17 (N_z = 0; 2 digits quoted)."""
     tear = float(fig5.mu_at_tear_stress.sel(N_z=0.0))
     assert 0.165 < tear <= 0.17
     inner = fig5.inner_stress.sel(N_z=0.0)
@@ -127,7 +127,7 @@ def test_fig7_curves_cross_at_one_one(fig7):
 
 
 def test_fig7_values_at_gamma_r_1p6(fig7):
-    # VALIDATION.md: gamma_theta ~ 0.929 on b = B0 and ~ 1.062 on a = A0 (3 decimals)
+    # docs/model.md §14: gamma_theta ~ 0.929 on b = B0 and ~ 1.062 on a = A0 (3 decimals)
     at = fig7.sel(gamma_r=1.6)
     assert float(at.gamma_theta_outer) == pytest.approx(0.929, abs=5e-4)
     assert float(at.gamma_theta_inner) == pytest.approx(1.062, abs=5e-4)

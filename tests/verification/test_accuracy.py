@@ -1,7 +1,7 @@
 """The accuracy promise of the defaults: a(t) within 1e-6 mm at every output time.
 
 Checked against a converged reference (64 nodes, epsilon = 1e-3 mm, rtol 1e-11) on the
-default set, the equal-rates set and the strongly closing case of VALIDATION.md
+default set, the equal-rates set and the strongly closing case of docs/model.md §14
 (k = 0.8, f = 0.3), at the default outputs (every 0.25 day), the recoil included: the
 error of the dense output there was what broke the promise before the error norm was
 taken over the components that evolve (docs/numerics.md, "Error control").

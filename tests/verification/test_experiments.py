@@ -1,4 +1,4 @@
-"""Remodelling, rewounding and load windows (Secs 3.5-3.6; SPEC §9-§11).
+"""Remodelling, rewounding and load windows (Secs 3.5-3.6; docs/model.md §9-§11).
 
 Each check is against something independent of the solver: the closed-form steady
 state of Eqs 36-37, the volume of the annulus a cut removes, the conservation laws
@@ -44,7 +44,7 @@ def test_remodelling_converges_to_the_closed_form_steady_state(remodelled):
     r, lam = res.r[i], res.axial_stretch[i]
     gr, gt, gz = cf.remodelled_growth(grid.R0, r, _derivative(grid, r), lam, res.reference.T_res,
                                       res.params.mu)
-    # VALIDATION.md: the reference computation met the closed form to 1e-7 at day 400; the
+    # docs/model.md §14: the reference computation met the closed form to 1e-7 at day 400; the
     # residual rates then are ~1e-7 of those at the halt. Chebyshev differentiation of r
     # adds ~1e-9.
     np.testing.assert_allclose(res.gamma_r[i], gr, rtol=1e-6)
@@ -93,7 +93,7 @@ def test_steady_state_time_is_where_the_growth_rates_cross_the_threshold(remodel
     """The event time brackets the crossing of max |d gamma/dt| seen in the outputs."""
     mode, res = remodelled
     t_ss = res.steady_state_time
-    # VALIDATION.md: about 135 days at the defaults with the 2e-4 per day reading (paper mode)
+    # docs/model.md §14: about 135 days at the defaults with the 2e-4 per day reading (paper mode)
     if mode == "paper":
         assert 125.0 < t_ss < 145.0
     else:

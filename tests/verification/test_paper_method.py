@@ -16,7 +16,7 @@ from morphowound.errors import ParameterError
 from morphowound.paper_method import PaperSolution, simulate_paper, switch
 
 BVP_TOL = 1e-8
-DRAG_RATE = 3.0  # recoil relaxation rate [day^-1] (VALIDATION.md; fitted ~3.05 below)
+DRAG_RATE = 3.0  # recoil relaxation rate [day^-1] (docs/model.md §14; fitted ~3.05 below)
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def test_intact_start_is_the_intact_skin(default_run: PaperSolution) -> None:
 
 
 def test_recoil_relaxes_to_the_reference_state() -> None:
-    """f = 0, no growth, N_z = 0: the recoil ends at S2 (a_R, lambda_2, b_R) of SPEC §4.
+    """f = 0, no growth, N_z = 0: the recoil ends at S2 (a_R, lambda_2, b_R) of docs/model.md §4.
 
     The drag relaxes the state at rate ~3/day; backward Euler damps by (1 + 3 dt)
     per step, slightly slower than exp(-3 dt). From the initial offset
@@ -110,7 +110,7 @@ def test_first_order_in_dt() -> None:
 
 
 def test_default_wound_radius_at_day_25() -> None:
-    """k = 0.2, m = n = 0.1: a(25) in 1.508-1.520 mm (VALIDATION.md)."""
+    """k = 0.2, m = n = 0.1: a(25) in 1.508-1.520 mm (docs/model.md §16)."""
     sol = simulate_paper(mw.parameters(), times=[25.0])
     assert sol.t.tolist() == [25.0]
     assert 1.508 <= sol.wound_radius[-1] <= 1.520
@@ -119,7 +119,7 @@ def test_default_wound_radius_at_day_25() -> None:
 
 @pytest.mark.slow
 def test_printed_eq30b_changes_a25_slightly() -> None:
-    """SPEC §13: the printed Eq 30b moves a(25) by about 2.5e-5 mm."""
+    """docs/model.md §13: the printed Eq 30b moves a(25) by about 2.5e-5 mm."""
     p = mw.parameters()
     a = [simulate_paper(p, times=[25.0], paper_eq30b=b).wound_radius[-1] for b in (False, True)]
     assert 1e-5 < abs(a[1] - a[0]) < 5e-5

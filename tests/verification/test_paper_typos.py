@@ -1,4 +1,4 @@
-"""The typos of the paper's Sec 2.6-2.7 (SPEC §5, §6, §13), each pinned independently.
+"""The typos of the paper's Sec 2.6-2.7 (docs/model.md §5, §6, §13), each pinned independently.
 
 Each test shows both sides: the corrected formula agrees with direct numerical
 integration of the balance law, and the printed one does not.
@@ -32,7 +32,7 @@ def fig5_state():
 
 
 def test_eq21_bracket_misplaced(fig5_state):
-    """Eq 21 as printed gives about -3.6 MPa; the corrected form gives 0.598 MPa (VALIDATION.md).
+    """Eq 21 as printed gives about -3.6 MPa; corrected, 0.598 MPa (docs/model.md §14).
 
     The integration starts from each candidate edge stress; only the corrected one
     reaches T_res at the outer edge.
@@ -42,7 +42,7 @@ def test_eq21_bracket_misplaced(fig5_state):
     printed = float(
         cf.contraction_alone_inner_stress_as_printed(ref.A0, ref.B0, a_c, lam, mu, ref.T_res)
     )
-    # VALIDATION.md quotes "about 0.598" and SPEC "about -3.6": half a unit in the last digit
+    # docs/model.md §14 quotes "about 0.598" and §13 "about -3.6": half a unit in the last digit
     assert corrected == pytest.approx(0.598, abs=5e-4)
     assert printed == pytest.approx(-3.6, abs=0.05)
 

@@ -1,7 +1,7 @@
-r"""The reference state (SPEC §4, paper Eqs 16-20) checked against its defining conditions.
+r"""The reference state (docs/model.md §4, paper Eqs 16-20) checked against its defining conditions.
 
 Everything here is recomputed independently of ``morphowound``'s solver: the closed form of
-Eq 18 typed in from SPEC §4, the axial load (Eq 19) by adaptive quadrature
+Eq 18 typed in from docs/model.md §4, the axial load (Eq 19) by adaptive quadrature
 (``scipy.integrate.quad``) in the current configuration, and a brute-force solution of
 Eqs 16, 19 and 20 by ``scipy.optimize.fsolve`` in which even the radial stress comes from
 quadrature of the balance law rather than from Eq 18.
@@ -206,7 +206,7 @@ def test_mooney_rivlin_with_c2_changes_state(ref) -> None:
     assert abs(mr.T_res - ref.T_res) > 1e-4 * ref.T_res
 
 
-# -- imposed residual stress (SPEC §11 option residual_stress) ----------------------
+# -- imposed residual stress (docs/model.md §11 option residual_stress) ----------------------
 
 
 def brute_force_recoil_for_tension(A: float, B: float, mu: float, t_res: float):
@@ -239,7 +239,7 @@ def test_imposed_residual_stress() -> None:
     assert got.a_R == pytest.approx(a_R, rel=1e-9)
     assert got.lambda_2 == pytest.approx(lam, rel=1e-9)
     assert got.stretch == pytest.approx(s, rel=1e-12)
-    # Measured a_R = 4.411722 mm. VALIDATION.md says "a_R ~ 4.4115 would give 0.0376";
+    # Measured a_R = 4.411722 mm. docs/model.md §15 says "a_R ~ 4.4115 would give 0.0376";
     # that is true to the 3 digits the paper quotes: every a_R in about [4.4111, 4.4122]
     # gives a T_res that rounds to 0.0376. Assert that window and the precise value.
     assert got.a_R == pytest.approx(4.411722, abs=5e-7)  # half a unit in the 7th digit

@@ -1,6 +1,6 @@
 r"""Property tests of the reference state over the physical parameter range.
 
-Ranges (SPEC §4 and the solver's documented domain): mu in [0.006, 20] MPa (the literature
+Ranges (docs/model.md §4 and the solver's documented domain): mu in [0.006, 20] MPa (the literature
 range quoted in Table 1), a_R/A in [1.001, 1.5], B/a_R in [2, 100], A in [0.5, 10] mm.
 The boundary conditions are checked with the closed form of Eq 18 and an adaptive
 quadrature of Eq 19, both independent of the package's grid. The last tests check the

@@ -44,5 +44,5 @@ def test_paper_method_default_run_agrees_within_its_error():
     p = mw.parameters()
     fast = mw.simulate(p, times=[25.0], rtol=1e-10, atol=1e-12).wound_radius[-1]
     paper = simulate_paper(p, times=[25.0]).wound_radius[-1]
-    # VALIDATION.md: the two methods agree to ~2e-4 mm at dx = 0.1, dt = 0.05
+    # docs/model.md §14: the two methods agree to ~2e-4 mm at dx = 0.1, dt = 0.05
     assert abs(paper - fast) < 5e-4

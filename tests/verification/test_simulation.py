@@ -1,4 +1,4 @@
-"""Verification of the healing solver: identities, limits and convergence (SPEC §3, §4)."""
+"""Verification of the healing solver: identities, limits and convergence (docs/model.md §3, §4)."""
 
 from __future__ import annotations
 
@@ -83,7 +83,7 @@ def test_radial_balance_with_drag_holds_in_the_interior():
 
 
 def test_recoil_relaxes_exactly_to_the_recoiled_state():
-    """No contraction, no growth, no axial load: the cut relaxes to S2 (SPEC §4)."""
+    """No contraction, no growth, no axial load: the cut relaxes to S2 (docs/model.md §4)."""
     p = mw.parameters(f=0.0, k=0.0, m=0.0, n=0.0, axial="free")
     res = mw.simulate(p, until=20.0, times=[20.0], rtol=1e-10, atol=1e-12)
     ref = res.reference
@@ -139,7 +139,7 @@ def test_time_error_is_proportional_to_tolerance_and_default_is_within_1e_6_mm()
 
 @pytest.mark.parametrize("case", [dict(k=0.8, f=0.3), dict(k=0.1, f=0.5)])
 def test_default_resolution_holds_for_strongly_closing_wounds(case):
-    """VALIDATION.md: growth concentrates in a micrometre layer; the default grid resolves it."""
+    """Growth concentrates in a micrometre layer (docs/model.md §17); the default grid copes."""
     p = mw.parameters(**case)
     fine = mw.simulate(p, times=[25.0], nodes=96, cluster=1e-3, rtol=1e-10, atol=1e-12)
     default = mw.simulate(p, times=[25.0])
