@@ -129,24 +129,11 @@ def read_text(path: str | os.PathLike[str], where: str) -> str:
 def check_output_folder(path: str | os.PathLike[str], where: str) -> Path:
     """Refuse an output folder before any work: empty, an existing file, or a missing folder
     whose nearest existing ancestor is not a writable folder. Returns the folder (which is
-    created only when the first file is written into it)."""
-    from .errors import ParameterError
+    created only when the first file is written into it). The one check of output paths
+    is :func:`morphowound.validation.check_output_path`; this is its folder form."""
+    from .validation import check_output_path
 
-    if not str(path).strip():
-        raise ParameterError(f"{where} is empty; give a folder")
-    root = Path(path)
-    if root.exists() and not root.is_dir():
-        raise ParameterError(f"{where} {path} is a file; give a folder")
-    parent = root
-    while not parent.exists():
-        if parent.parent == parent:
-            break
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ParameterError(f"{where} {path}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ParameterError(f"{where} {path}: the folder {parent} is not writable")
-    return root
+    return check_output_path(path, where, kind="folder", parents=True)
 
 
 @contextlib.contextmanager

@@ -15,7 +15,6 @@ fails, closes or is refused never stops the others: its outcome says what happen
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -28,6 +27,7 @@ from .errors import MorphowoundError, ParameterError
 from .parameters import Parameters
 from .protocols import Protocol
 from .result import Result
+from .validation import check_threads, check_times, default_threads
 
 __all__ = ["SERIES", "Outcome", "Sample", "check_protocol", "check_run_options",
            "check_workers", "default_workers", "outcome_of", "run_chunk", "run_samples",
@@ -45,12 +45,11 @@ AVAILABLE = (*SERIES, "contraction_stress", "inner_traction", "outer_traction", 
 Progress = Callable[[int, int], None] | None
 
 
-def default_workers() -> int:
-    """Threads per process: the cores this process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
+#: Threads per process: the cores this process may use (``workers`` of a batch, when None).
+#: In the library ``workers`` is always a number of threads in this process; the worker
+#: processes of a Dask cluster are ``processes`` (:func:`morphowound.sweeps.dask_executor`,
+#: the CLI's ``--workers``).
+default_workers = default_threads
 
 
 @dataclass(frozen=True)
@@ -117,19 +116,12 @@ def _check(outputs: Sequence[str], times: Sequence[float] | Array | None, until:
         if name not in AVAILABLE:
             raise ParameterError(f"output {name!r} is not a series of a run; choose from "
                                  f"{', '.join(AVAILABLE)}")
-    from .simulation import _check_times
-
-    return _check_times(times, until)
+    return check_times(times, until)
 
 
-def check_workers(workers: Any) -> int:
-    """The number of threads: ``workers`` (an integer >= 1), or every core for None."""
-    if workers is None:
-        return default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise ParameterError(f"workers = {workers!r} must be an integer >= 1 (or None: every "
-                             "core)")
-    return int(workers)
+#: The number of threads of a batch: ``workers`` (an integer >= 1), or every core for None
+#: (:func:`morphowound.validation.check_threads`).
+check_workers = check_threads
 
 
 #: Keywords of :func:`morphowound.simulate` that a batch sets itself, per run.

@@ -49,9 +49,18 @@ import numpy as np
 
 from ._io import atomic_write, read_text
 from .errors import ParameterError
-from .parameters import OPTIONS, PARAMETERS, ParameterInfo, Parameters, resolve_name
+from .parameters import (
+    OPTIONS,
+    Parameters,
+    parameter_info,
+    parameter_label,
+    resolve_name,
+    resolve_names,
+)
+from .validation import check_integer, check_number, with_context
 
-__all__ = ["MAX_SAMPLES", "METHODS", "SAMPLED_METHODS", "Design", "read_design"]
+__all__ = ["MAX_SAMPLES", "METHODS", "SAMPLED_METHODS", "Design", "free_parameters", "read_design",
+           "resolve_ranges"]
 
 #: Every design method; ``list`` covers CSV files too.
 METHODS: tuple[str, ...] = ("list", "grid", "random", "latin_hypercube", "sobol")
@@ -65,7 +74,6 @@ SAMPLED_METHODS: tuple[str, ...] = ("random", "latin_hypercube", "sobol")
 #: in a MemoryError of terabytes).
 MAX_SAMPLES = 1_000_000
 
-_INFO: dict[str, ParameterInfo] = {p.symbol: p for p in PARAMETERS}
 _OPTION_NAMES = frozenset(o.name for o in OPTIONS)
 _TOML_KEYS = ("method", "number", "seed", "ranges")
 _FINGERPRINT_FORMAT = "morphowound.design/1"
@@ -75,33 +83,10 @@ RangesLike = Mapping[str, Sequence[float]] | Sequence[str]
 
 
 # -- helpers -------------------------------------------------------------------
-def _label(symbol: str) -> str:
-    """``mu (shear_modulus)`` for a parameter, the bare name for an option."""
-    info = _INFO.get(symbol)
-    return f"{symbol} ({info.name})" if info else symbol
-
-
-def _resolve_unique(raw_names: Sequence[Any], where: str = "") -> tuple[str, ...]:
-    """Resolve names or symbols to field names; refuse two names for one field."""
-    seen: dict[str, str] = {}
-    out = []
-    for raw in raw_names:
-        if not isinstance(raw, str):
-            raise ParameterError(f"{where}parameter names must be strings, got {raw!r}")
-        symbol = resolve_name(raw)
-        if symbol in seen:
-            first = seen[symbol]
-            both = f"{first!r} and {raw!r} both name" if first != raw else f"{raw!r} repeats"
-            raise ParameterError(f"{where}{both} {_label(symbol)}; give each parameter once")
-        seen[symbol] = raw
-        out.append(symbol)
-    return tuple(out)
-
-
 def free_parameters(free: str | Sequence[str]) -> tuple[str, ...]:
     """The paper symbols of the numeric parameters ``free`` (names or symbols): at least
     one, each once, none an option (for fits and experiment designs)."""
-    names = _resolve_unique([free] if isinstance(free, str) else list(free), "free: ")
+    names = resolve_names([free] if isinstance(free, str) else list(free), "free: ")
     if not names:
         raise ParameterError("free: name at least one parameter")
     for name in names:
@@ -110,25 +95,15 @@ def free_parameters(free: str | Sequence[str]) -> tuple[str, ...]:
     return names
 
 
-def _finite(value: Any, what: str) -> float:
-    """``value`` as a finite float; ``what`` names it in the message."""
-    if isinstance(value, bool | str) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{what} must be a finite number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ParameterError(f"{what} = {value!r} is not finite")
-    return x
+def _finite(value: Any, name: str, what: str) -> float:
+    """``value`` as a finite float (:func:`~morphowound.validation.check_number`)."""
+    return check_number(value, name, what=what)
 
 
-def _count(value: Any, what: str, minimum: int, maximum: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ParameterError(f"{what} must be an integer >= {minimum}, got {value!r}")
-    if int(value) < minimum:
-        raise ParameterError(f"{what} must be an integer >= {minimum}, got {value!r}")
-    if maximum is not None and int(value) > maximum:
-        raise ParameterError(f"{what} = {value!r} is beyond the limit of {maximum:,} "
-                             "(MAX_SAMPLES: each sample is one run of the model)")
-    return int(value)
+def _count(value: Any, what: str, minimum: int, maximum: int | None = None,
+           name: str = "n") -> int:
+    return check_integer(value, name, low=minimum, high=maximum, what=what,
+                         limit="MAX_SAMPLES: each sample is one run of the model")
 
 
 def _check_size(n: int, what: str) -> None:
@@ -141,26 +116,32 @@ def _check_size(n: int, what: str) -> None:
 def _check_in_bounds(symbol: str, value: float, what: str) -> None:
     """Refuse a value outside the parameter's valid (code-enforced) range."""
     try:
-        _INFO[symbol].check(value)
+        parameter_info(symbol).check(value)
     except ParameterError as exc:
-        raise ParameterError(f"{what}: {exc}") from None
+        raise with_context(exc, what) from None
 
 
 def _physical_range(symbol: str) -> tuple[float, float]:
-    info = _INFO[symbol]
+    info = parameter_info(symbol)
     lo, hi = info.physical_low, info.physical_high
     if lo is None or hi is None:
         given = (f"the paper gives only {info.physical_range!r}" if info.physical_range
                  else "the paper gives no physical range")
         raise ParameterError(
-            f"{_label(symbol)} has no default range ({given}); "
+            f"{parameter_label(symbol)} has no default range ({given}); "
             f"give an explicit range {{{symbol!r}: (low, high)}} [{info.unit}]"
         )
     return (float(lo), float(hi))
 
 
-def _resolve_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
-    """Check ``ranges`` ({name: (low, high)} or names) and return {symbol: (low, high)}."""
+def resolve_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
+    """Check ``ranges`` and return ``{symbol: (low, high)}`` [units of each parameter].
+
+    ``ranges`` is ``{name: (low, high)}`` (symbols or descriptive names), or a list of
+    names for their physical ranges (Table 1). Both ends must be finite, valid values of
+    the parameter and ``low < high``; options cannot be sampled from a range. The ranges
+    of sampled designs, sensitivity analyses and fit bounds are checked here.
+    """
     if isinstance(ranges, str | bytes) or not isinstance(ranges, Mapping | Sequence):
         raise ParameterError(
             "ranges must be a mapping {name: (low, high)} or a list of parameter names "
@@ -169,7 +150,7 @@ def _resolve_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
     if not ranges:
         raise ParameterError("ranges are empty: give at least one parameter to sample")
     keys = list(ranges)
-    symbols = _resolve_unique(keys, "ranges: ")
+    symbols = resolve_names(keys, "ranges: ")
     out: dict[str, tuple[float, float]] = {}
     for key, symbol in zip(keys, symbols, strict=True):
         if symbol in _OPTION_NAMES:
@@ -177,26 +158,26 @@ def _resolve_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
                 f"ranges: option {symbol} cannot be sampled from a range; give option "
                 "values in a list or CSV design"
             )
-        info = _INFO[symbol]
+        info = parameter_info(symbol)
         if isinstance(ranges, Mapping):
             pair = ranges[key]
             if isinstance(pair, str | bytes) or not isinstance(pair, Sequence) or len(pair) != 2:
                 raise ParameterError(
-                    f"range of {_label(symbol)} must be a pair (low, high) [{info.unit}], "
+                    f"range of {parameter_label(symbol)} must be a pair (low, high) [{info.unit}], "
                     f"got {pair!r}"
                 )
-            lo = _finite(pair[0], f"low end of the range of {_label(symbol)}")
-            hi = _finite(pair[1], f"high end of the range of {_label(symbol)}")
+            lo = _finite(pair[0], symbol, f"low end of the range of {parameter_label(symbol)}")
+            hi = _finite(pair[1], symbol, f"high end of the range of {parameter_label(symbol)}")
         else:
             lo, hi = _physical_range(symbol)
         if not lo < hi:
             raise ParameterError(
-                f"range of {_label(symbol)} = ({lo!r}, {hi!r}) {info.unit}: low must be "
+                f"range of {parameter_label(symbol)} = ({lo!r}, {hi!r}) {info.unit}: low must be "
                 "below high"
             )
         for end, x in (("low", lo), ("high", hi)):
             _check_in_bounds(
-                symbol, x, f"range of {_label(symbol)} = ({lo!r}, {hi!r}) {info.unit}: "
+                symbol, x, f"range of {parameter_label(symbol)} = ({lo!r}, {hi!r}) {info.unit}: "
                 f"the {end} end is not a valid value"
             )
         out[symbol] = (lo, hi)
@@ -262,7 +243,7 @@ class Design:
             raise ParameterError(
                 f"design method {self.method!r} is unknown; choose one of {', '.join(METHODS)}"
             )
-        names = _resolve_unique(list(self.names), "design columns: ")
+        names = resolve_names(list(self.names), "design columns: ")
         if not names:
             raise ParameterError("a design needs at least one parameter column")
         options = [n for n in names if n in _OPTION_NAMES]
@@ -272,7 +253,8 @@ class Design:
                 f"not of a {self.method} design"
             )
         if self.method in SAMPLED_METHODS:
-            seed: int | None = _count(self.seed, f"seed of a {self.method} design", 0)
+            seed: int | None = _count(self.seed, f"seed of a {self.method} design", 0,
+                                      name="seed")
         elif self.seed is not None:
             raise ParameterError(f"a {self.method} design has no seed, got seed={self.seed!r}")
         else:
@@ -322,7 +304,7 @@ class Design:
                             )
                         rows[i, j] = value
                     else:
-                        rows[i, j] = _finite(value, f"sample {i}: {_label(name)}")
+                        rows[i, j] = _finite(value, name, f"sample {i}: {parameter_label(name)}")
         if rows.ndim != 2 or rows.shape[1] != len(names):
             raise ParameterError(
                 f"design rows must have shape (n_samples, {len(names)}) for columns "
@@ -335,7 +317,7 @@ class Design:
             if bad.size:
                 i, j = (int(x) for x in bad[0])
                 raise ParameterError(
-                    f"sample {i}: {_label(names[j])} = {rows[i, j]!r} is not finite"
+                    f"sample {i}: {parameter_label(names[j])} = {rows[i, j]!r} is not finite"
                 )
         rows.setflags(write=False)
         return rows
@@ -370,7 +352,7 @@ class Design:
         for i, row in enumerate(rows):
             if not isinstance(row, Mapping):
                 raise ParameterError(f"sample {i} must be a mapping {{name: value}}, got {row!r}")
-            symbols = _resolve_unique(list(row), f"sample {i}: ")
+            symbols = resolve_names(list(row), f"sample {i}: ")
             values = dict(zip(symbols, row.values(), strict=True))
             if names is None:
                 names = symbols
@@ -419,7 +401,7 @@ class Design:
         if not isinstance(axes, Mapping) or not axes:
             raise ParameterError("a grid needs a non-empty mapping {name: [values]}")
         keys = list(axes)
-        names = _resolve_unique(keys, "grid: ")
+        names = resolve_names(keys, "grid: ")
         columns: list[list[float]] = []
         for key, name in zip(keys, names, strict=True):
             if name in _OPTION_NAMES:
@@ -430,18 +412,19 @@ class Design:
             values = axes[key]
             if isinstance(values, str | bytes) or not isinstance(values, Sequence) or not values:
                 raise ParameterError(
-                    f"grid: {_label(name)} needs a non-empty list of values, got {values!r}"
+                    f"grid: {parameter_label(name)} needs a non-empty list of values, got "
+                    f"{values!r}"
                 )
-            _check_size(len(values), f"grid axis {_label(name)}")
-            column = [_finite(v, f"grid: value of {_label(name)}") for v in values]
+            _check_size(len(values), f"grid axis {parameter_label(name)}")
+            column = [_finite(v, name, f"grid: value of {parameter_label(name)}") for v in values]
             for x in column:
                 _check_in_bounds(name, x, "grid")
             if len(set(column)) != len(column):
                 dup = next(x for x, c in collections.Counter(column).items() if c > 1)
-                raise ParameterError(f"grid: {_label(name)} repeats the value {dup!r}")
+                raise ParameterError(f"grid: {parameter_label(name)} repeats the value {dup!r}")
             columns.append(column)
         _check_size(math.prod(len(c) for c in columns), "grid " + " x ".join(
-            f"{len(c)} ({_label(n)})" for n, c in zip(names, columns, strict=True)))
+            f"{len(c)} ({parameter_label(n)})" for n, c in zip(names, columns, strict=True)))
         rows = np.array(list(itertools.product(*columns)), dtype=float)
         spans = {n: (min(c), max(c)) for n, c in zip(names, columns, strict=True)}
         return cls(names, rows, "grid", None, spans)
@@ -548,8 +531,8 @@ class Design:
     ) -> tuple[int, int, dict[str, tuple[float, float]]]:
         return (
             _count(n, f"number of samples of a {method} design", 1, MAX_SAMPLES),
-            _count(seed, f"seed of a {method} design", 0),
-            _resolve_ranges(ranges),
+            _count(seed, f"seed of a {method} design", 0, name="seed"),
+            resolve_ranges(ranges),
         )
 
     # -- use -----------------------------------------------------------------------
@@ -661,7 +644,7 @@ def _object_or_float(names: tuple[str, ...], table: list[list[Any]]) -> Any:
         return table
     for i, row in enumerate(table):
         for name, value in zip(names, row, strict=True):
-            _finite(value, f"sample {i}: {_label(name)}")
+            _finite(value, name, f"sample {i}: {parameter_label(name)}")
     return np.array(table, dtype=float)
 
 
@@ -759,7 +742,7 @@ def _csv_header(where: str, line: int, header: list[str]) -> tuple[str, ...]:
             k = seen[symbol]
             raise ParameterError(
                 f"{at}: column {raw!r} repeats column {k} ({header[k - 1]!r}): both name "
-                f"{_label(symbol)}"
+                f"{parameter_label(symbol)}"
             )
         seen[symbol] = j
         names.append(symbol)

@@ -3,9 +3,13 @@
 Bad input is an exception raised early (``ParameterError``); a numerical failure
 during a run is data in the result and becomes ``SolverError`` only when the
 caller asks for it (``simulate(..., throw=True)``, the default).
+
+The checks that raise ``ParameterError`` live in :mod:`morphowound.validation`.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 __all__ = ["MorphowoundError", "ParameterError", "SolverError"]
 
@@ -17,8 +21,28 @@ class MorphowoundError(Exception):
 class ParameterError(MorphowoundError, ValueError):
     """A parameter or option is unknown, non-finite or outside its valid range.
 
-    The message names the parameter, the value given and the valid range.
+    The message names the parameter, the value given and the valid range; the same
+    three are fields, for programs (the explorer puts a message beside the control
+    that ``name`` names):
+
+    Attributes
+    ----------
+    name : str or None
+        What was wrong: a parameter's symbol (``mu``), an option (``axial``), a keyword
+        of a function (``until``, ``workers``), or a step's field (``Cut.radius``).
+        ``None`` when the raiser did not say (``ParameterError("message")`` still works).
+    value : object
+        The value given (``None`` when not set).
+    valid : str or None
+        The valid range or choices, as text (``(0, inf) MPa``, ``an integer >= 1``).
     """
+
+    def __init__(self, *args: Any, name: str | None = None, value: Any = None,
+                 valid: str | None = None) -> None:
+        super().__init__(*args)
+        self.name = name
+        self.value = value
+        self.valid = valid
 
 
 class SolverError(MorphowoundError, RuntimeError):

@@ -36,8 +36,9 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 import numpy as np
 import numpy.typing as npt
 
-from . import _io
+from ._io import atomic_write, read_text
 from .errors import ParameterError
+from .validation import check_number
 
 if TYPE_CHECKING:
     from .parameters import Parameters
@@ -70,20 +71,12 @@ def contraction_switch(t: float, t_c: float, t_m: float) -> float:
     return (t - t_c) / (t_m - t_c)
 
 
-def _finite(name: str, value: Any, low: float, *, open_low: bool = False,
+def _finite(field: str, value: Any, low: float, unit: str, *, open_low: bool = False,
             infinite_ok: bool = False) -> float:
-    if isinstance(value, (bool, str, bytes)):  # float() would take True and "10"
-        raise ParameterError(f"{name} = {value!r} must be a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {value!r} must be a number") from None
-    if math.isnan(v) or (math.isinf(v) and not (infinite_ok and v > 0)):
-        raise ParameterError(f"{name} = {value!r} must be a finite number")
-    if v < low or (open_low and v == low):
-        op = ">" if open_low else ">="
-        raise ParameterError(f"{name} = {value!r} must be {op} {low:g}")
-    return v
+    """A step's number (``field`` such as ``Cut.radius``: ``err.name``), checked by
+    :func:`~morphowound.validation.check_number`."""
+    return check_number(value, field, low=low, low_open=open_low, unit=unit,
+                        what=field.replace(".", " "), infinite_ok=infinite_ok)
 
 
 class Step:
@@ -124,18 +117,21 @@ class AxialCondition(Step):
         if self.kind not in AXIAL_KINDS:
             raise ParameterError(
                 f"AxialCondition kind = {self.kind!r} is not valid; choose one of "
-                f"{', '.join(AXIAL_KINDS)}")
-        object.__setattr__(self, "value", _finite("AxialCondition value [N]", self.value,
-                                                  -math.inf))
-        start = _finite("AxialCondition start [day]", self.start, 0.0)
-        end = _finite("AxialCondition end [day]", self.end, 0.0, infinite_ok=True)
+                f"{', '.join(AXIAL_KINDS)}", name="AxialCondition.kind", value=self.kind,
+                valid=", ".join(AXIAL_KINDS))
+        object.__setattr__(self, "value", _finite("AxialCondition.value", self.value,
+                                                  -math.inf, "N"))
+        start = _finite("AxialCondition.start", self.start, 0.0, "day")
+        end = _finite("AxialCondition.end", self.end, 0.0, "day", infinite_ok=True)
         if not end > start:
             raise ParameterError(
-                f"AxialCondition window [{start:g}, {end:g}) day is empty: end must exceed start")
+                f"AxialCondition window [{start:g}, {end:g}) day is empty: end must exceed start",
+                name="AxialCondition.end", value=end, valid=f"> start = {start:g} day")
         if self.kind != "load" and self.value != 0.0:
             raise ParameterError(
                 f"AxialCondition value = {self.value:g} N acts only with kind 'load', "
-                f"not {self.kind!r}")
+                f"not {self.kind!r}", name="AxialCondition.value", value=self.value,
+                valid="0 unless kind = 'load'")
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "end", end)
 
@@ -160,7 +156,7 @@ class Halt(Step):
     stop_at_steady_state: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "time", _finite("Halt time [day]", self.time, 0.0,
+        object.__setattr__(self, "time", _finite("Halt.time", self.time, 0.0, "day",
                                                  open_low=True))
         if self.mode is not None and self.mode not in REMODEL_MODES:
             raise ParameterError(
@@ -190,9 +186,9 @@ class Cut(Step):
     reheal: bool | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", _finite("Cut radius [mm]", self.radius, 0.0,
+        object.__setattr__(self, "radius", _finite("Cut.radius", self.radius, 0.0, "mm",
                                                    open_low=True))
-        object.__setattr__(self, "time", _finite("Cut time [day]", self.time, 0.0,
+        object.__setattr__(self, "time", _finite("Cut.time", self.time, 0.0, "day",
                                                  open_low=True))
         if self.reheal is not None and not isinstance(self.reheal, bool):
             raise ParameterError(f"Cut reheal = {self.reheal!r} must be true/false")
@@ -217,10 +213,10 @@ class ParameterChange(Step):
     values: Mapping[str, float] = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        from .parameters._core import _BY_SYMBOL, resolve_name
+        from .parameters import parameter_info, resolve_name
 
-        object.__setattr__(self, "time", _finite("ParameterChange time [day]", self.time, 0.0,
-                                                 open_low=True))
+        object.__setattr__(self, "time", _finite("ParameterChange.time", self.time, 0.0,
+                                                 "day", open_low=True))
         if not isinstance(self.values, Mapping) or not self.values:
             raise ParameterError(
                 f"ParameterChange values = {self.values!r} must be a non-empty table "
@@ -235,8 +231,8 @@ class ParameterChange(Step):
                     "q and the options are fixed at the start)")
             if symbol in clean:
                 raise ParameterError(f"ParameterChange sets {symbol!r} twice")
-            v = _finite(f"ParameterChange {symbol}", value, -math.inf)
-            _BY_SYMBOL[symbol].check(v)
+            v = _finite(f"ParameterChange.{symbol}", value, -math.inf, "")
+            parameter_info(symbol).check(v)
             clean[symbol] = v
         object.__setattr__(self, "values", dict(sorted(clean.items())))
 
@@ -346,12 +342,12 @@ class Protocol:
         def write(tmp: str) -> None:
             Path(tmp).write_text(text)
 
-        return _io.atomic_write(path, write)
+        return atomic_write(path, write)
 
     @classmethod
     def load(cls, path: str | Path) -> Protocol:
         """Read a protocol TOML file (schema: docs/protocols.md)."""
-        text = _io.read_text(path, f"protocol file {str(path)!r}")
+        text = read_text(path, f"protocol file {str(path)!r}")
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -432,9 +428,11 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
     for s in steps:
         first = s.start if isinstance(s, AxialCondition) else s.time  # type: ignore[attr-defined]
         if first >= until:
+            field = "start" if isinstance(s, AxialCondition) else "time"
             raise ParameterError(
                 f"{type(s).__name__} at t = {first:g} day would not act: the run ends at "
-                f"until = {until:g} day")
+                f"until = {until:g} day", name=f"{type(s).__name__}.{field}", value=first,
+                valid=f"< until = {until:g} day")
     halts = [s for s in steps if isinstance(s, Halt)]
     cuts = sorted((s for s in steps if isinstance(s, Cut)), key=lambda s: s.time)
     windows = [s for s in steps if isinstance(s, AxialCondition)]
@@ -444,12 +442,14 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
             if c.time >= halt.time:
                 raise ParameterError(
                     f"Cut at t = {c.time:g} day comes after the Halt at {halt.time:g} day: a held "
-                    "edge cannot be cut free; cut first, or halt later")
+                    "edge cannot be cut free; cut first, or halt later", name="Cut.time",
+                    value=c.time, valid=f"< Halt time = {halt.time:g} day")
         for w in windows:
             if w.end > halt.time:
                 raise ParameterError(
                     f"AxialCondition window [{w.start:g}, {w.end:g}) day reaches past the Halt at "
-                    f"{halt.time:g} day, when lambda is held (Eq 31)")
+                    f"{halt.time:g} day, when lambda is held (Eq 31)", name="AxialCondition.end",
+                    value=w.end, valid=f"<= Halt time = {halt.time:g} day")
     if len({c.time for c in cuts}) != len(cuts):
         raise ParameterError("two cuts at the same time")
     t_c, t_m = params.t_c, params.t_m

@@ -38,6 +38,7 @@ from .errors import ParameterError
 from .parameters import Parameters, load_parameters
 from .protocols import Halt, Protocol
 from .result import VARIABLES
+from .validation import check_output_path, check_times, check_until
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -109,27 +110,11 @@ def _fingerprint(design_fp: str, protocol: Protocol | None, t_out: np.ndarray, u
 
 def check_store(store: str | Path | None, where: str = "store") -> Path | None:
     """Refuse a store path before any work: empty, an existing file, a folder that does
-    not exist or is not writable. An existing store is opened (and matched) later."""
-    import os
-
+    not exist or is not writable (:func:`morphowound.validation.check_output_path`). An
+    existing store is opened (and matched) later."""
     if store is None:
         return None
-    if not isinstance(store, (str, os.PathLike)):
-        raise ParameterError(f"{where} = {store!r} must be a path (a Zarr folder) or None")
-    if not str(store).strip():
-        raise ParameterError(f"{where} is empty; give a Zarr folder, e.g. sweep.zarr")
-    path = Path(store)
-    if path.exists() and not path.is_dir():
-        raise SweepStoreError(f"{where} {path} is a file, not a sweep store (a Zarr folder); "
-                              "choose another path")
-    folder = path.parent
-    if not folder.is_dir():
-        raise ParameterError(f"{where} {path}: the folder {folder} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK) or (
-            path.is_dir() and not os.access(path, os.W_OK | os.X_OK)):
-        raise ParameterError(f"{where} {path}: the folder "
-                             f"{path if path.is_dir() else folder} is not writable")
-    return path
+    return check_output_path(store, where, kind="folder", error=SweepStoreError)
 
 
 def _memory_budget() -> int:
@@ -250,14 +235,14 @@ class _Store:
 
 def _coords(design: Design | None, params: Sequence[Parameters] | None
             ) -> dict[str, tuple[str, np.ndarray, dict[str, str]]]:
-    from .parameters._core import _BY_SYMBOL
+    from .parameters import is_parameter, parameter_info
 
     out: dict[str, tuple[str, np.ndarray, dict[str, str]]] = {}
     if design is not None:
         for name in design.names:
             column = [design.sample(i)[name] for i in range(len(design))]
-            if name in _BY_SYMBOL:
-                info = _BY_SYMBOL[name]
+            if is_parameter(name):
+                info = parameter_info(name)
                 out[name] = ("sample", np.asarray(column, dtype=float),
                              {"units": info.unit, "long_name": info.description})
             else:
@@ -269,7 +254,7 @@ def _coords(design: Design | None, params: Sequence[Parameters] | None
     for name in values[0] if values else ():
         varied = np.array([v[name] for v in values], dtype=float)
         if np.unique(varied).size > 1:
-            info = _BY_SYMBOL[name]
+            info = parameter_info(name)
             out[name] = ("sample", varied, {"units": info.unit, "long_name": info.description})
     return out
 
@@ -338,12 +323,11 @@ def sweep(
     """
     from .batch import AVAILABLE, check_protocol, check_run_options, check_workers
     from .designs import MAX_SAMPLES
-    from .simulation import _check_times
 
     start_clock = _time.perf_counter()
     store_path = check_store(store)
-    _check_times(None, until)  # until first: finite, > 0, within simulation.MAX_UNTIL
-    t_out = _check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
+    check_until(until)  # until first: finite, > 0, within validation.MAX_UNTIL
+    t_out = check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
                          until)
     if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
         raise ParameterError(f"outputs = {outputs!r} must be a list of series names; choose "

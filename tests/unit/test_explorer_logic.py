@@ -17,6 +17,7 @@ from click.testing import CliRunner
 
 import morphowound as mw
 from morphowound.cli import main
+from morphowound.errors import ParameterError
 from morphowound.explorer import core
 from morphowound.explorer.core import (
     Prepared,
@@ -123,18 +124,36 @@ def test_steps_and_the_end_time_get_the_library_messages():
     assert set(outcome.errors) == {"cut"} and "outside the tissue" in outcome.errors["cut"]
 
 
+@pytest.mark.parametrize(("name", "key"), [
+    ("mu", "param:mu"), ("axial", "option:axial"),
+    ("steady_state_threshold", "option:steady_state_threshold"),
+    ("Cut.radius", "cut"), ("Cut.time", "cut"), ("Halt.time", "halt"),
+    ("AxialCondition.end", "load"), ("until", "until"), ("times", "run"), ("rtol", "run"),
+])
+def test_control_of_routes_by_the_error_name(name, key):
+    # the message says something else: the field decides
+    assert control_of(ParameterError("something else entirely", name=name)) == key
+
+
 @pytest.mark.parametrize(("message", "key"), [
-    ("mu (shear_modulus) = -1 MPa is outside", "param:mu"),
-    ("option axial = 'x' is not valid", "option:axial"),
-    ("steady_state_threshold = 0 day-1 must be > 0", "option:steady_state_threshold"),
     ("Cut radius = 30 mm at t = 10 day lies outside", "cut"),
-    ("Halt at t = 25 day would not act", "halt"),
-    ("AxialCondition window [5, 3) day is empty", "load"),
-    ("until = 'x' must be a finite time > 0 [day]", "until"),
+    ("mu (shear_modulus) = -1 MPa is outside", "param:mu"),
     ("something else", "run"), ("", "run"),
 ])
-def test_control_of_a_message(message, key):
-    assert control_of(message) == key
+def test_an_error_without_a_name_goes_by_its_first_word(message, key):
+    assert control_of(ParameterError(message)) == key
+
+
+def test_the_library_errors_name_their_controls():
+    for make, key in ((lambda: mw.parameters(mu=-1), "param:mu"),
+                      (lambda: mw.parameters(axial="x"), "option:axial"),
+                      (lambda: mw.Cut(radius=-1, time=3), "cut"),
+                      (lambda: mw.Halt(time=0), "halt"),
+                      (lambda: mw.AxialCondition("load", 10, 5, 3), "load")):
+        with pytest.raises(ParameterError) as info:
+            make()
+        assert info.value.name is not None
+        assert control_of(info.value) == key
 
 
 # --------------------------------------------------------------------------- reproducing

@@ -47,16 +47,15 @@ import numpy.typing as npt
 
 from .._io import read_text
 from ..batch import Sample, run_samples
-from ..designs import (
-    _INFO,
-    Design,
-    _label,
-    _resolve_ranges,
-    _resolve_unique,
-    free_parameters,
-)
+from ..designs import Design, free_parameters, resolve_ranges
 from ..errors import ParameterError
-from ..parameters import Parameters, load_parameters
+from ..parameters import (
+    Parameters,
+    load_parameters,
+    parameter_info,
+    parameter_label,
+    resolve_names,
+)
 from ..protocols import Protocol, compile_protocol
 
 __all__ = [
@@ -441,8 +440,8 @@ def fit_bounds(free: Sequence[str], base: Parameters,
     :data:`CAP_FACTOR` times the base value. An open valid end (mu > 0) is moved inside
     by 1e-6 of the range.
     """
-    names = _resolve_unique(list(free), "free: ")
-    explicit = _resolve_ranges(dict(bounds)) if bounds else {}
+    names = resolve_names(list(free), "free: ")
+    explicit = resolve_ranges(dict(bounds)) if bounds else {}
     extra = [k for k in explicit if k not in names]
     if extra:
         raise ParameterError(f"bounds for {', '.join(extra)}, which are not free "
@@ -452,19 +451,19 @@ def fit_bounds(free: Sequence[str], base: Parameters,
         if name in explicit:
             out[name] = explicit[name]
             continue
-        info = _INFO[name]
+        info = parameter_info(name)
         lo = info.physical_low if info.physical_low is not None else info.low
         hi = info.physical_high if info.physical_high is not None else info.high
         if not math.isfinite(lo):
-            raise ParameterError(f"{_label(name)} has no lower bound; give bounds "
+            raise ParameterError(f"{parameter_label(name)} has no lower bound; give bounds "
                                  f"{{{name!r}: (low, high)}} [{info.unit}]")
         if not math.isfinite(hi):
             value = float(getattr(base, name))
             hi = CAP_FACTOR * abs(value)
             if not hi > lo:
                 raise ParameterError(
-                    f"{_label(name)} has no upper bound and its base value {value:g} gives "
-                    f"no cap ({CAP_FACTOR:g} x); give bounds {{{name!r}: (low, high)}} "
+                    f"{parameter_label(name)} has no upper bound and its base value {value:g} "
+                    f"gives no cap ({CAP_FACTOR:g} x); give bounds {{{name!r}: (low, high)}} "
                     f"[{info.unit}]")
         width = hi - lo
         if lo == info.low and info.low_open:
@@ -759,7 +758,7 @@ class FitResult:
             lo, hi = self.intervals[k]
             interval = f"[{end(lo)}, {end(hi)}]" if self.profiles else "(not profiled)"
             lines.append(f"{k:<10}{self.estimates[k]:>12.6g}{self.standard_errors[k]:>12.4g}"
-                         f"   {interval:<36}{_INFO[k].unit}")
+                         f"   {interval:<36}{parameter_info(k).unit}")
         if len(self.names) > 1:
             lines += ["", "correlation", " " * 10 + "".join(f"{k:>9}" for k in self.names)]
             for i, k in enumerate(self.names):

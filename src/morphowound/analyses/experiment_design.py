@@ -45,9 +45,9 @@ import numpy as np
 import numpy.typing as npt
 
 from ..batch import simulate_many
-from ..designs import _INFO, _resolve_unique, free_parameters
+from ..designs import free_parameters
 from ..errors import MorphowoundError, ParameterError
-from ..parameters import Parameters, load_parameters
+from ..parameters import Parameters, load_parameters, parameter_info, resolve_names
 from ..protocols import Cut, Protocol
 from ..result import Result
 
@@ -259,8 +259,8 @@ def ridge_partner(params: Parameters, free: Sequence[str], fixed: Mapping[str, f
     """
     from .calibration import fit, wound_data_from_table
 
-    names = _resolve_unique(list(free), "free: ")
-    given = {n: float(v) for n, v in zip(_resolve_unique(list(fixed), "partner: "),
+    names = resolve_names(list(free), "free: ")
+    given = {n: float(v) for n, v in zip(resolve_names(list(fixed), "partner: "),
                                           fixed.values(), strict=True)}
     extra = [k for k in given if k not in names]
     if extra:
@@ -752,9 +752,9 @@ def design_experiment(
         raise ParameterError(f"partner = {partner!r} must be a mapping {{name: value}}")
     x0 = np.array([float(getattr(base, k)) for k in names])
     steps = _steps(names, base, x0, float(rel_step))
-    lo = np.array([_INFO[k].low for k in names])
-    hi = np.array([_INFO[k].high for k in names])
-    lo = np.where([_INFO[k].low_open for k in names], lo + 1e-12 * np.abs(lo) + 1e-300, lo)
+    lo = np.array([parameter_info(k).low for k in names])
+    hi = np.array([parameter_info(k).high for k in names])
+    lo = np.where([parameter_info(k).low_open for k in names], lo + 1e-12 * np.abs(lo) + 1e-300, lo)
     points, pairs = _stencil(x0, steps, lo, hi)
     samples = [base.with_values(**dict(zip(names, map(float, x), strict=True)))
                for x in points]
@@ -816,7 +816,7 @@ def design_experiment(
 
 def _valid(name: str, value: float) -> bool:
     try:
-        _INFO[name].check(value)
+        parameter_info(name).check(value)
     except ParameterError:
         return False
     return True

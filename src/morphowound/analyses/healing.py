@@ -38,7 +38,7 @@ import xarray as xr
 from ..errors import ParameterError, SolverError
 from ..parameters import Parameters, describe_set, parameters
 from ..protocols import AxialCondition, Cut, Halt, Protocol
-from .static import _provenance, _var
+from .static import provenance, var
 from .studies import one_at_a_time
 
 __all__ = [
@@ -99,7 +99,7 @@ def _times(until: float, step: float, fine: Sequence[tuple[float, float, float]]
 
 
 def _attrs(params: Parameters, figure: int, title: str, **extra: object) -> dict[str, object]:
-    attrs = _provenance(params, figure, title, **extra)
+    attrs = provenance(params, figure, title, **extra)
     attrs["history"] = str(attrs["history"]).replace("analyses.static", "analyses.healing")
     attrs["parameter_set"] = describe_set(params)
     return attrs
@@ -217,7 +217,7 @@ def remodelling(params: Parameters | None = None, *, halt: float = 25.0,
     ds = _run_dataset(res)
     ds = ds[["T_rr", "T_tt", "T_zz", "gamma_r", "gamma_theta", "gamma_z", "r",
              "mean_gamma_r", "mean_gamma_theta", "mean_gamma_z", "wound_radius"]]
-    ds["T_res"] = _var((), res.reference.T_res, "MPa", "resting (residual) stress T_res")
+    ds["T_res"] = var((), res.reference.T_res, "MPa", "resting (residual) stress T_res")
     i = int(np.argmin(np.abs(ds.time.values - shown[0])))
     ds.attrs.update(_attrs(
         p, 13, "remodelling after the wound edge halts", halt_day=halt,
@@ -294,16 +294,16 @@ def rewounding(params: Parameters | None = None, *,
     ds = xr.Dataset(coords={
         "time": ("time", t, {"units": "day", "long_name": "time"}),
         "case": ("case", labels, {"units": "1", "long_name": "parameter changes of the case"})})
-    ds["wound_radius"] = _var(("case", "time"), np.array(curves), "mm", "wound radius a")
-    ds["radius_before_cut"] = _var("case", before, "mm", "wound radius just before the cut")
+    ds["wound_radius"] = var(("case", "time"), np.array(curves), "mm", "wound radius a")
+    ds["radius_before_cut"] = var("case", before, "mm", "wound radius just before the cut")
     after = np.array([cut_time + 0.1, cut_time + 1.0, until])
     ds = ds.assign_coords(after_cut=("after_cut", after - cut_time,
                                      {"units": "day", "long_name": "time since the cut"}))
     idx = np.searchsorted(t, after)
     opened = np.maximum(cut_radius, np.array(before))  # the edge just after the cut
-    ds["radius_after_cut"] = _var("case", opened, "mm",
+    ds["radius_after_cut"] = var("case", opened, "mm",
                                   "wound radius just after the cut: max(cut radius, a before)")
-    ds["recoil"] = _var(("case", "after_cut"), np.array(curves)[:, idx] - opened[:, None],
+    ds["recoil"] = var(("case", "after_cut"), np.array(curves)[:, idx] - opened[:, None],
                         "mm", "recoil: wound radius minus its value just after the cut")
     ds.attrs.update(_attrs(p, 15, "rewounding: a second cut at day "
                                   f"{cut_time:g}", cut_radius_mm=cut_radius,
@@ -337,16 +337,16 @@ def pressure_therapy(params: Parameters | None = None, *,
         "time": ("time", t, {"units": "day", "long_name": "time"}),
         "N_z": ("N_z", np.asarray(loads, float), {"units": "N",
                                                   "long_name": "axial load during treatment"})})
-    ds["wound_radius"] = _var(("N_z", "time"), out["wound_radius"], "mm", "wound radius a")
-    ds["tissue_volume"] = _var(("N_z", "time"), out["tissue_volume"], "mm3", "tissue volume")
-    ds["thickness"] = _var(("N_z", "time"), out["thickness"], "mm", "tissue thickness l")
+    ds["wound_radius"] = var(("N_z", "time"), out["wound_radius"], "mm", "wound radius a")
+    ds["tissue_volume"] = var(("N_z", "time"), out["tissue_volume"], "mm3", "tissue volume")
+    ds["thickness"] = var(("N_z", "time"), out["thickness"], "mm", "tissue thickness l")
     i0, i1 = np.searchsorted(t, start), np.searchsorted(t, end)
     added = ds.tissue_volume.values[:, i1] - ds.tissue_volume.values[:, i0]
-    ds["volume_added"] = _var("N_z", added, "mm3",
+    ds["volume_added"] = var("N_z", added, "mm3",
                               f"tissue volume added during the treatment (day {start:g}-{end:g})")
     if 0.0 in list(loads):
         control = added[list(loads).index(0.0)]
-        ds["volume_added_ratio"] = _var("N_z", added / control, "1",
+        ds["volume_added_ratio"] = var("N_z", added / control, "1",
                                         "volume added during the treatment / the control's")
     ds.attrs.update(_attrs(p, 16, "axial load on the healing dermis", treatment_start_day=start,
                            treatment_end_day=end))

@@ -41,9 +41,14 @@ import numpy.typing as npt
 
 from .._io import atomic_write, check_output_folder
 from ..batch import simulate_many
-from ..designs import _INFO, _resolve_unique
 from ..errors import MorphowoundError, ParameterError
-from ..parameters import Parameters, describe_set, load_parameters
+from ..parameters import (
+    Parameters,
+    describe_set,
+    load_parameters,
+    parameter_info,
+    resolve_names,
+)
 from ..protocols import Cut, Protocol
 from ..result import Result
 from .calibration import (
@@ -215,7 +220,7 @@ class SyntheticData:
     def header(self, case: str) -> list[str]:
         """The comment lines of a file: SYNTHETIC, the truth, sampling, noise, seed."""
         s = self.sampling
-        truth = ", ".join(f"{k} = {v:g} {_INFO[k].unit}" for k, v in self.truth.items())
+        truth = ", ".join(f"{k} = {v:g} {parameter_info(k).unit}" for k, v in self.truth.items())
         lines = [
             f"# {_SYNTHETIC}: the output of the morphowound model itself plus noise.",
             f"# truth: {truth} (the run's parameter set: {describe_set(self.params)})",
@@ -380,10 +385,10 @@ def joint_profile(data: WoundData, names: Sequence[str], x: Sequence[float] | Ar
     """
     from scipy.stats import chi2 as chi2_dist
 
-    pair = _resolve_unique(list(names), "names: ")
+    pair = resolve_names(list(names), "names: ")
     if len(pair) != 2:
         raise ParameterError(f"names: give two parameters for the joint profile, got {pair}")
-    others = tuple(k for k in _resolve_unique(list(free), "free: ") if k not in pair)
+    others = tuple(k for k in resolve_names(list(free), "free: ") if k not in pair)
     if not data.has_sd:
         raise ParameterError(f"joint profile: {data.source} needs an sd per row")
     xs, ys = _axis(x, f"x ({pair[0]})"), _axis(y, f"y ({pair[1]})")
@@ -785,7 +790,7 @@ def identifiability_study(
     started = _time.perf_counter()
     base = base if base is not None else load_parameters()
     truth = dict(DEFAULT_TRUTH if truth is None else truth)
-    names = _resolve_unique(list(free), "free: ")
+    names = resolve_names(list(free), "free: ")
     if isinstance(grid, bool) or not isinstance(grid, numbers.Integral) or grid < 0 \
             or grid == 1:
         raise ParameterError(f"grid = {grid!r} must be 0 (no joint profile) or >= 2")
@@ -968,7 +973,7 @@ def _partner(sd: SyntheticData, healing: FitResult, names: Sequence[str], cut: C
     x0 = float(getattr(sd.params, k0))
     se = healing.standard_errors[k0]
     v = x0 - PARTNER_Z * se if math.isfinite(se) else 0.5 * x0
-    if v <= _INFO[k0].low:
+    if v <= parameter_info(k0).low:
         v = x0 + PARTNER_Z * se
     radius_sd = s.sd if (s.observable == "radius" and s.sd is not None) else 0.01
     pt = ridge_partner(sd.params, names, {k0: v}, days=s.healing_days, sd=radius_sd,
@@ -985,7 +990,7 @@ def _partner(sd: SyntheticData, healing: FitResult, names: Sequence[str], cut: C
 
 # -- files -------------------------------------------------------------------------------
 def _readme(study: IdentifiabilityStudy) -> str:
-    truth = ", ".join(f"{k} = {v:g} {_INFO[k].unit}" for k, v in study.truth.items())
+    truth = ", ".join(f"{k} = {v:g} {parameter_info(k).unit}" for k, v in study.truth.items())
     lines = [
         "# Synthetic wound-healing data (identifiability study)",
         "",

@@ -430,15 +430,15 @@ def sensitivity(
     import xarray as xr
 
     from ..batch import AVAILABLE
-    from ..designs import _resolve_ranges
+    from ..designs import resolve_ranges
     from ..parameters import PARAMETERS
     from ..protocols import Halt, Protocol
     from ..result import VARIABLES
-    from ..simulation import _check_times
+    from ..validation import check_times, check_until
 
     start = _time.perf_counter()
     method = _check_method(method)
-    checked = _resolve_ranges(ranges)
+    checked = resolve_ranges(ranges)
     n = _check_n(method, n)
     seed = _integer(seed, "seed", 0)
     if not isinstance(second_order, bool):
@@ -478,10 +478,10 @@ def sensitivity(
         if "steady_state_time" in outputs and not halts:
             raise ParameterError("output steady_state_time needs a protocol with a halt "
                                  "(remodelling reaches a steady state only after one)")
-        _check_times(None, until)  # until first: finite, > 0, within simulation.MAX_UNTIL
+        check_until(until)  # until first: finite, > 0, within validation.MAX_UNTIL
         if times is None:
             times = [float(t) for t in range(1, math.floor(until) + 1)] or [float(until)]
-        t_out: np.ndarray | None = _check_times(times, until)
+        t_out: np.ndarray | None = check_times(times, until)
         if base is not None and not isinstance(base, Parameters):
             raise ParameterError(f"base = {base!r} is not a Parameters object")
         check_run_options(simulate_options, t_out, base)
@@ -496,7 +496,7 @@ def sensitivity(
         if bad:
             raise ParameterError(f"outputs {bad}: names must be strings other than "
                                  f"{', '.join(sorted(_RESERVED))}")
-        t_out = None if times is None else _check_times(times, max(times) if times else 1.0)
+        t_out = None if times is None else check_times(times, max(times) if times else 1.0)
 
     names = tuple(checked)
     x = _sample(method, checked, n, seed, second_order, levels)

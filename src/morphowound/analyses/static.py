@@ -112,8 +112,9 @@ def _check_int(name: str, value: int, low: int) -> int:
     return int(value)
 
 
-def _provenance(params: Parameters, figure: int, title: str, **extra: object) -> dict[str, object]:
-    """Global attributes: what, from which paper figure, with which parameters."""
+def provenance(params: Parameters, figure: int, title: str, **extra: object) -> dict[str, object]:
+    """The global attributes of a study's Dataset: what, from which paper figure, with
+    which parameters and morphowound version (shared by the studies of Figs 3-16)."""
     attrs: dict[str, object] = {
         "title": title,
         "figure": f"Bowden2016 Fig {figure}",
@@ -131,7 +132,9 @@ def _provenance(params: Parameters, figure: int, title: str, **extra: object) ->
     return attrs
 
 
-def _var(dims: str | tuple[str, ...], data: object, units: str, long_name: str) -> xr.Variable:
+def var(dims: str | tuple[str, ...], data: object, units: str, long_name: str
+             ) -> xr.Variable:
+    """A labelled variable of a study's Dataset (``units`` and ``long_name`` attributes)."""
     return xr.Variable(dims, np.asarray(data), attrs={"units": units, "long_name": long_name})
 
 
@@ -237,16 +240,16 @@ def residual_stress_vs_domain(
     dims = ("mu", "B")
     ds = xr.Dataset(
         {
-            "T_res": _var(dims, out["T_res"], "MPa", "residual tension T_res"),
-            "B0": _var(dims, out["B0"], "mm", "stress-free outer radius B0"),
-            "A0": _var(dims, out["A0"], "mm", "stress-free wound radius A0"),
-            "lambda_2": _var(dims, out["lambda_2"], "1", "axial stretch of the recoiled state"),
+            "T_res": var(dims, out["T_res"], "MPa", "residual tension T_res"),
+            "B0": var(dims, out["B0"], "mm", "stress-free outer radius B0"),
+            "A0": var(dims, out["A0"], "mm", "stress-free wound radius A0"),
+            "lambda_2": var(dims, out["lambda_2"], "1", "axial stretch of the recoiled state"),
         },
         coords={
-            "mu": _var("mu", mu_, "MPa", "shear modulus"),
-            "B": _var("B", B_, "mm", "domain radius B (intact skin)"),
+            "mu": var("mu", mu_, "MPa", "shear modulus"),
+            "B": var("B", B_, "mm", "domain radius B (intact skin)"),
         },
-        attrs=_provenance(
+        attrs=provenance(
             p, 3, "Residual stress against the domain radius (Eqs 16-20)",
             A=p.A, a_R=p.a_R, L=p.L,
         ),
@@ -313,15 +316,15 @@ def residual_stress_vs_modulus(
     mu_hi = _mu_for_tension(p, hi, hi / slope)
     ds = xr.Dataset(
         {
-            "T_res": _var("mu", t_res, "MPa", "residual tension T_res"),
-            "T_res_per_mu": _var("mu", t_res / mu_, "1", "residual tension over shear modulus"),
-            "mu_lower": _var((), mu_lo, "MPa", "shear modulus giving the lowest reported T_res"),
-            "mu_upper": _var((), mu_hi, "MPa", "shear modulus giving the highest reported T_res"),
-            "T_res_lower": _var((), lo, "MPa", "lowest residual stress reported (Sec 2.5)"),
-            "T_res_upper": _var((), hi, "MPa", "highest residual stress reported (Sec 2.5)"),
+            "T_res": var("mu", t_res, "MPa", "residual tension T_res"),
+            "T_res_per_mu": var("mu", t_res / mu_, "1", "residual tension over shear modulus"),
+            "mu_lower": var((), mu_lo, "MPa", "shear modulus giving the lowest reported T_res"),
+            "mu_upper": var((), mu_hi, "MPa", "shear modulus giving the highest reported T_res"),
+            "T_res_lower": var((), lo, "MPa", "lowest residual stress reported (Sec 2.5)"),
+            "T_res_upper": var((), hi, "MPa", "highest residual stress reported (Sec 2.5)"),
         },
-        coords={"mu": _var("mu", mu_, "MPa", "shear modulus")},
-        attrs=_provenance(
+        coords={"mu": var("mu", mu_, "MPa", "shear modulus")},
+        attrs=provenance(
             p, 4, "Residual stress against the shear modulus (Eq 16)",
             paper_mu_range="0.02 < mu < 0.52 MPa",
         ),
@@ -402,24 +405,24 @@ def contraction_alone_stress(
     dims = ("N_z", "mu")
     return xr.Dataset(
         {
-            "inner_stress": _var(dims, inner, "MPa", "radial stress at the wound edge T_rr(A0)"),
-            "inner_hoop_stress": _var(
+            "inner_stress": var(dims, inner, "MPa", "radial stress at the wound edge T_rr(A0)"),
+            "inner_hoop_stress": var(
                 dims, hoop, "MPa", "circumferential stress at the wound edge T_tt(A0)"
             ),
-            "lam": _var(dims, lam, "1", "axial stretch lambda"),
-            "inner_stress_eq21": _var(
+            "lam": var(dims, lam, "1", "axial stretch lambda"),
+            "inner_stress_eq21": var(
                 dims, eq21, "MPa", "radial stress at the wound edge from the corrected Eq 21"
             ),
-            "T_res": _var("mu", t_res, "MPa", "residual tension T_res"),
-            "mu_at_tear_stress": _var(
+            "T_res": var("mu", t_res, "MPa", "residual tension T_res"),
+            "mu_at_tear_stress": var(
                 "N_z", tear, "MPa", "shear modulus above which T_rr(A0) exceeds 0.5 MPa"
             ),
         },
         coords={
-            "N_z": _var("N_z", nz, "N", "applied axial load N_z"),
-            "mu": _var("mu", mu_, "MPa", "shear modulus"),
+            "N_z": var("N_z", nz, "N", "applied axial load N_z"),
+            "mu": var("mu", mu_, "MPa", "shear modulus"),
         },
-        attrs=_provenance(
+        attrs=provenance(
             p, 5, "Wound-edge stress for closure by contraction alone (Eq 21)",
             a_c=a_c, n_nodes=n_nodes, tear_stress=TEAR_STRESS,
             eq21_max_abs_difference=float(diff),
@@ -496,16 +499,16 @@ def contraction_alone_profiles(
         diff = float(max(np.max(np.abs(t - fields[k])) for k, t in pairs))
     return xr.Dataset(
         {
-            "r": _var("R0", fields["r"], "mm", "current radius r"),
-            "T_rr": _var("R0", fields["T_rr"], "MPa", "radial stress T_rr"),
-            "T_tt": _var("R0", fields["T_tt"], "MPa", "circumferential stress T_tt"),
-            "T_zz": _var("R0", fields["T_zz"], "MPa", "axial stress T_zz"),
-            "inner_stress": _var((), s.T_rr[0], "MPa", "radial stress at the wound edge"),
-            "T_res": _var((), rs.T_res, "MPa", "residual tension T_res"),
-            "axial_load": _var((), nz, "N", "axial load N_z implied by lambda"),
+            "r": var("R0", fields["r"], "mm", "current radius r"),
+            "T_rr": var("R0", fields["T_rr"], "MPa", "radial stress T_rr"),
+            "T_tt": var("R0", fields["T_tt"], "MPa", "circumferential stress T_tt"),
+            "T_zz": var("R0", fields["T_zz"], "MPa", "axial stress T_zz"),
+            "inner_stress": var((), s.T_rr[0], "MPa", "radial stress at the wound edge"),
+            "T_res": var((), rs.T_res, "MPa", "residual tension T_res"),
+            "axial_load": var((), nz, "N", "axial load N_z implied by lambda"),
         },
-        coords={"R0": _var("R0", R0, "mm", "reference radius R0")},
-        attrs=_provenance(
+        coords={"R0": var("R0", R0, "mm", "reference radius R0")},
+        attrs=provenance(
             p, 6, "Stresses across the annulus for contraction alone",
             a_c=a_c, lam=lam, A0=rs.A0, B0=rs.B0, n_nodes=n_nodes,
             closed_form_max_abs_difference=diff,
@@ -617,25 +620,25 @@ def homogeneous_growth_map(
     regions = np.arange(1, 7)
     return xr.Dataset(
         {
-            "gamma_theta_inner": _var("gamma_r", inner, "1", "gamma_theta on the curve a = A0"),
-            "gamma_theta_outer": _var("gamma_r", outer, "1", "gamma_theta on the curve b = B0"),
-            "gamma_theta_no_growth": _var(
+            "gamma_theta_inner": var("gamma_r", inner, "1", "gamma_theta on the curve a = A0"),
+            "gamma_theta_outer": var("gamma_r", outer, "1", "gamma_theta on the curve b = B0"),
+            "gamma_theta_no_growth": var(
                 "gamma_r", no_growth, "1", "gamma_theta on the line gamma_r gamma_theta = 1"
             ),
-            "a": _var(("gamma_theta", "gamma_r"), a, "mm", "grown wound radius a (Eq 23)"),
-            "b": _var(("gamma_theta", "gamma_r"), b, "mm", "grown outer radius b (Eq 22a)"),
-            "region_number": _var(
+            "a": var(("gamma_theta", "gamma_r"), a, "mm", "grown wound radius a (Eq 23)"),
+            "b": var(("gamma_theta", "gamma_r"), b, "mm", "grown outer radius b (Eq 22a)"),
+            "region_number": var(
                 ("gamma_theta", "gamma_r"), region, "1", "region of Fig 7 (0: on a boundary)"
             ),
-            "label_gamma_r": _var("region", label_r, "1", "gamma_r of the region's label"),
-            "label_gamma_theta": _var("region", label_t, "1", "gamma_theta of the region's label"),
+            "label_gamma_r": var("region", label_r, "1", "gamma_r of the region's label"),
+            "label_gamma_theta": var("region", label_t, "1", "gamma_theta of the region's label"),
         },
         coords={
-            "gamma_r": _var("gamma_r", gr, "1", "radial growth gamma_r"),
-            "gamma_theta": _var("gamma_theta", gt, "1", "circumferential growth gamma_theta"),
-            "region": _var("region", regions, "1", "region number of Fig 7"),
+            "gamma_r": var("gamma_r", gr, "1", "radial growth gamma_r"),
+            "gamma_theta": var("gamma_theta", gt, "1", "circumferential growth gamma_theta"),
+            "region": var("region", regions, "1", "region number of Fig 7"),
         },
-        attrs=_provenance(
+        attrs=provenance(
             p, 7, "Grown configurations under homogeneous planar growth (Eq 23)",
             A0=A0f, B0=B0f,
             **{f"region_{k}": _region_text(v) for k, v in GROWTH_REGIONS.items()},
@@ -775,17 +778,17 @@ def homogeneous_growth_profiles(
     region = int(_classify(np.array(a - A0f), np.array(b - B0f), np.array(gr * gt - 1.0)))
     return xr.Dataset(
         {
-            "r": _var("R0", fields["r"], "mm", "current radius r"),
-            "T_rr": _var("R0", fields["T_rr"], "MPa", "radial stress T_rr"),
-            "T_tt": _var("R0", fields["T_tt"], "MPa", "circumferential stress T_tt"),
-            "T_zz": _var("R0", fields["T_zz"], "MPa", "axial stress T_zz"),
-            "a": _var((), a, "mm", "grown wound radius a"),
-            "b": _var((), b, "mm", "grown outer radius b"),
-            "a_eq23": _var((), a23, "mm", "grown wound radius from Eq 23"),
-            "region_number": _var((), region, "1", "region of Fig 7 containing this growth"),
+            "r": var("R0", fields["r"], "mm", "current radius r"),
+            "T_rr": var("R0", fields["T_rr"], "MPa", "radial stress T_rr"),
+            "T_tt": var("R0", fields["T_tt"], "MPa", "circumferential stress T_tt"),
+            "T_zz": var("R0", fields["T_zz"], "MPa", "axial stress T_zz"),
+            "a": var((), a, "mm", "grown wound radius a"),
+            "b": var((), b, "mm", "grown outer radius b"),
+            "a_eq23": var((), a23, "mm", "grown wound radius from Eq 23"),
+            "region_number": var((), region, "1", "region of Fig 7 containing this growth"),
         },
-        coords={"R0": _var("R0", R0, "mm", "reference radius R0")},
-        attrs=_provenance(
+        coords={"R0": var("R0", R0, "mm", "reference radius R0")},
+        attrs=provenance(
             p, 8, "Stresses under homogeneous planar growth (Eq 22)",
             gamma_r=gr, gamma_theta=gt, A0=A0f, B0=B0f, lam=1.0, n_nodes=n_nodes,
             closed_form_max_abs_difference=diff,

@@ -25,8 +25,7 @@ import xarray as xr
 
 from ..batch import AVAILABLE, Sample, outcome_of, run_chunk, run_samples
 from ..errors import ParameterError
-from ..parameters import Parameters
-from ..parameters._core import _BY_SYMBOL, resolve_name
+from ..parameters import Parameters, is_parameter, parameter_info, resolve_name
 from ..protocols import ParameterChange, Protocol
 from ..result import VARIABLES, Result
 
@@ -188,7 +187,7 @@ def one_at_a_time(
     if len(set(symbols)) != len(symbols):
         raise ParameterError(f"names = {list(names)} name a parameter twice")
     for s in symbols:
-        if s not in _BY_SYMBOL:
+        if not is_parameter(s):
             raise ParameterError(f"{s!r} is an option, not a parameter; vary parameters only")
     fr = np.asarray(fractions, dtype=float)
     if fr.ndim != 1 or fr.size == 0 or not np.all(np.isfinite(fr)) or np.any(fr <= -1):
@@ -219,7 +218,7 @@ def one_at_a_time(
         ds[name] = (("parameter", "fraction"), grid, {"units": units, "long_name": long})
         ds[f"{name}_base"] = ((), summaries[0].values[name],
                               {"units": units, "long_name": f"{long}, base parameters"})
-    ds = ds.assign_coords(parameter_unit=("parameter", [_BY_SYMBOL[s].unit for s in symbols],
+    ds = ds.assign_coords(parameter_unit=("parameter", [parameter_info(s).unit for s in symbols],
                                           {"units": "1", "long_name": "unit of the parameter"}))
     ds["value"] = (("parameter", "fraction"), values,
                    {"units": "that of each parameter (parameter_unit)",

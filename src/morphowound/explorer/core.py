@@ -6,7 +6,7 @@
 * :class:`Settings` holds what the controls show (text as typed); :func:`prepare`
   turns it into :class:`~morphowound.Parameters`, a :class:`~morphowound.Protocol` and an
   end time, or into the library's own messages, each keyed by the control it belongs
-  to (:func:`control_of`).
+  to (:func:`control_of`, from the error's field ``name``).
 * :func:`execute` runs a prepared setting (progress and cancellation for long runs).
 * :func:`heal_command` and :func:`protocol_toml` give the ``morphowound heal`` command
   line and the protocol file that reproduce a run.
@@ -190,20 +190,27 @@ _SYMBOLS = {p.symbol for p in PARAMETERS}
 _OPTION_NAMES = {o.name for o in OPTIONS}
 
 
-def control_of(message: str) -> str:
-    """The control a library message is about: the name it starts with.
+def control_of(error: ParameterError) -> str:
+    """The control a library error is about, from the field ``error.name``.
 
-    The library's messages name the offending value first (``mu (shear_modulus) = ...``,
-    ``option axial = ...``, ``a_R (...) must exceed A``, ``Cut radius = ...``,
-    ``Halt at t = ...``, ``until = ...``); anything else belongs to ``run``.
+    A parameter's symbol (``mu``) is its control ``param:mu``, an option (``axial``)
+    ``option:axial``; a step's field (``Cut.radius``, ``Halt.time``,
+    ``AxialCondition.end``) is the control of that step (``cut``, ``halt``, ``load``) and
+    ``until`` the end time; anything else belongs to ``run``.
+
+    An error that names nothing (``error.name is None``: raised by code that does not
+    set the fields yet, such as the run's check of a cut outside the tissue) is routed by
+    the first word of its message instead, which the library's messages start with.
     """
-    m = re.match(r"\s*(?:option\s+)?([A-Za-z_]\w*)", message)
-    token = m.group(1) if m else ""
-    if token in _SYMBOLS:
-        return f"param:{token}"
-    if token in _OPTION_NAMES:
-        return f"option:{token}"
-    return _STEP_CONTROLS.get(token, "run")
+    name = error.name
+    if name is None:
+        m = re.match(r"\s*(?:option\s+)?([A-Za-z_]\w*)", str(error))
+        name = m.group(1) if m else ""
+    if name in _SYMBOLS:
+        return f"param:{name}"
+    if name in _OPTION_NAMES:
+        return f"option:{name}"
+    return _STEP_CONTROLS.get(name.split(".")[0], "run")
 
 
 def _own_error(base: Parameters, name: str, value: Any) -> str | None:
@@ -213,9 +220,9 @@ def _own_error(base: Parameters, name: str, value: Any) -> str | None:
         base.with_values(**{name: value})
     except ParameterError as exc:
         message = str(exc)
+        if exc.name != name:  # about another value (a relation such as a_R > A)
+            return None
     else:
-        return None
-    if control_of(message) != (f"param:{name}" if name in _SYMBOLS else f"option:{name}"):
         return None
     info = next((p for p in PARAMETERS if p.symbol == name), None)
     if info is None:
@@ -235,14 +242,13 @@ def _own_error(base: Parameters, name: str, value: Any) -> str | None:
 
 def _until(value: Any) -> float:
     """The end time [day], checked by the library's own check of ``simulate(until=)``."""
-    from ..simulation import _check_times
+    from ..validation import check_until
 
     try:
         x: Any = float(value)
     except (TypeError, ValueError):
         x = value  # not a number: the check says so, in its words
-    _check_times(None, x)
-    return float(x)
+    return check_until(x)
 
 
 def _number(value: Any) -> Any:
@@ -300,7 +306,7 @@ def prepare(settings: Settings) -> Prepared:
         try:
             params = base.with_values(**overrides)
         except ParameterError as exc:
-            errors[control_of(str(exc))] = str(exc)
+            errors[control_of(exc)] = str(exc)
     steps = _steps(settings, errors)
     protocol: Protocol | None = None
     try:
@@ -318,7 +324,7 @@ def prepare(settings: Settings) -> Prepared:
         try:  # steps that could not act (at or after the end, a cut after the halt, ...)
             compile_protocol(params, protocol, until)
         except ParameterError as exc:
-            errors[control_of(str(exc))] = str(exc)
+            errors[control_of(exc)] = str(exc)
     if errors:
         return Prepared(settings, errors=errors)
     return Prepared(settings, params, protocol, until)
@@ -369,7 +375,7 @@ def execute(prepared: Prepared, progress: Callable[[float, float], None] | None 
     except Cancelled:
         return Outcome(cancelled=True, seconds=time.perf_counter() - start)
     except ParameterError as exc:
-        return Outcome(errors={control_of(str(exc)): str(exc)},
+        return Outcome(errors={control_of(exc): str(exc)},
                        seconds=time.perf_counter() - start)
     return Outcome(result=result, seconds=time.perf_counter() - start)
 

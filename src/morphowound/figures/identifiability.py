@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analyses.calibration import OBSERVABLES
-from ..designs import _INFO
+from ..parameters import parameter_info
 from .style import COLORS, LINESTYLES, new_figure, panel_letters, styled
 
 if TYPE_CHECKING:
@@ -45,7 +45,7 @@ _TIME = "time since wounding [day]"
 
 
 def _axis_label(name: str) -> str:
-    unit = re.sub(r"([A-Za-z]+)(-?\d+)\b", r"\1$^{\2}$", _INFO[name].unit)  # mm-2: mm^-2
+    unit = re.sub(r"([A-Za-z]+)(-?\d+)\b", r"\1$^{\2}$", parameter_info(name).unit)  # mm-2: mm^-2
     return f"{_SYMBOLS.get(name, name)} [{unit}]"
 
 

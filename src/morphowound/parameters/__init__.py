@@ -25,7 +25,12 @@ from ._core import (
     ParameterInfo,
     Parameters,
     check_parameters,
+    is_option,
+    is_parameter,
+    parameter_info,
+    parameter_label,
     resolve_name,
+    resolve_names,
 )
 
 __all__ = [
@@ -38,10 +43,15 @@ __all__ = [
     "available_parameter_sets",
     "check_parameters",
     "describe_set",
+    "is_option",
+    "is_parameter",
     "load_parameters",
+    "parameter_info",
+    "parameter_label",
     "parameters",
     "parse_assignment",
     "resolve_name",
+    "resolve_names",
     "save_parameters",
 ]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -22,7 +22,12 @@ __all__ = [
     "OptionInfo",
     "ParameterInfo",
     "Parameters",
+    "is_option",
+    "is_parameter",
+    "parameter_info",
+    "parameter_label",
     "resolve_name",
+    "resolve_names",
 ]
 
 
@@ -59,12 +64,14 @@ class ParameterInfo:
         return f"{lo}{self.low:g}, {high}{hi}"
 
     def check(self, value: float) -> None:
+        """Refuse a value outside the valid range (``err.name`` is the symbol)."""
         ok = self.low < value if self.low_open else self.low <= value
         ok = ok and (value < self.high if self.high_open else value <= self.high)
         if not ok:
             raise ParameterError(
                 f"{self.symbol} ({self.name}) = {value!r} {self.unit} is outside its valid "
-                f"range {self.range_text()} {self.unit}"
+                f"range {self.range_text()} {self.unit}",
+                name=self.symbol, value=value, valid=f"{self.range_text()} {self.unit}"
             )
 
 
@@ -181,50 +188,120 @@ def _valid_names() -> str:
 def resolve_name(name: str) -> str:
     """Return the field name (paper symbol or option name) for a symbol or a descriptive name.
 
+    >>> resolve_name("shear_modulus"), resolve_name("mu"), resolve_name("axial")
+    ('mu', 'mu', 'axial')
+
     Raises
     ------
     ParameterError
-        If ``name`` is neither; the message lists every valid name.
+        If ``name`` is neither; the message lists every valid name (``err.name`` is
+        ``name``, ``err.valid`` the valid names).
     """
     if name in _BY_SYMBOL or name in _OPTIONS:
         return name
     if name in _BY_NAME:
         return _BY_NAME[name].symbol
-    raise ParameterError(f"unknown parameter {name!r}; valid names are {_valid_names()}")
+    raise ParameterError(f"unknown parameter {name!r}; valid names are {_valid_names()}",
+                         name=str(name), value=name, valid=_valid_names())
 
 
-def _as_float(symbol: str, value: Any, valid: str = "a finite number") -> float:
+def resolve_names(names: Sequence[Any], where: str = "") -> tuple[str, ...]:
+    """The field names (:func:`resolve_name`) of ``names``, in order; two names of one
+    field (``mu`` and ``shear_modulus``, or ``mu`` twice) are refused. ``where`` starts
+    the messages (``"free: "``)."""
+    seen: dict[str, str] = {}
+    out = []
+    for raw in names:
+        if not isinstance(raw, str):
+            raise ParameterError(f"{where}parameter names must be strings, got {raw!r}",
+                                 name=None, value=raw, valid="parameter names (strings)")
+        symbol = resolve_name(raw)
+        if symbol in seen:
+            first = seen[symbol]
+            both = f"{first!r} and {raw!r} both name" if first != raw else f"{raw!r} repeats"
+            raise ParameterError(
+                f"{where}{both} {parameter_label(symbol)}; give each parameter once",
+                name=symbol, value=raw, valid="each parameter once")
+        seen[symbol] = raw
+        out.append(symbol)
+    return tuple(out)
+
+
+def is_parameter(name: str) -> bool:
+    """Whether ``name`` is a numeric parameter (its symbol or its descriptive name)."""
+    return name in _BY_SYMBOL or name in _BY_NAME
+
+
+def is_option(name: str) -> bool:
+    """Whether ``name`` is a model option (:data:`OPTIONS`)."""
+    return name in _OPTIONS
+
+
+def parameter_info(name: str) -> ParameterInfo:
+    """The metadata (unit, default, valid and physical ranges, description, source) of
+    the numeric parameter ``name`` (symbol or descriptive name).
+
+    >>> parameter_info("shear_modulus").unit
+    'MPa'
+
+    Raises
+    ------
+    ParameterError
+        An unknown name, or an option (options have :class:`OptionInfo`).
+    """
+    symbol = resolve_name(name)
+    if symbol in _OPTIONS:
+        raise ParameterError(f"{name} is a model option, not a numeric parameter",
+                             name=symbol, value=name, valid="a numeric parameter")
+    return _BY_SYMBOL[symbol]
+
+
+def parameter_label(name: str) -> str:
+    """``mu (shear_modulus)`` for a numeric parameter, the bare name for anything else."""
+    info = _BY_SYMBOL.get(name) or _BY_NAME.get(name)
+    return f"{info.symbol} ({info.name})" if info else name
+
+
+def _as_float(symbol: str, value: Any, valid: str = "a finite number",
+              name: str | None = None) -> float:
+    """``value`` (a number or numeric text) as a finite float; ``symbol`` starts the
+    message, ``name`` (default: its first word) is ``err.name``."""
+    field_name = name or symbol.split()[0]
     if isinstance(value, bool):
-        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}")
+        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}",
+                             name=field_name, value=value, valid=valid)
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}") from None
+        raise ParameterError(f"{symbol} must be a number in {valid}, got {value!r}",
+                             name=field_name, value=value, valid=valid) from None
     except OverflowError:  # an int beyond a float (10**400)
         digits = len(str(abs(int(value))))
         raise ParameterError(f"{symbol} = an integer of {digits} digits is not finite as a "
-                             f"float; valid range {valid}") from None
+                             f"float; valid range {valid}", name=field_name, value=value,
+                             valid=valid) from None
     if not math.isfinite(x):
-        raise ParameterError(f"{symbol} = {value!r} is not finite; valid range {valid}")
+        raise ParameterError(f"{symbol} = {value!r} is not finite; valid range {valid}",
+                             name=field_name, value=value, valid=valid)
     return x
 
 
 def _number_or_choice(info: OptionInfo, value: Any) -> str | float:
+    valid = ", ".join(info.choices) + (f" or {info.allows_number}" if info.allows_number
+                                        else "")
     if isinstance(value, str):
         if value in info.choices:
             return value
         try:
             value = float(value)
         except ValueError:
-            choices = ", ".join(info.choices)
             raise ParameterError(
-                f"option {info.name} = {value!r} is not valid; choose one of {choices}"
-                + (f" or {info.allows_number}" if info.allows_number else "")
-            ) from None
+                f"option {info.name} = {value!r} is not valid; choose one of {valid}",
+                name=info.name, value=value, valid=valid) from None
     if not info.allows_number:
         raise ParameterError(
-            f"option {info.name} = {value!r} is not valid; choose one of {', '.join(info.choices)}"
-        )
+            f"option {info.name} = {value!r} is not valid; choose one of {valid}",
+            name=info.name, value=value, valid=valid)
     return _as_float(info.name, value)
 
 
@@ -276,42 +353,42 @@ class Parameters:
                 v = _as_float(opt.name, v, "(0, inf) day-1")
                 if v <= 0:
                     raise ParameterError(
-                        f"steady_state_threshold = {v!r} day-1 must be > 0"
-                    )
+                        f"steady_state_threshold = {v!r} day-1 must be > 0",
+                        name=opt.name, value=v, valid="(0, inf) day-1")
             else:
                 v = _number_or_choice(opt, v)
             object.__setattr__(self, opt.name, v)
         self._check_relations()
 
     def _check_relations(self) -> None:
+        """Refuse values that are valid alone but not together; ``err.name`` is the one
+        the message names first."""
+        def refuse(name: str, value: Any, valid: str, message: str) -> None:
+            raise ParameterError(message, name=name, value=value, valid=valid)
+
         if not self.a_R > self.A:
-            raise ParameterError(
-                f"a_R (recoiled_wound_radius) = {self.a_R!r} mm must exceed "
-                f"A (initial_wound_radius) = {self.A!r} mm: valid range a_R > A"
-            )
+            refuse("a_R", self.a_R, f"a_R > A = {self.A!r} mm",
+                   f"a_R (recoiled_wound_radius) = {self.a_R!r} mm must exceed "
+                   f"A (initial_wound_radius) = {self.A!r} mm: valid range a_R > A")
         if not self.a_R < self.B:
-            raise ParameterError(
-                f"B (domain_radius) = {self.B!r} mm must exceed a_R (recoiled_wound_radius) "
-                f"= {self.a_R!r} mm: valid range B > a_R"
-            )
+            refuse("B", self.B, f"B > a_R = {self.a_R!r} mm",
+                   f"B (domain_radius) = {self.B!r} mm must exceed a_R (recoiled_wound_radius) "
+                   f"= {self.a_R!r} mm: valid range B > a_R")
         if not self.t_m > self.t_c:
-            raise ParameterError(
-                f"t_m (contraction_maximum) = {self.t_m!r} day must exceed t_c "
-                f"(contraction_onset) = {self.t_c!r} day: valid range t_m > t_c"
-            )
+            refuse("t_m", self.t_m, f"t_m > t_c = {self.t_c!r} day",
+                   f"t_m (contraction_maximum) = {self.t_m!r} day must exceed t_c "
+                   f"(contraction_onset) = {self.t_c!r} day: valid range t_m > t_c")
         if self.c2 > 0.5 * self.mu:
-            raise ParameterError(
-                f"c2 (mooney_rivlin_c2) = {self.c2!r} MPa must not exceed mu/2 = "
-                f"{0.5 * self.mu!r} MPa (c1 = mu/2 - c2 must be >= 0)"
-            )
+            refuse("c2", self.c2, f"[0, mu/2 = {0.5 * self.mu!r}] MPa",
+                   f"c2 (mooney_rivlin_c2) = {self.c2!r} MPa must not exceed mu/2 = "
+                   f"{0.5 * self.mu!r} MPa (c1 = mu/2 - c2 must be >= 0)")
         if isinstance(self.growth_onset, float) and self.growth_onset < 0:
-            raise ParameterError(
-                f"option growth_onset = {self.growth_onset!r} day must be >= 0"
-            )
+            refuse("growth_onset", self.growth_onset, "contraction or a time in days >= 0",
+                   f"option growth_onset = {self.growth_onset!r} day must be >= 0")
         if isinstance(self.residual_stress, float) and self.residual_stress <= 0:
-            raise ParameterError(
-                f"option residual_stress = {self.residual_stress!r} MPa must be > 0"
-            )
+            refuse("residual_stress", self.residual_stress,
+                   "computed or an imposed T_res in MPa > 0",
+                   f"option residual_stress = {self.residual_stress!r} MPa must be > 0")
 
     # -- access ---------------------------------------------------------------
     def __getitem__(self, name: str) -> Any:
