@@ -61,6 +61,19 @@ def _curves(ax):
     return [ln for ln in ax.lines if not ln.get_label().startswith("_")]
 
 
+def _assert_profile(line, R0, values) -> None:
+    """A profile drawn on a fine grid interpolated from the solution: it spans the nodes, has
+    many more points than they are, and passes through every node's value."""
+    x, y = _floats(line.get_xdata()), _floats(line.get_ydata())
+    R0, values = np.asarray(R0, dtype=float), np.asarray(values, dtype=float)
+    assert x.size >= 10 * R0.size and np.all(np.diff(x) > 0)
+    assert x[0] == R0[0] and x[-1] == R0[-1]
+    at_nodes = np.searchsorted(x, R0)
+    np.testing.assert_array_equal(x[at_nodes], R0)
+    scale = max(1.0, float(np.max(np.abs(values))))
+    np.testing.assert_allclose(y[at_nodes], values, rtol=0, atol=1e-12 * scale)
+
+
 def _dash(line) -> str:
     """The dash pattern itself: get_linestyle() calls every custom pattern "--"."""
     return str(getattr(line, "_unscaled_dash_pattern", line.get_linestyle()))
@@ -166,8 +179,25 @@ def test_fig10_each_panel_has_one_line_per_day_holding_the_field(figures, datase
         assert [ln.get_label() for ln in curves] == [f"day {d:g}" for d in days], name
         assert len({_dash(ln) for ln in curves}) == len(days), f"{name}: repeated line style"
         for ln, d in zip(curves, days, strict=True):
-            np.testing.assert_array_equal(ln.get_xdata(), ds.R0.sel(time=d).values)
-            np.testing.assert_array_equal(ln.get_ydata(), ds[name].sel(time=d).values)
+            _assert_profile(ln, ds.R0.sel(time=d).values, ds[name].sel(time=d).values)
+
+
+def test_fig10_profiles_are_the_solution_interpolated_between_the_nodes(figures, datasets):
+    """Between the nodes the curve is the Chebyshev interpolant of the solver's grid (20
+    nodes clustered by eps = 1e-3 mm at the defaults, docs/numerics.md), not a polyline."""
+    from morphowound.grid import Grid
+
+    ds, ax = datasets[10], figures[10].axes[0]
+    r0 = ds.R0.sel(time=25.0).values
+    grid = Grid(r0.size, float(r0[0]), float(r0[-1]), cluster=1e-3)
+    np.testing.assert_allclose(grid.R0, r0, rtol=1e-12)
+    line = _curves(ax)[2]
+    x, y = _floats(line.get_xdata()), _floats(line.get_ydata())
+    between = (x > r0[0]) & ~np.isin(x, r0)
+    expected = grid.interpolate(ds.T_rr.sel(time=25.0).values, x[between])
+    np.testing.assert_allclose(y[between], expected, rtol=0, atol=1e-12)
+    chord = np.interp(x[between], r0, ds.T_rr.sel(time=25.0).values)
+    assert np.max(np.abs(expected - chord)) > 1e-3  # [MPa]: a polyline would be visibly off
 
 
 # --------------------------------------------------------------------------- bars
@@ -276,15 +306,15 @@ def test_fig13_panel_f_holds_the_mean_growth_against_time(figures, datasets):
     by_label = {ln.get_label(): ln for ln in _curves(ax)}
     expected = {r"$\gamma_r$": "mean_gamma_r", r"$\gamma_\theta$": "mean_gamma_theta",
                 r"$\gamma_z$": "mean_gamma_z"}
-    assert set(by_label) == set(expected)
+    marks = {f"halt, day {ds.attrs['halt_day']:g}",
+             f"steady state, day {ds.attrs['steady_state_time_day']:.0f}"}
+    assert set(by_label) == set(expected) | marks
     for label, name in expected.items():
         np.testing.assert_array_equal(by_label[label].get_xdata(), ds.time.values)
         np.testing.assert_array_equal(by_label[label].get_ydata(), ds[name].values)
-    assert len({_dash(ln) for ln in by_label.values()}) == 3
-    # the halt and the steady state marked by vertical lines
-    verticals = sorted(float(ln.get_xdata()[0]) for ln in ax.lines
-                       if ln.get_label().startswith("_")
-                       and len(set(_floats(ln.get_xdata()))) == 1)
+    assert len({_dash(by_label[label]) for label in expected}) == 3
+    # the halt and the steady state marked by vertical lines, named in the legend
+    verticals = sorted(float(by_label[label].get_xdata()[0]) for label in marks)
     assert verticals == pytest.approx(sorted([ds.attrs["halt_day"],
                                               ds.attrs["steady_state_time_day"]]))
 
@@ -383,9 +413,8 @@ def test_plot_fields_draws_a_saved_run_at_days_2_14_25_or_at_given_times(saved_r
             curves = _curves(ax)
             assert [ln.get_label() for ln in curves] == [f"day {d:g}" for d in days]
             for ln, d in zip(curves, days, strict=True):
-                np.testing.assert_array_equal(ln.get_ydata(),
-                                              saved_run[name].sel(time=d).values)
-                np.testing.assert_array_equal(ln.get_xdata(), saved_run.R0.sel(time=d).values)
+                _assert_profile(ln, saved_run.R0.sel(time=d).values,
+                                saved_run[name].sel(time=d).values)
 
 
 def test_plot_fields_of_a_run_with_few_outputs_draws_each_output_time():
@@ -395,7 +424,7 @@ def test_plot_fields_of_a_run_with_few_outputs_draws_each_output_time():
         curves = _curves(ax)
         assert [ln.get_label() for ln in curves] == ["day 1", "day 3", "day 7"]
         for ln, i in zip(curves, range(3), strict=True):
-            np.testing.assert_array_equal(ln.get_ydata(), ds[name].values[i])
+            _assert_profile(ln, ds.R0.values[i], ds[name].values[i])
 
 
 # --------------------------------------------------------------------------- datasets

@@ -17,6 +17,8 @@ import numpy as np
 from .style import (
     COLORS,
     LINESTYLES,
+    RADIUS_LABEL,
+    fine_profile,
     heading,
     log_radius_axis,
     new_figure,
@@ -83,11 +85,15 @@ def plot_healing_curve(ds: xr.Dataset) -> Figure:
     ax.set_ylim(0.0, top)
     if t_c is not None and t_m is not None and t[-1] > t_m:
         # the three phases of Sec 3.2, named at the top of the axes
-        phases = ((t[0], t_c, "recoil and\nplateau"), (t_c, t_m, "contraction and\ngrowth"),
+        # the three phases of Sec 3.2, named at the top of the axes; the first (recoil and
+        # plateau) is short, so its name starts at the left edge instead of being centred
+        phases = ((t[0], t_c, "recoil,\nplateau"), (t_c, t_m, "contraction and\ngrowth"),
                   (t_m, t[-1], "closure slows"))
-        for x0, x1, text in phases:
-            ax.text(0.5 * (x0 + x1), 0.97 * top, text, ha="center", va="top", fontsize=7.5,
-                    color="0.3")
+        for k, (x0, x1, text) in enumerate(phases):
+            ax.annotate(text, (x0 if k == 0 else 0.5 * (x0 + x1), 0.97 * top),
+                        xytext=(2 if k == 0 else 0, 0), textcoords="offset points",
+                        ha="left" if k == 0 else "center", va="top", fontsize=7,
+                        color="0.3")
     ax.set_xlabel("time $t$ [day]")
     ax.set_ylabel("wound radius $a$ [mm]")
     ax.legend(loc="lower left")
@@ -135,7 +141,7 @@ def plot_fields(ds: xr.Dataset, times: Sequence[float] | None = None) -> Figure:
     for ax, name in zip(axes.ravel(), names, strict=True):
         for k, t in enumerate(shown):
             row = ds[name].sel(time=t)
-            ax.plot(row.R0, row, ls=LINESTYLES[k % 5], color=COLORS[k % 6],
+            ax.plot(*fine_profile(row.R0, row), ls=LINESTYLES[k % 5], color=COLORS[k % 6],
                     label=f"day {t:g}")
         unit = "[MPa]" if name.startswith("T") else "[–]"
         ax.set_ylabel(f"{(_STRESS | _GROWTH)[name]} {unit}")
@@ -147,7 +153,7 @@ def plot_fields(ds: xr.Dataset, times: Sequence[float] | None = None) -> Figure:
     for ax in axes.ravel():
         log_radius_axis(ax, float(np.nanmin(r0)), float(np.nanmax(r0)))
     for ax in axes[1]:
-        ax.set_xlabel("reference radius $R_0$ [mm]")
+        ax.set_xlabel(RADIUS_LABEL)
     axes[0, 0].legend(loc="upper right")
     panel_letters(axes.ravel())
     if "figure" in ds.attrs:
@@ -248,38 +254,39 @@ def plot_remodelling(ds: xr.Dataset) -> Figure:
         for k, d in enumerate(days):
             i = int(np.argmin(np.abs(t_all - d)))
             label = f"day {d:.0f}" + (" (just after the halt)" if abs(d - halt) < 1e-3 else "")
-            ax.plot(ds.R0[i], ds[name][i], ls=LINESTYLES[k], color=COLORS[k], label=label)
+            ax.plot(*fine_profile(ds.R0[i], ds[name][i]), ls=LINESTYLES[k], color=COLORS[k],
+                    label=label)
         ax.set_ylabel(f"{_STRESS[name]} [MPa]")
         ax.axhline(0.0, color="0.75", lw=0.6)
     t_res = float(ds.T_res)
     for k, name in enumerate(_GROWTH):
-        axes[1, 0].plot(ds.R0[-1], ds[name][-1], ls=LINESTYLES[k], color=COLORS[k],
-                        label=_GROWTH[name])
+        axes[1, 0].plot(*fine_profile(ds.R0[-1], ds[name][-1]), ls=LINESTYLES[k],
+                        color=COLORS[k], label=_GROWTH[name])
     axes[1, 0].set_ylabel(f"growth at day {t_end:g} [–]")
     for k, name in enumerate(_STRESS):
-        axes[1, 1].plot(ds.R0[-1], ds[name][-1], ls=LINESTYLES[k], color=COLORS[k],
-                        label=_STRESS[name])
+        axes[1, 1].plot(*fine_profile(ds.R0[-1], ds[name][-1]), ls=LINESTYLES[k],
+                        color=COLORS[k], label=_STRESS[name])
     axes[1, 1].axhline(t_res, color="0.6", lw=0.8, ls=":", label=f"$T_{{res}}$ = {t_res:.4g} MPa")
     axes[1, 1].set_ylabel(f"stress at day {t_end:g} [MPa]")
     r0 = ds.R0.values
     for ax in (*axes[0], axes[1, 0], axes[1, 1]):
         log_radius_axis(ax, float(np.nanmin(r0)), float(np.nanmax(r0)))
-        ax.set_xlabel("reference radius $R_0$ [mm]")
+        ax.set_xlabel(RADIUS_LABEL)
     for k, name in enumerate(("mean_gamma_r", "mean_gamma_theta", "mean_gamma_z")):
         axes[1, 2].plot(t_all, ds[name], ls=LINESTYLES[k], color=COLORS[k],
                         label=_GROWTH[name.removeprefix("mean_")])
-    axes[1, 2].axvline(halt, color="0.6", lw=0.8, ls="--")
+    axes[1, 2].axvline(halt, color="0.6", lw=0.8, ls="--", label=f"halt, day {halt:g}")
     tss = float(ds.attrs.get("steady_state_time_day", np.nan))
     if np.isfinite(tss):
-        axes[1, 2].axvline(tss, color="0.6", lw=0.8, ls=":")
-        axes[1, 2].annotate(f"steady state\nday {tss:.0f}", (tss, 0.5),
-                            xycoords=("data", "axes fraction"), xytext=(-3, 0),
-                            textcoords="offset points", ha="right", fontsize=7)
+        axes[1, 2].axvline(tss, color="0.6", lw=0.8, ls=":", label=f"steady state, day {tss:.0f}")
     axes[1, 2].set_xlabel("time $t$ [day]")
     axes[1, 2].set_ylabel("mean growth [–]")
     axes[0, 0].legend(loc="upper right")
-    for ax in axes[1]:
+    for ax in axes[1, :2]:
         ax.legend(loc="best")
+    # (f): the curves fill the panel from top to bottom, so its legend goes below it
+    axes[1, 2].legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2, fontsize=6.5,
+                      handlelength=1.6, columnspacing=0.8)
     panel_letters(axes.ravel())
     heading(fig, ds, f"halt at day {halt:g}, mode {ds.attrs.get('remodel_mode')!r}")
     return fig

@@ -21,7 +21,9 @@ if TYPE_CHECKING:
 __all__ = [
     "COLORS",
     "LINESTYLES",
+    "RADIUS_LABEL",
     "RC",
+    "fine_profile",
     "heading",
     "legend_outside",
     "log_radius_axis",
@@ -93,6 +95,79 @@ def panel_letters(axes: Iterable[Axes], start: str = "a") -> None:
     for k, ax in enumerate(axes):
         ax.text(-0.02, 1.015, f"({chr(ord(start) + k)})", transform=ax.transAxes,
                 ha="right", va="bottom", fontweight="bold")
+
+
+#: Axis label of R0 in the profile figures (their R0 axis is logarithmic).
+RADIUS_LABEL = "reference radius $R_0$, log scale [mm]"
+
+#: Points of the fine grid on which :func:`fine_profile` draws a profile.
+PROFILE_POINTS = 400
+
+
+def _chebyshev_grid(R0: Any) -> Any:
+    """The :class:`~morphowound.grid.Grid` whose nodes are ``R0`` [mm], or None.
+
+    The solver's nodes are Chebyshev-Gauss-Lobatto points in x = ln(R0 - A0 + eps); eps is
+    found from the second node and the grid is accepted only if it reproduces every node.
+    """
+    import numpy as np
+    from scipy.optimize import brentq
+
+    from ..grid import Grid
+
+    r0 = np.asarray(R0, dtype=float)
+    n = r0.size
+    if n < 4 or not np.all(np.isfinite(r0)) or not np.all(np.diff(r0) > 0) or r0[0] <= 0:
+        return None
+    a0, b0 = float(r0[0]), float(r0[-1])
+    s = 0.5 * (1.0 - np.cos(np.pi / (n - 1)))  # (xi_1 + 1)/2 of the second node
+
+    def second_node(log_eps: float) -> float:
+        eps = np.exp(log_eps)
+        return float(a0 - eps + eps ** (1 - s) * (b0 - a0 + eps) ** s - r0[1])
+
+    lo, hi = np.log(1e-12), np.log(1e4)
+    try:
+        if second_node(lo) * second_node(hi) > 0:
+            return None
+        eps = float(np.exp(brentq(second_node, lo, hi, xtol=1e-14, rtol=1e-14)))
+        grid = Grid(n, a0, b0, cluster=eps)
+    except (ValueError, RuntimeError, ArithmeticError):
+        return None
+    if np.max(np.abs(grid.R0 - r0)) > 1e-9 * b0:
+        return None
+    return grid
+
+
+def fine_profile(R0: Any, values: Any, points: int = PROFILE_POINTS) -> tuple[Any, Any]:
+    """A profile on a fine grid of R0 [mm], interpolated from the solution at its nodes.
+
+    The fields of a run are polynomials in the solver's clustered Chebyshev coordinate
+    (:mod:`morphowound.grid`), so the profile is that polynomial evaluated at ``points``
+    radii spread evenly in ln R0 and, near the wound edge, in the solver's coordinate. Nodes
+    that are not such a grid (data from elsewhere) are joined by a monotone cubic in ln R0.
+    Returns ``(R0_fine, values_fine)``.
+    """
+    import numpy as np
+
+    r0 = np.asarray(R0, dtype=float)
+    v = np.asarray(values, dtype=float)
+    keep = np.isfinite(r0) & np.isfinite(v)
+    r0, v = r0[keep], v[keep]
+    if r0.size < 4:
+        return r0, v
+    grid = _chebyshev_grid(r0)
+    a0, b0 = float(r0[0]), float(r0[-1])
+    even_log = np.geomspace(a0, b0, points)
+    if grid is not None:
+        eps = float(grid.cluster) if grid.cluster is not None else a0
+        edge = a0 - eps + np.geomspace(eps, b0 - a0 + eps, points)
+        fine = np.unique(np.clip(np.concatenate([even_log, edge, r0]), a0, b0))
+        return fine, grid.interpolate(v, fine)
+    from scipy.interpolate import PchipInterpolator
+
+    fine = np.unique(np.concatenate([even_log, r0]))
+    return fine, PchipInterpolator(np.log(r0), v)(np.log(fine))
 
 
 def log_radius_axis(ax: Axes, low: float, high: float) -> None:
