@@ -21,11 +21,12 @@ another sweep (other design, protocol, times or options) is refused, never mixed
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
 import time as _time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,14 +39,15 @@ from .errors import ParameterError
 from .parameters import Parameters, load_parameters
 from .protocols import Halt, Protocol
 from .result import VARIABLES
-from .validation import check_output_path, check_times, check_until
+from .validation import check_integer, check_output_path, check_times, check_until
 
 if TYPE_CHECKING:
     import xarray as xr
 
     from .designs import Design
 
-__all__ = ["SweepStoreError", "check_scheduler_address", "check_store", "sweep"]
+__all__ = ["SweepStoreError", "check_cluster", "check_scheduler_address", "check_store",
+           "dask_executor", "sweep"]
 
 STATUS = ("success", "closed", "failed", "invalid")
 
@@ -446,19 +448,89 @@ def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
     that is well formed but unreachable is left to the connection."""
     if not isinstance(address, str) or not address.strip():
         raise ParameterError(f"{where} = {address!r}: give a Dask scheduler address, e.g. "
-                             "tcp://10.0.0.1:8786")
+                             "tcp://10.0.0.1:8786", name=where, value=address,
+                             valid="a Dask scheduler address")
     try:
         from distributed.comm import parse_address
         from distributed.comm.registry import get_backend
     except ImportError:
         raise ParameterError(f"{where} {address}: joining a Dask scheduler needs the "
-                             "distributed package (pip install distributed)") from None
+                             "distributed package (pip install distributed)", name=where,
+                             value=address, valid="a Dask scheduler address") from None
     try:
         scheme, location = parse_address(address.strip())
         get_backend(scheme)
     except (ValueError, TypeError, ImportError) as exc:
         raise ParameterError(f"{where} = {address!r} is not a Dask scheduler address ({exc}); "
-                             "e.g. tcp://10.0.0.1:8786") from None
+                             "e.g. tcp://10.0.0.1:8786", name=where, value=address,
+                             valid="a Dask scheduler address") from None
     if not location.strip() or any(c.isspace() for c in location):
-        raise ParameterError(f"{where} = {address!r} names no host; e.g. tcp://10.0.0.1:8786")
+        raise ParameterError(f"{where} = {address!r} names no host; e.g. tcp://10.0.0.1:8786",
+                             name=where, value=address, valid="a Dask scheduler address")
     return address.strip()
+
+
+def check_cluster(processes: Any = None, scheduler: Any = None, *,
+                  names: tuple[str, str] = ("processes", "scheduler")) -> None:
+    """Refuse, before any work, a Dask cluster that :func:`dask_executor` could not start:
+    both a number of processes and a scheduler, a number that is not an integer >= 1, or
+    a scheduler address that names no transport or host. ``names`` are what the caller
+    calls the two (the CLI: ``--workers``, ``--scheduler``).
+
+    In the library ``workers`` is always a number of threads in this process (batches,
+    sweeps, fits); the worker processes of a Dask cluster are ``processes`` here.
+    """
+    if processes is not None and scheduler is not None:
+        raise ParameterError(f"give {names[0]} (a local cluster) or {names[1]} (a running "
+                             "one), not both", name=names[0], value=processes,
+                             valid=f"not with {names[1]}")
+    if processes is not None:
+        check_integer(processes, names[0], low=1)
+    if scheduler is not None:
+        check_scheduler_address(scheduler, names[1])
+
+
+@contextlib.contextmanager
+def dask_executor(processes: int | None = None, scheduler: str | None = None, *,
+                  names: tuple[str, str] = ("processes", "scheduler")) -> Iterator[Executor]:
+    """A :class:`concurrent.futures.Executor` on Dask, closed at the end of the block.
+
+    Parameters
+    ----------
+    processes : int, optional
+        Start a local cluster of this many single-threaded worker processes.
+    scheduler : str, optional
+        Or join the running scheduler at this address (``tcp://10.0.0.1:8786``).
+    names : (str, str)
+        What the caller calls ``processes`` and ``scheduler``, in the messages.
+
+    Exactly one of the two; :func:`check_cluster` checks them first. Pass the executor
+    as ``executor=`` to :func:`sweep`, :func:`morphowound.inference.sensitivity.sensitivity`,
+    :func:`morphowound.inference.calibration.fit` and the other studies.
+
+    Raises
+    ------
+    ParameterError
+        What :func:`check_cluster` refuses, neither given, or a scheduler that cannot be
+        reached.
+    """
+    from distributed import Client, LocalCluster
+
+    check_cluster(processes, scheduler, names=names)
+    if processes is None and scheduler is None:
+        raise ParameterError(f"give {names[0]} or {names[1]}", name=names[0], value=None,
+                             valid="an integer >= 1")
+    with contextlib.ExitStack() as stack:
+        if scheduler is not None:
+            try:
+                client = stack.enter_context(Client(scheduler, timeout="20s"))
+            except (ValueError, OSError, TimeoutError) as exc:  # nobody there
+                raise ParameterError(f"{names[1]} {scheduler}: cannot connect ({exc})",
+                                     name=names[1], value=scheduler,
+                                     valid="the address of a running Dask scheduler"
+                                     ) from None
+        else:
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=processes, threads_per_worker=1, dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+        yield client.get_executor()

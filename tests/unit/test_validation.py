@@ -96,7 +96,7 @@ def test_check_number():
         assert info.value.name == "x" and info.value.valid == "[0, inf) mm"
     with pytest.raises(ParameterError, match=r"x = -1 mm must be >= 0 mm"):
         check_number(-1, "x", low=0.0, unit="mm")
-    with pytest.raises(ParameterError, match="x = 0.0 must be > 0"):
+    with pytest.raises(ParameterError, match=r"x = 0\.0 must be > 0"):
         check_positive(0.0, "x")
     with pytest.raises(ParameterError, match=r"x = 2 is outside its valid range \(0, 1\]"):
         check_number(2, "x", low=0.0, high=1.0, low_open=True)
@@ -243,3 +243,36 @@ def test_no_private_name_crosses_modules():
     _version are the package's own and may be imported; their names are public)."""
     found = [hit for path in sorted(SRC.rglob("*.py")) for hit in _private_imports(path)]
     assert found == []
+
+
+# -- one meaning per option name: workers are threads, Dask worker processes are processes --
+def test_check_cluster_names_what_the_caller_calls_them():
+    from morphowound.sweeps import check_cluster
+
+    check_cluster(None, None)
+    check_cluster(2, None)
+    with pytest.raises(ParameterError, match=r"give --workers .* or --scheduler .* not both"):
+        check_cluster(2, "tcp://127.0.0.1:8786", names=("--workers", "--scheduler"))
+    with pytest.raises(ParameterError, match="--workers must be an integer >= 1") as info:
+        check_cluster(0, None, names=("--workers", "--scheduler"))
+    assert info.value.name == "--workers"
+    with pytest.raises(ParameterError, match="processes must be an integer >= 1"):
+        check_cluster(0)
+    with pytest.raises(ParameterError) as info:
+        check_cluster(None, "bogus://x")
+    assert info.value.name == "scheduler" and info.value.value == "bogus://x"
+
+
+def test_dask_executor_runs_on_as_many_processes():
+    pytest.importorskip("distributed")
+    from morphowound.sweeps import dask_executor
+
+    with dask_executor(processes=1) as executor:
+        assert executor.submit(sum, [1, 2, 3]).result() == 6
+        import distributed
+
+        client = distributed.get_client()
+        assert len(client.scheduler_info()["workers"]) == 1
+    with pytest.raises(ParameterError, match="give processes or scheduler"), \
+            dask_executor():
+        pass

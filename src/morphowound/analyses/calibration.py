@@ -57,6 +57,13 @@ from ..parameters import (
     resolve_names,
 )
 from ..protocols import Protocol, compile_protocol
+from ..validation import (
+    MAX_UNTIL,
+    check_integer,
+    check_number,
+    check_positive,
+    check_threads,
+)
 
 __all__ = [
     "CAP_FACTOR",
@@ -1035,9 +1042,7 @@ def fit(
     names = free_parameters(free)
     p, n = len(names), len(wd)
     if sd is not None:
-        if isinstance(sd, bool) or not isinstance(sd, numbers.Real) or not (
-                math.isfinite(sd) and sd > 0):
-            raise ParameterError(f"sd = {sd!r} must be a finite number > 0")
+        sd = check_positive(sd, "sd")
         sd_rows, sd_source = np.full(n, float(sd)), "given"
     elif wd.has_sd:
         sd_rows, sd_source = np.array(wd.sd, dtype=float), "column"
@@ -1055,23 +1060,13 @@ def fit(
     for what, value in (("starts", starts), ("seed", seed),
                         ("max_profile_points", max_profile_points)):
         low, high, name = limits[what]
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-            raise ParameterError(f"{what} = {value!r} must be an integer >= {low}")
-        if high is not None and value > high:
-            raise ParameterError(f"{what} = {value!r} is beyond the limit of {high:,} "
-                                 f"(calibration.{name})")
-    if isinstance(level, bool) or not isinstance(level, numbers.Real) or not 0 < level < 1:
-        raise ParameterError(f"level = {level!r} must lie in (0, 1), e.g. 0.95")
-    if isinstance(diff_step, bool) or not (isinstance(diff_step, numbers.Real)
-                                           and 0 < diff_step <= 0.1):
-        raise ParameterError(f"diff_step = {diff_step!r} must lie in (0, 0.1]")
-    if isinstance(tol, bool) or not (isinstance(tol, numbers.Real) and 0 < tol < 1):
-        raise ParameterError(f"tol = {tol!r} must lie in (0, 1)")
+        check_integer(value, what, low=low, high=high, limit=f"calibration.{name}")
+    check_number(level, "level", low=0.0, high=1.0, low_open=True, high_open=True)
+    check_number(diff_step, "diff_step", low=0.0, high=0.1, low_open=True)
+    check_number(tol, "tol", low=0.0, high=1.0, low_open=True, high_open=True)
     if not isinstance(profile, bool):
         raise ParameterError(f"profile = {profile!r} must be true or false")
-    from ..batch import check_workers
-
-    n_workers = check_workers(workers)
+    n_workers = check_threads(workers)
     last = float(wd.day.max())
     if until is None:
         if not last > 0:
@@ -1083,8 +1078,6 @@ def fit(
         raise ParameterError(f"until = {until!r} day must be a finite number >= the last data "
                              f"day {last:g}")
     until = float(until)
-    from ..simulation import MAX_UNTIL
-
     if until > MAX_UNTIL:
         raise ParameterError(f"until = {until!r} day is beyond the {MAX_UNTIL:g}-day limit of "
                              "a run (simulation.MAX_UNTIL)")

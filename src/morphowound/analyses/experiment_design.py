@@ -50,6 +50,7 @@ from ..errors import MorphowoundError, ParameterError
 from ..parameters import Parameters, load_parameters, parameter_info, resolve_names
 from ..protocols import Cut, Protocol
 from ..result import Result
+from ..validation import check_positive
 
 __all__ = [
     "DEFAULT_AFTER",
@@ -568,10 +569,7 @@ def _reheal_text(reheal: bool | None) -> str:
 
 
 def _positive(what: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
-            math.isfinite(float(value)) and float(value) > 0):
-        raise ParameterError(f"{what} = {value!r} must be a finite number > 0")
-    return float(value)
+    return check_positive(value, what, unit="day" if what == "until" else "mm")
 
 
 def _numbers(what: str, values: Any, unit: str) -> tuple[float, ...]:

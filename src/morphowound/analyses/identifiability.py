@@ -51,6 +51,7 @@ from ..parameters import (
 )
 from ..protocols import Cut, Protocol
 from ..result import Result
+from ..validation import check_integer, check_number
 from .calibration import (
     MAX_STARTS,
     OBSERVABLES,
@@ -799,14 +800,10 @@ def identifiability_study(
                              f"{MAX_GRID} (MAX_GRID: a joint profile is grid x grid runs, "
                              f"{int(grid) ** 2:,} here, for every sampling and case)")
     grid = int(grid)
-    if isinstance(starts, bool) or not isinstance(starts, numbers.Integral) or not (
-            1 <= starts <= MAX_STARTS):
-        raise ParameterError(f"starts = {starts!r} must be an integer in [1, {MAX_STARTS}] "
-                             "(calibration.MAX_STARTS: each start is a fit)")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ParameterError(f"seed = {seed!r} must be an integer >= 0")
-    if isinstance(level, bool) or not isinstance(level, numbers.Real) or not 0 < level < 1:
-        raise ParameterError(f"level = {level!r} must lie in (0, 1), e.g. 0.95")
+    check_integer(starts, "starts", low=1, high=MAX_STARTS,
+                  limit="calibration.MAX_STARTS: each start is a fit")
+    check_integer(seed, "seed", low=0)
+    check_number(level, "level", low=0.0, high=1.0, low_open=True, high_open=True)
     if not isinstance(base, Parameters):
         raise ParameterError(f"base = {base!r} is not a Parameters object")
     if not isinstance(cut, Cut):

@@ -48,6 +48,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import ParameterError
 from ..parameters import Parameters
+from ..validation import check_choice, check_integer
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -114,15 +115,12 @@ _STATUS_WORDS = {"success": "ran to the end without this value (stopped at stead
 
 # -- checks ----------------------------------------------------------------------------
 def _integer(value: Any, what: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise ParameterError(f"{what} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    """:func:`~morphowound.validation.check_integer`; ``what``'s first word is the name."""
+    return check_integer(value, what.split()[0], low=minimum, what=what)
 
 
 def _check_method(method: Any) -> str:
-    if method not in METHODS:
-        raise ParameterError(f"method {method!r} is unknown; choose one of {', '.join(METHODS)}")
-    return str(method)
+    return check_choice(method, "method", METHODS)
 
 
 def _check_n(method: str, n: Any) -> int:

@@ -38,6 +38,7 @@ from ..materials import StrainEnergy, material_from_parameters
 from ..mechanics import Stress, axial_load, quasi_static_stress
 from ..parameters import Parameters, describe_set, parameters
 from ..reference_state import solve_reference_state
+from ..validation import check_integer
 
 __all__ = [
     "GROWTH_REGIONS",
@@ -107,9 +108,7 @@ def _as_finite_array(name: str, values: float | Sequence[float] | Array) -> Arra
 
 
 def _check_int(name: str, value: int, low: int) -> int:
-    if int(value) != value or value < low:
-        raise ParameterError(f"{name} = {value!r} must be an integer >= {low}")
-    return int(value)
+    return check_integer(value, name, low=low)
 
 
 def provenance(params: Parameters, figure: int, title: str, **extra: object) -> dict[str, object]:
