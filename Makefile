@@ -7,6 +7,8 @@
 #   make test-slow    the whole suite, slow verification included
 #   make test-latest  the same checks in .venv-latest, with the newest versions pyproject.toml
 #                     allows (not the lock): breakage from a new release, seen on purpose
+#   make docs         the documentation site, built offline into build/docs/html (warnings are
+#                     errors, internal links checked; the figures and the gallery are made afresh)
 #   make demo       the main job: a default healing run -> out/heal.nc, out/heal.png, summary
 #   make clean      remove caches and build outputs (keeps .venv); distclean also removes .venv
 
@@ -22,7 +24,7 @@ UV     := $(TOOLS)/bin/uv
 export UV_PYTHON_DOWNLOADS := never
 LATEST := .venv-latest
 
-.PHONY: venv lock test test-slow test-latest demo clean distclean
+.PHONY: venv lock test test-slow test-latest docs demo clean distclean
 
 venv: $(STAMP)
 
@@ -60,14 +62,34 @@ test-latest: | $(UV)
 test-slow: venv
 	$(PYTEST) -q
 
+# The docs tools live in their own environment, installed from the same lock (the package,
+# its dependencies, the test tools and the `docs` group), so that `make venv` and `make docs`
+# do not remove each other's packages. The build starts from nothing each time: every image on
+# the site is drawn by this build (docs/conf.py), never taken from an older one.
+DOCS_VENV  := .venv-docs
+DOCS_STAMP := $(DOCS_VENV)/.installed
+DOCS_OUT   := build/docs
+
+$(DOCS_STAMP): pyproject.toml uv.lock | $(UV)
+	@UV_PROJECT_ENVIRONMENT=$(DOCS_VENV) $(UV) sync --locked --group docs \
+	    --python $(PYTHON) --quiet || { echo "make docs: the install from uv.lock failed;" \
+	    "if uv says the lock needs updating, run 'make lock' and commit uv.lock" >&2; exit 1; }
+	touch $@
+
+docs: $(DOCS_STAMP)
+	rm -rf $(DOCS_OUT) docs/_generated docs/gallery docs/api
+	MPLBACKEND=Agg $(DOCS_VENV)/bin/python -m sphinx -b html -W --keep-going -n -q \
+	    docs $(DOCS_OUT)/html
+	@echo "make docs: the site is in $(DOCS_OUT)/html/index.html"
+
 demo: venv
 	mkdir -p out
 	$(BIN)/morphowound heal --out out/heal.nc --plot out/heal.png
 
 clean:
-	rm -rf build dist out .pytest_cache .hypothesis .benchmarks
+	rm -rf build dist out .pytest_cache .hypothesis .benchmarks docs/_generated docs/gallery
 	find . -path ./$(VENV) -prune -o -type d -name __pycache__ -exec rm -rf {} +
 	find . -path ./$(VENV) -prune -o -type d -name "*.egg-info" -exec rm -rf {} +
 
 distclean: clean
-	rm -rf $(VENV) $(LATEST) $(TOOLS)
+	rm -rf $(VENV) $(LATEST) $(TOOLS) $(DOCS_VENV)

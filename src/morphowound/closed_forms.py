@@ -1,6 +1,6 @@
 r"""Closed-form results of the paper for the neo-Hookean dermis (Secs 2.3-2.7, 3.5.2).
 
-Pure NumPy functions (array arguments broadcast) for the special cases in
+Pure NumPy functions (array arguments broadcast) for the special cases of [1]_ in
 which the balance law
 
 .. math:: \frac{\partial T_{rr}}{\partial r} = \frac{T_{\theta\theta} - T_{rr}}{r}

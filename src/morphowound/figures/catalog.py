@@ -104,12 +104,15 @@ FIGURES: dict[int, FigureSpec] = {s.number: s for s in (
     FigureSpec(14, dyn.remodelling_time_sensitivity, hp.plot_remodelling_time_sensitivity,
                "Time for the halted tissue to reach steady state with k, m, n or mu changed "
                "by -10 % or +10 % from day 25 on, in both remodelling modes (the paper's "
-               "first: the whole deformation fixed).", _RB, {"names": ("mu",)}),
+               "first: the whole deformation fixed). Steady state: every growth rate below "
+               "2e-4 per day, a reading of the paper's threshold chosen because it gives "
+               "the paper's 120-150 days.", _RB, {"names": ("mu",)}),
     FigureSpec(15, dyn.rewounding, hp.plot_rewounding,
                "Rewounding: a 1 mm wound cut at day 25 after healing with high growth and "
                "low contraction (k = 0.8, f = 0.3) or low growth and high contraction "
                "(k = 0.1, f = 0.5); the healing curves are alike, the recoil after the cut "
-               "is not.", _RB, {"output_step": 0.5}),
+               "is not. Both runs leave the model's regime (elastic stretches beyond [1/2, 2]; "
+               "in case (a) growth stretches up to 134).", _RB, {"output_step": 0.5}),
     FigureSpec(16, dyn.pressure_therapy, hp.plot_pressure_therapy,
                "An axial load on days 5-20 (+10 N negative-pressure therapy, 0 N control, "
                "-10 N a pressure bandage) on a tissue healing load free: the wound radius "
