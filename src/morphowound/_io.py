@@ -13,8 +13,10 @@ import secrets
 import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
-__all__ = ["all_or_none", "atomic_write", "check_output_folder", "read_text"]
+__all__ = ["all_or_none", "atomic_write", "check_output_folder", "read_csv_rows", "read_text",
+           "read_toml"]
 
 _MARK = ".mwtmp-"
 _umask_lock = threading.Lock()
@@ -124,6 +126,54 @@ def read_text(path: str | os.PathLike[str], where: str) -> str:
         raise ParameterError(f"{where} is not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise ParameterError(f"{where} cannot be read: {exc.strerror or exc}") from None
+
+
+def read_toml(path: str | os.PathLike[str], where: str) -> dict[str, Any]:
+    """The table of a TOML input file; ``where`` names the file in the
+    :class:`~morphowound.ParameterError` raised when it is missing, unreadable or not TOML."""
+    import tomllib
+
+    from .errors import ParameterError
+
+    text = read_text(path, where)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{where} is not valid TOML: {exc}") from None
+    except RecursionError:  # arrays nested thousands deep
+        raise ParameterError(f"{where} is not valid TOML: nested too deeply") from None
+
+
+def read_csv_rows(path: str | os.PathLike[str], where: str
+                  ) -> tuple[list[str] | None, str, list[tuple[str, list[str]]]]:
+    """The header and the rows of a CSV input file, cells stripped: ``(header, "line N"
+    of the header, [("line N", cells), ...])``. Blank lines and lines whose first cell
+    starts with ``#`` are skipped; ``header`` is None for a file without one. ``where``
+    names the file (and the line) in the :class:`~morphowound.ParameterError` raised."""
+    import csv
+
+    from .errors import ParameterError
+
+    text = read_text(path, where)
+    reader = csv.reader(text.splitlines())
+    header: list[str] | None = None
+    head = "line 1"
+    rows: list[tuple[str, list[str]]] = []
+    try:
+        for cells in reader:
+            line = reader.line_num
+            if not cells or all(not c.strip() for c in cells):
+                continue
+            if cells[0].lstrip().startswith("#"):
+                continue
+            cells = [c.strip() for c in cells]
+            if header is None:
+                header, head = cells, f"line {line}"
+                continue
+            rows.append((f"line {line}", cells))
+    except csv.Error as exc:
+        raise ParameterError(f"{where}, line {reader.line_num}: {exc}") from None
+    return header, head, rows
 
 
 def check_output_folder(path: str | os.PathLike[str], where: str) -> Path:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,11 +27,11 @@ from .errors import MorphowoundError, ParameterError
 from .parameters import Parameters
 from .protocols import Protocol
 from .result import Result
-from .validation import check_threads, check_times, default_threads
+from .validation import check_executor, check_integer, check_threads, check_times, default_threads
 
 __all__ = ["SERIES", "Outcome", "Sample", "check_protocol", "check_run_options",
-           "check_workers", "default_workers", "outcome_of", "run_chunk", "run_samples",
-           "simulate_many"]
+           "check_workers", "default_workers", "outcome_of", "run_batch", "run_chunk",
+           "run_samples", "simulate_many"]
 
 Array = npt.NDArray[np.float64]
 
@@ -250,9 +250,47 @@ def run_chunk(chunk: Sequence[Sample], options: dict[str, Any]) -> list[Outcome]
     return run_samples(chunk, workers=1, **options)
 
 
+def _chunks(items: Sequence[Any], chunk_size: int | None) -> list[Sequence[Any]]:
+    if chunk_size is None:
+        chunk_size = max(1, min(8, math.ceil(len(items) / 16)))
+    check_integer(chunk_size, "chunk_size", low=1)
+    return [items[i:i + chunk_size] for i in range(0, len(items), chunk_size)]
+
+
+def run_batch(samples: Sequence[Sample], *, executor: Executor | None = None,
+              workers: int | None = None, chunk_size: int | None = None,
+              progress: Progress = None, **options: Any) -> list[Outcome]:
+    """:func:`run_samples` here, or on ``executor`` in chunks of ``chunk_size`` samples.
+
+    ``executor`` is any :class:`concurrent.futures.Executor` (a process pool, Dask's
+    ``Client.get_executor()``); each chunk is one task (:func:`run_chunk`). Without one,
+    ``workers`` threads of this process run the samples. ``options`` are those of
+    :func:`run_samples` (until, times, outputs and keywords of simulate). The outcomes
+    come back in the order of ``samples``.
+    """
+    check_executor(executor)
+    if executor is None:
+        return run_samples(samples, workers=workers, progress=progress, **options)
+    samples = list(samples)
+    chunks = _chunks(samples, chunk_size)
+    outcomes: list[Outcome] = []
+    for part in executor.map(run_chunk, chunks, [options] * len(chunks)):
+        outcomes += part
+        if progress is not None:
+            progress(len(outcomes), len(samples))
+    return outcomes
+
+
+def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, until: float,
+                    t_out: Array, options: dict[str, Any]) -> list[Result | MorphowoundError]:
+    """One executor task of :func:`simulate_many` (module level: picklable)."""
+    return simulate_many(chunk, protocol, until=until, times=t_out, workers=1, **options)
+
+
 def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = None, *,
                   until: float = 25.0, times: Sequence[float] | Array | None = None,
-                  workers: int | None = None, **options: Any
+                  workers: int | None = None, executor: Executor | None = None,
+                  chunk_size: int | None = None, **options: Any
                   ) -> list[Result | MorphowoundError]:
     """:func:`morphowound.simulate` for each parameter set, in parallel on all cores.
 
@@ -266,6 +304,10 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
         End time [day] and output times [day], as in :func:`morphowound.simulate`.
     workers : int, optional
         Threads (default: every core of this process).
+    executor : concurrent.futures.Executor, optional
+        Run the samples there instead (a process pool, Dask's ``Client.get_executor()``),
+        ``chunk_size`` per task (default: at most 8, about 16 tasks); the results come
+        back to this process.
     **options
         Further keywords of :func:`morphowound.simulate` (rtol, nodes, method, ...).
 
@@ -288,8 +330,13 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
             raise ParameterError(f"samples[{i}] = {p!r} is not a Parameters object")
     t_out = _check((), times, until)
     n_workers = check_workers(workers)
+    check_executor(executor)
     check_run_options(options, t_out, samples[0] if samples else None)
     check_protocol(protocol, samples, until, "sample")
+    if executor is not None:
+        futures = [executor.submit(_simulate_chunk, chunk, protocol, until, t_out, options)
+                   for chunk in _chunks(samples, chunk_size)]
+        return [r for fut in futures for r in fut.result()]
 
     def one(p: Parameters) -> Result | MorphowoundError:
         try:

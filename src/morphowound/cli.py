@@ -697,7 +697,7 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
     """
     import contextlib
 
-    from .analyses.sensitivity import load_spec, report, sensitivity, summary
+    from .inference.sensitivity import load_spec, report, sensitivity, summary
 
     if workers is not None and scheduler is not None:
         raise ParameterError("give --workers (a local cluster) or --scheduler (a running one), "
@@ -801,8 +801,8 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     with open ends), 1 when the fit failed, 2 for bad input (the data's line and column
     named).
     """
-    from .analyses.calibration import fit as fit_parameters
-    from .analyses.calibration import parse_bounds
+    from .inference.calibration import fit as fit_parameters
+    from .inference.calibration import parse_bounds
 
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     _check_output(plot, "--plot", IMAGE_FORMATS)
@@ -946,7 +946,7 @@ def design_command(more_free: Sequence[str], free: Sequence[str], params_file: s
     listed as infeasible. Exit status 0 with a best candidate, 2 for bad input or when
     no candidate is feasible.
     """
-    from .analyses.experiment_design import DEFAULT_HEALING_DAYS, design_experiment
+    from .inference.experiment_design import DEFAULT_HEALING_DAYS, design_experiment
 
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     names = names or ["k", "f"]
@@ -1007,7 +1007,8 @@ def identifiability_command(out: str, seed: int, grid: int, starts: int, quick: 
     (Fig 15's cut), joint profiles, and Fig 15's "same healing curve, different recoil"
     (docs/identifiability.md). Takes about a minute on two cores.
     """
-    from .analyses.identifiability import identifiability_study, write_study
+    from .figures.identifiability import write_study
+    from .inference.identifiability import identifiability_study
 
     check_output_folder(out, "--out")
     if quick:

@@ -39,7 +39,7 @@ from .errors import ParameterError
 from .parameters import Parameters, load_parameters
 from .protocols import Halt, Protocol
 from .result import VARIABLES
-from .validation import check_integer, check_output_path, check_times, check_until
+from .validation import check_executor, check_integer, check_output_path, check_times, check_until
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -317,7 +317,7 @@ def sweep(
     Raises
     ------
     ParameterError
-        Before any run: a bad until (finite, > 0, at most ``simulation.MAX_UNTIL``), times,
+        Before any run: a bad until (finite, > 0, at most ``validation.MAX_UNTIL``), times,
         outputs, workers, chunk size or simulate option; a design beyond
         ``designs.MAX_SAMPLES`` samples or a Dataset beyond ``simulation.MEMORY_BUDGET``;
         a protocol that no sample can take (a step at or after until, ...); a store in a
@@ -345,8 +345,7 @@ def sweep(
     if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(
             chunk_size, (int, np.integer)) or chunk_size < 1):
         raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise ParameterError(f"executor = {executor!r} is not an Executor (no submit method)")
+    check_executor(executor)
     if progress is not None and not callable(progress):
         raise ParameterError(f"progress = {progress!r} is not callable")
     if (samples is None) == (params is None):

@@ -37,6 +37,7 @@ __all__ = [
     "MAX_OUTPUTS",
     "MAX_UNTIL",
     "check_choice",
+    "check_executor",
     "check_integer",
     "check_number",
     "check_output_path",
@@ -222,6 +223,15 @@ def check_threads(threads: Any, name: str = "workers") -> int:
         raise ParameterError(f"{name} = {threads!r} must be {valid}", name=name, value=threads,
                              valid=valid)
     return int(threads)
+
+
+def check_executor(executor: Any) -> None:
+    """Refuse an ``executor`` that is neither None nor a :class:`concurrent.futures.Executor`
+    (anything with ``submit``: a process pool, Dask's ``Client.get_executor()``)."""
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ParameterError(f"executor = {executor!r} is not an Executor (no submit method)",
+                             name="executor", value=executor,
+                             valid="a concurrent.futures.Executor or None")
 
 
 def check_output_path(path: Any, name: str, *, kind: str = "file",

@@ -11,8 +11,8 @@ import pytest
 import xarray as xr
 from click.testing import CliRunner
 
-from morphowound.analyses.sensitivity import load_spec, sensitivity
 from morphowound.cli import main
+from morphowound.inference.sensitivity import load_spec, sensitivity
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sensitivity.toml"
 

@@ -17,13 +17,13 @@ from click.testing import CliRunner
 
 import morphowound as mw
 from morphowound import batch, designs, simulation
-from morphowound.analyses import calibration, experiment_design, identifiability, sensitivity
-from morphowound.analyses.calibration import fit, wound_data_from_table
-from morphowound.analyses.experiment_design import design_experiment
-from morphowound.analyses.identifiability import identifiability_study, joint_profile
-from morphowound.analyses.sensitivity import sensitivity as run_sensitivity
 from morphowound.cli import main
 from morphowound.designs import MAX_SAMPLES, Design, read_design
+from morphowound.inference import calibration, experiment_design, identifiability, sensitivity
+from morphowound.inference.calibration import fit, wound_data_from_table
+from morphowound.inference.experiment_design import design_experiment
+from morphowound.inference.identifiability import identifiability_study, joint_profile
+from morphowound.inference.sensitivity import sensitivity as run_sensitivity
 from morphowound.sweeps import SweepStoreError, check_scheduler_address, check_store, sweep
 
 TWO = [{"k": 0.2}, {"k": 0.3}]

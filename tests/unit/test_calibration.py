@@ -19,7 +19,7 @@ import pytest
 
 import morphowound as mw
 from morphowound import ParameterError
-from morphowound.analyses.calibration import (
+from morphowound.inference.calibration import (
     CAP_FACTOR,
     WoundData,
     _Model,

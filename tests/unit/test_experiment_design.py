@@ -17,8 +17,8 @@ import pytest
 
 import morphowound as mw
 from morphowound import Cut, ParameterError, Protocol
-from morphowound.analyses.calibration import fit
-from morphowound.analyses.experiment_design import (
+from morphowound.inference.calibration import fit
+from morphowound.inference.experiment_design import (
     PARTNER_Z,
     CandidateDesign,
     ExperimentDesign,

@@ -14,8 +14,9 @@ import pytest
 
 import morphowound as mw
 from morphowound import Cut, ParameterError, Protocol
-from morphowound.analyses.calibration import read_wound_data
-from morphowound.analyses.identifiability import (
+from morphowound.figures.identifiability import write_study
+from morphowound.inference.calibration import read_wound_data
+from morphowound.inference.identifiability import (
     DEFAULT_CUT,
     DEFAULT_SEED,
     SAMPLINGS,
@@ -23,7 +24,6 @@ from morphowound.analyses.identifiability import (
     identifiability_study,
     joint_profile,
     synthetic_data,
-    write_study,
 )
 
 SHIPPED = Path(__file__).resolve().parents[2] / "examples" / "data" / "identifiability"

@@ -13,8 +13,8 @@ import pytest
 import xarray as xr
 
 import morphowound as mw
-from morphowound.analyses import sensitivity as sens
-from morphowound.analyses.sensitivity import load_spec, report, sensitivity, summary
+from morphowound.inference import sensitivity as sens
+from morphowound.inference.sensitivity import load_spec, report, sensitivity, summary
 
 # Three parameters used only as inputs of test functions: the path (range resolution,
 # SALib sample, analysis) is the one of the model; the functions rescale to their domain.

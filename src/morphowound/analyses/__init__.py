@@ -1,7 +1,14 @@
-"""Analyses that reproduce the paper's figures as labelled datasets.
+"""The paper's studies, as labelled datasets: what Figs 3-16 show.
 
-:mod:`morphowound.analyses.static` holds the static (time-independent)
-analyses of Sec 2, Figs 3-8.
+* :mod:`.static` - the static (time-independent) studies of Sec 2, Figs 3-8;
+* :mod:`.healing` - the runs of Figs 9-16;
+* :mod:`.studies` - one-at-a-time studies and :func:`.studies.simulate_each`.
+
+Inference (sensitivity, calibration, identifiability, experiment design) is
+:mod:`morphowound.inference`; the modules ``analyses.calibration``, ``.sensitivity``,
+``.identifiability`` and ``.experiment_design`` are its old import paths, kept for
+existing code. Data flow one way: parameters, laws, reference state, simulation,
+results, then the studies, the inference and the figures.
 """
 
 from __future__ import annotations

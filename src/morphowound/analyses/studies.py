@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ..batch import AVAILABLE, Sample, outcome_of, run_chunk, run_samples
+from ..batch import AVAILABLE, Sample, outcome_of, run_batch
 from ..errors import ParameterError
 from ..parameters import Parameters, is_parameter, parameter_info, resolve_name
 from ..protocols import ParameterChange, Protocol
@@ -128,17 +128,8 @@ def simulate_each(
         samples.append(Sample(run.params, run.protocol))
     series = [n for n in outputs if n not in SCALARS]
     options: dict[str, Any] = dict(simulate_options, until=until, times=times, outputs=series)
-    if executor is None:
-        outcomes = run_samples(samples, workers=workers, progress=progress, **options)
-    else:
-        if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-            raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
-        chunks = [samples[i:i + chunk_size] for i in range(0, len(samples), chunk_size)]
-        outcomes = []
-        for part in executor.map(run_chunk, chunks, [options] * len(chunks)):
-            outcomes += part
-            if progress is not None:
-                progress(len(outcomes), len(samples))
+    outcomes = run_batch(samples, executor=executor, workers=workers, chunk_size=chunk_size,
+                         progress=progress, **options)
     return [RunSummary({n: o.scalar(n) for n in outputs}, o.status, o.message)
             for o in outcomes]
 

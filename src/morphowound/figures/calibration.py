@@ -1,9 +1,9 @@
-"""Plots of a calibration (:func:`morphowound.analyses.calibration.fit`).
+"""Plots of a calibration (:func:`morphowound.inference.calibration.fit`).
 
 :func:`plot_fit` draws the data with their error bars, the fitted model and the
 weighted residuals; :func:`plot_profiles` draws the profile likelihood of each free
 parameter with the threshold of its confidence interval. Both take a
-:class:`~morphowound.analyses.calibration.FitResult` and return a matplotlib Figure
+:class:`~morphowound.inference.calibration.FitResult` and return a matplotlib Figure
 in the style of :mod:`morphowound.figures.style`.
 """
 
@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analyses.calibration import OBSERVABLES, FitResult
+from ..inference.calibration import OBSERVABLES, FitResult
 from ..parameters import parameter_info
 from .style import COLORS, LINESTYLES, new_figure, panel_letters, styled
 

@@ -9,32 +9,38 @@
 * :func:`plot_design` - the information of each candidate cut, the separation of the
   ridge partners, and the best candidate's recoil.
 
-Each takes the result of :mod:`morphowound.analyses.identifiability` or
-:mod:`morphowound.analyses.experiment_design` and returns a matplotlib Figure in the
-style of :mod:`.style`.
+Each takes the result of :mod:`morphowound.inference.identifiability` or
+:mod:`morphowound.inference.experiment_design` and returns a matplotlib Figure in the
+style of :mod:`.style`. :func:`write_study` writes a study's report: the datasets, the
+numbers and these plots (``morphowound identifiability --out DIR``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import re
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..analyses.calibration import OBSERVABLES
+from .._io import atomic_write, check_output_folder
+from ..inference.calibration import OBSERVABLES
+from ..inference.identifiability import CASES, datasets_readme
 from ..parameters import parameter_info
+from ..protocols import Protocol
 from .style import COLORS, LINESTYLES, new_figure, panel_letters, styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from ..analyses.experiment_design import ExperimentDesign
-    from ..analyses.identifiability import IdentifiabilityStudy
+    from ..inference.experiment_design import ExperimentDesign
+    from ..inference.identifiability import IdentifiabilityStudy
 
 __all__ = ["plot_design", "plot_joint_profiles", "plot_pairs", "plot_study_data",
-           "plot_study_profiles"]
+           "plot_study_profiles", "write_datasets", "write_study"]
 
 _SYMBOLS = {"k": "$k$", "m": "$m$", "n": "$n$", "f": "$f$", "mu": r"$\mu$", "eta": r"$\eta$",
             "q": "$q$", "t_c": "$t_c$", "t_m": "$t_m$"}
@@ -357,3 +363,65 @@ def plot_design(design: ExperimentDesign) -> Figure:
                  f"{describe_set(design.base)}; healing radii sd {design.sd:g} mm, post-cut "
                  f"sd {design.cut_sd:g} mm)", fontsize=8.5)
     return fig
+
+
+# -- the report: files ------------------------------------------------------------------
+def _write_text(path: Path, text: str) -> Path:
+    def write(tmp: str) -> None:
+        Path(tmp).write_text(text, encoding="utf-8")
+
+    atomic_write(path, write)
+    return path
+
+
+def write_datasets(study: IdentifiabilityStudy, folder: str | Path) -> list[Path]:
+    """The datasets (``<sampling>_healing.csv``, ``<sampling>_rewound.csv``), the cut's
+    protocol (``cut.toml``) and a ``README.md`` into ``folder``."""
+    root = Path(folder)
+    root.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    for s in study.samplings:
+        d = study.data[s.name]
+        for case in CASES:
+            if case == "rewound" and not s.post_cut_days:
+                continue
+            paths.append(_write_text(root / d.file_name(case), d.csv(case)))
+    paths.append(Protocol((study.cut,)).save(root / "cut.toml"))
+    paths.append(_write_text(root / "README.md", datasets_readme(study)))
+    return paths
+
+
+def _save_figure(fig: Any, target: Path, fmt: str, dpi: float) -> None:
+    def write(tmp: str) -> None:
+        fig.savefig(tmp, format=fmt, dpi=dpi)
+
+    atomic_write(target, write)
+
+
+def write_study(study: IdentifiabilityStudy, out: str | Path, *, images: bool = True,
+                fmt: str = "png", dpi: float = 200.0) -> list[Path]:
+    """Everything into ``out``: ``data/`` (:func:`write_datasets`), ``results.json``,
+    ``results.md`` and (``images``) the plots ``data.png``, ``profiles.png``,
+    ``joint.png`` and ``pairs.png``."""
+    root = check_output_folder(out, "out")
+    root.mkdir(parents=True, exist_ok=True)
+    paths = write_datasets(study, root / "data")
+    paths.append(_write_text(root / "results.json",
+                             json.dumps(study.to_json(), indent=1, allow_nan=False) + "\n"))
+    paths.append(_write_text(root / "results.md", study.markdown()))
+    if images:
+        figures = {"data": plot_study_data, "profiles": plot_study_profiles}
+        if any(study.joint.values()):
+            figures["joint"] = plot_joint_profiles
+        if study.pairs:
+            figures["pairs"] = plot_pairs
+        for name, draw in figures.items():
+            if name == "profiles" and not any(r.profiles for c in study.fits.values()
+                                              for r in c.values()):
+                continue
+            if name == "data" and not study.curves:
+                continue
+            target = root / f"{name}.{fmt}"
+            _save_figure(draw(study), target, fmt, dpi)
+            paths.append(target)
+    return paths

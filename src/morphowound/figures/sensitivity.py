@@ -1,4 +1,4 @@
-"""Plots of global sensitivity indices (:func:`morphowound.analyses.sensitivity.sensitivity`).
+"""Plots of global sensitivity indices (:func:`morphowound.inference.sensitivity.sensitivity`).
 
 * :func:`plot_index_bars`: per parameter, bars of S1 and ST (Sobol') or of mu* and sigma
   (Morris) with their confidence intervals, for one output at one time (or a scalar output);
