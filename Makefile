@@ -22,6 +22,9 @@ UV_VERSION := 0.13.15
 TOOLS  := .tools
 UV     := $(TOOLS)/bin/uv
 export UV_PYTHON_DOWNLOADS := never
+# byte-compile at install (pip did; uv does not by default): imports stay fast even where
+# PYTHONDONTWRITEBYTECODE is set
+export UV_COMPILE_BYTECODE := 1
 LATEST := .venv-latest
 
 .PHONY: venv lock test test-slow test-latest docs demo clean distclean

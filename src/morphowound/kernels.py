@@ -53,8 +53,8 @@ from numba import njit
 from numba.core.registry import CPUDispatcher
 
 # -- constants of the model, one row per sample -------------------------------------------------
-P_Q, P_TRES, P_C1, P_C2, P_K, P_M, P_N, P_F, P_ETA, P_LAM1, P_A_CLOSED, P_SS = range(12)
-N_P = 12
+P_Q, P_TRES, P_F, P_ETA, P_LAM1, P_A_CLOSED, P_SS = range(7)
+P_LAW = 7  # the laws' constants follow, in the order of lawgen.KernelLaws.fields
 # -- one protocol segment -------------------------------------------------------------------------
 S_INNER, S_H0, S_H1, S_OUTER, S_AXIAL, S_LOAD, S_GROWTH, S_MECH, S_SS_ON, S_SS_STOP = range(10)
 N_SEG = 10
@@ -91,7 +91,6 @@ N_W = 27
  R_FP2, R_TS, R_RATE) = range(44)
 N_R = 44
 
-GROWTH_AFFINE = True  # the interpreted namespace sets this from the user's law
 FAST = {"contract", "reassoc"}  # FMA and vectorised reductions (primitives only)
 
 # Radau IIA constants (Hairer & Wanner IV.8; as in SciPy's radau.py)
@@ -279,40 +278,23 @@ def solve_rows(A, X):  # type: ignore[no-untyped-def]
 
 
 # ============================================================================ laws (hooks)
-@njit(cache=True, nogil=True, error_model="numpy")
-def stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]
-    """(T_tt - T_rr, T_zz - T_rr) [MPa] of W = c1 (I1 - 3) + c2 (I2 - 3) (Eqs 8-9)."""
-    c1, c2 = p[P_C1], p[P_C2]
-    for i in range(ar.size):
-        ar2 = ar[i] * ar[i]
-        at2 = at[i] * at[i]
-        az2 = az[i] * az[i]
-        d_t[i] = (at2 - ar2) * (2.0 * c1 + 2.0 * c2 * az2)
-        d_z[i] = (az2 - ar2) * (2.0 * c1 + 2.0 * c2 * at2)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  # type: ignore[no-untyped-def]
-    """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 at fixed kinematics (Eq 24, exact).
-
-    ``y`` is the state (its first 3N entries ln gamma), for laws that need gamma."""
-    k, m, n = p[P_K], p[P_M], p[P_N]
-    c = (k + m) * p[P_TRES]
-    for i in range(t_rr.size):
-        kappa[i] = k + m + n
-        s0[i] = m * d_t[i] + n * d_z[i] - c
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def growth_log_rates(t_rr, d_t, d_z, y, p, rate):  # type: ignore[no-untyped-def]
-    """d(ln gamma_i)/dt [1/day] of Eq 24 into rate[:3N] (r, theta, z blocks)."""
-    nn = t_rr.size
-    k, m, n, t_res = p[P_K], p[P_M], p[P_N], p[P_TRES]
-    for i in range(nn):
-        t = t_rr[i]
-        rate[i] = k * (t - t_res)
-        rate[nn + i] = m * (t + d_t[i] - t_res)
-        rate[2 * nn + i] = n * (t + d_z[i])
+# The law slot. Every compiled kernel is this module with the block below replaced by the
+# hooks that morphowound.lawgen generates from the law objects (materials.py, growth.py):
+#   stress_differences(ar, at, az, p, d_t, d_z): T_tt - T_rr, T_zz - T_rr [MPa] (Eq 9)
+#   growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0): d(ln det G)/dt ~ kappa T_rr + s0
+#   growth_log_rates(t_rr, d_t, d_z, y, p, rate): d(ln gamma_i)/dt [1/day] (Eq 24)
+# with GROWTH_AFFINE (rates affine in the stress), the laws' constants at p[P_LAW:N_P] and
+# LAW_HOOKS_NUMPY (the same hooks as NumPy expressions, for the interpreted backend). This
+# template itself holds no law: it is never compiled as it is.
+# <law hooks>
+GROWTH_AFFINE = True
+N_LAW = 0
+N_P = P_LAW
+stress_differences: Any = None
+growth_linearisation: Any = None
+growth_log_rates: Any = None
+LAW_HOOKS_NUMPY: dict[str, Any] = {}
+# </law hooks>
 
 
 # ============================================================================ one instant
@@ -1333,27 +1315,6 @@ def _np_growth_speed(y: np.ndarray, f: np.ndarray) -> float:
     return float(np.max(np.abs(np.exp(y[:-2]) * f[:-2]), initial=0.0))
 
 
-def _np_stress_differences(ar: np.ndarray, at: np.ndarray, az: np.ndarray, p: np.ndarray,
-                           d_t: np.ndarray, d_z: np.ndarray) -> None:
-    ar2, at2, az2 = ar * ar, at * at, az * az
-    d_t[:] = (at2 - ar2) * (2.0 * p[P_C1] + 2.0 * p[P_C2] * az2)
-    d_z[:] = (az2 - ar2) * (2.0 * p[P_C1] + 2.0 * p[P_C2] * at2)
-
-
-def _np_growth_linearisation(t_rr: np.ndarray, d_t: np.ndarray, d_z: np.ndarray, y: np.ndarray,
-                             p: np.ndarray, kappa: np.ndarray, s0: np.ndarray) -> None:
-    kappa[:] = p[P_K] + p[P_M] + p[P_N]
-    s0[:] = p[P_M] * d_t + p[P_N] * d_z - (p[P_K] + p[P_M]) * p[P_TRES]
-
-
-def _np_growth_log_rates(t_rr: np.ndarray, d_t: np.ndarray, d_z: np.ndarray, y: np.ndarray,
-                         p: np.ndarray, rate: np.ndarray) -> None:
-    nn = t_rr.size
-    rate[:nn] = p[P_K] * (t_rr - p[P_TRES])
-    rate[nn:2 * nn] = p[P_M] * (t_rr + d_t - p[P_TRES])
-    rate[2 * nn:3 * nn] = p[P_N] * (t_rr + d_z)
-
-
 INTERPRETED_PRIMITIVES = {
     "mat_rows": _np_mat_rows, "coupling_matrix": _np_coupling_matrix,
     "solve_rows": _np_solve_rows, "dot": np.dot, "vexp": _np_vexp,
@@ -1366,18 +1327,20 @@ INTERPRETED_PRIMITIVES = {
 }
 
 
-def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
-    """The kernel functions by name: compiled (no arguments) or interpreted.
+def namespace(interpreted: bool = False, material: Any = None,
+              growth: Any = None) -> dict[str, Any]:
+    """The kernel functions by name: compiled (default) or interpreted.
 
-    With ``material`` (a :class:`~morphowound.materials.StrainEnergy`) and/or
-    ``growth`` (a :class:`~morphowound.growth.GrowthLaw`), every function of this
-    module is re-bound, from its own code object, to a namespace in which the law
-    hooks call those objects and the dense linear algebra is NumPy's: the same
-    algorithm, run by the Python interpreter. ``False`` for a law keeps the built-in
-    one, interpreted.
+    Interpreted, every function of this module is re-bound, from its own code object, to
+    a namespace in which the dense linear algebra is NumPy's and the law hooks are the
+    NumPy forms generated with the compiled ones (``LAW_HOOKS_NUMPY``): the same
+    algorithm, run by the Python interpreter. With ``material`` (a
+    :class:`~morphowound.materials.StrainEnergy`) and ``growth`` (a
+    :class:`~morphowound.growth.GrowthLaw`) the hooks call those objects' own methods
+    instead (for laws that cannot be traced into expressions).
     """
     g = globals()
-    if material is None and growth is None:
+    if not interpreted:
         return g
     ns: dict[str, Any] = dict(g)
     for name, obj in g.items():
@@ -1385,30 +1348,25 @@ def namespace(material: Any = None, growth: Any = None) -> dict[str, Any]:
             fn = obj.py_func
             ns[name] = types.FunctionType(fn.__code__, ns, name, fn.__defaults__, fn.__closure__)
     ns.update(INTERPRETED_PRIMITIVES)
-    # the built-in laws, interpreted: as NumPy expressions too
-    ns.update(stress_differences=_np_stress_differences,
-              growth_linearisation=_np_growth_linearisation,
-              growth_log_rates=_np_growth_log_rates)
-    if material not in (None, False):
-        def stress_differences(ar: Any, at: Any, az: Any, p: Any, d_t: Any, d_z: Any) -> None:
-            d_t[:], d_z[:] = material.stress_differences(ar, at, az)
+    ns.update(LAW_HOOKS_NUMPY)
+    if material is None and growth is None:
+        return ns
 
-        ns["stress_differences"] = stress_differences
-    if growth not in (None, False):
-        def gamma(y: Any, nn: int) -> Any:
-            return np.exp(y[:3 * nn]).reshape(3, nn)
+    def stress_differences(ar: Any, at: Any, az: Any, p: Any, d_t: Any, d_z: Any) -> None:
+        d_t[:], d_z[:] = material.stress_differences(ar, at, az)
 
-        def growth_linearisation(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, kappa: Any,
-                                 s0: Any) -> None:
-            kappa[:], s0[:] = growth.volumetric_linearisation(t_rr, d_t, d_z,
-                                                              gamma(y, t_rr.size))
+    def gamma(y: Any, nn: int) -> Any:
+        return np.exp(y[:3 * nn]).reshape(3, nn)
 
-        def growth_log_rates(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, rate: Any) -> None:
-            nn = t_rr.size
-            rate[:3 * nn] = np.asarray(growth.log_rates(
-                t_rr, t_rr + d_t, t_rr + d_z, gamma(y, nn))).ravel()
+    def growth_linearisation(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, kappa: Any,
+                             s0: Any) -> None:
+        kappa[:], s0[:] = growth.volumetric_linearisation(t_rr, d_t, d_z, gamma(y, t_rr.size))
 
-        ns["GROWTH_AFFINE"] = bool(growth.affine)
-        ns["growth_linearisation"] = growth_linearisation
-        ns["growth_log_rates"] = growth_log_rates
+    def growth_log_rates(t_rr: Any, d_t: Any, d_z: Any, y: Any, p: Any, rate: Any) -> None:
+        nn = t_rr.size
+        rate[:3 * nn] = np.asarray(growth.log_rates(
+            t_rr, t_rr + d_t, t_rr + d_z, gamma(y, nn))).ravel()
+
+    ns.update(GROWTH_AFFINE=bool(growth.affine), stress_differences=stress_differences,
+              growth_linearisation=growth_linearisation, growth_log_rates=growth_log_rates)
     return ns

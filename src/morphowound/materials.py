@@ -1,4 +1,4 @@
-r"""Strain-energy functions of the dermis (paper Eqs 7-9).
+r"""Strain-energy functions of the dermis (paper Eqs 7-9), each written once.
 
 For an incompressible isotropic material with elastic stretches
 :math:`(\alpha_r, \alpha_\theta, \alpha_z)`, :math:`\alpha_r\alpha_\theta\alpha_z = 1`,
@@ -9,31 +9,52 @@ balance law. Every law therefore provides
 * ``stress_differences(alpha_r, alpha_theta, alpha_z)`` returning
   :math:`T_{\theta\theta}-T_{rr}` and :math:`T_{zz}-T_{rr}` [MPa].
 
-To add a law: subclass :class:`StrainEnergy`, implement ``principal_terms``
-(the three :math:`\alpha_i W_i` [MPa]) and, optionally, a faster
-``stress_differences``; register it in :data:`MATERIALS`.
+The shipped laws are energies of the invariants, :class:`InvariantEnergy`: the formula
+:math:`W(I_1, I_2)` is the whole definition. Its derivatives are derived from it
+(symbolically, :mod:`morphowound.lawgen`), with
+:math:`\alpha_i W_{,\alpha_i} = 2\alpha_i^2 (W_1 + (I_1 - \alpha_i^2) W_2)`,
+and it runs on the compiled kernel at the built-in speed. A new law is a few lines::
+
+    @dataclass(frozen=True)
+    class Fung(InvariantEnergy):
+        mu: float = law_parameter(0.2, unit="MPa", low=0.0, low_open=True)
+        b: float = law_parameter(1.0, unit="1", low=0.0, low_open=True, parameter="fung_b")
+
+        def W(self, I1, I2):
+            return self.mu / (2 * self.b) * (exp(self.b * (I1 - 3)) - 1)
+
+A law may instead subclass :class:`StrainEnergy` and write ``principal_terms`` (the three
+:math:`\alpha_i W_{,\alpha_i}` [MPa]) with arithmetic and :mod:`morphowound.lawmath`;
+it is traced the same way. Numeric dataclass fields are the law's parameters (slots of the
+kernel's constants, changed without a new compile).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
+from .lawgen import check_law, invariant_derivatives, law_fields, law_parameter, parameter_names
+from .lawmath import exp, log
+
 if TYPE_CHECKING:
     from .parameters import Parameters
 
-__all__ = ["MATERIALS", "MooneyRivlin", "NeoHookean", "StrainEnergy", "material_from_parameters"]
+__all__ = ["MATERIALS", "Fung", "Gent", "InvariantEnergy", "MooneyRivlin", "NeoHookean",
+           "StrainEnergy", "material_from_parameters"]
 
 Array = npt.NDArray[np.float64]
 
 
 class StrainEnergy(ABC):
     """An isotropic incompressible strain-energy function W(alpha_r, alpha_theta, alpha_z)."""
+
+    def __post_init__(self) -> None:
+        check_law(self)
 
     @abstractmethod
     def principal_terms(self, ar: Array, at: Array, az: Array) -> tuple[Array, Array, Array]:
@@ -49,59 +70,139 @@ class StrainEnergy(ABC):
         return wt - wr, wz - wr
 
 
-@dataclass(frozen=True)
-class NeoHookean(StrainEnergy):
-    """W = (mu/2)(alpha_r^2 + alpha_theta^2 + alpha_z^2 - 3) (Eq 8); ``mu`` [MPa]."""
+class InvariantEnergy(StrainEnergy):
+    """A strain energy given by one formula of the invariants, ``W(I1, I2)`` [MPa].
 
-    mu: float
+    I1 = alpha_r^2 + alpha_theta^2 + alpha_z^2 and I2 = the sum of the products of pairs
+    of squared stretches; its derivatives and the stress differences are derived from it.
+    """
+
+    @abstractmethod
+    def W(self, I1: Any, I2: Any) -> Any:
+        """The strain energy [MPa] as a formula of I1 and I2."""
+
+    @staticmethod
+    def invariants(ar: Any, at: Any, az: Any) -> tuple[Any, Any]:
+        r2, t2, z2 = ar * ar, at * at, az * az
+        return r2 + t2 + z2, r2 * t2 + t2 * z2 + z2 * r2
 
     def energy(self, ar: Array, at: Array, az: Array) -> Array:
-        return 0.5 * self.mu * (ar**2 + at**2 + az**2 - 3.0)
+        return self.W(*self.invariants(ar, at, az))  # type: ignore[no-any-return]
 
-    def principal_terms(self, ar: Array, at: Array, az: Array) -> tuple[Array, Array, Array]:
-        return self.mu * ar**2, self.mu * at**2, self.mu * az**2
+    def derivatives(self, I1: Any, I2: Any) -> tuple[Any, Any]:
+        """(dW/dI1, dW/dI2) [MPa], derived from :meth:`W` (symbolically, once per class)."""
+        if _symbolic(I1):
+            import sympy as sp
 
-    def stress_differences(self, ar: Array, at: Array, az: Array) -> tuple[Array, Array]:
-        ar2 = ar * ar
-        return self.mu * (at * at - ar2), self.mu * (az * az - ar2)
+            a, b = sp.Symbol("_I1", positive=True), sp.Symbol("_I2", positive=True)
+            w = sp.sympify(self.W(a, b))
+            d1, d2 = sp.diff(w, a), sp.diff(w, b)
+
+            def at(d: Any) -> Any:
+                return np.vectorize(lambda x, y: d.subs({a: x, b: y}), otypes=[object])(I1, I2)
+
+            return at(d1), at(d2)
+        fn, names = invariant_derivatives(type(self))
+        return fn(I1, I2, *(getattr(self, n) for n in names))  # type: ignore[no-any-return]
+
+    def principal_terms(self, ar: Any, at: Any, az: Any) -> tuple[Any, Any, Any]:
+        i1, i2 = self.invariants(ar, at, az)
+        w1, w2 = self.derivatives(i1, i2)
+        return tuple(2 * x * x * (w1 + (i1 - x * x) * w2) for x in (ar, at, az))  # type: ignore[return-value]
+
+    def stress_differences(self, ar: Any, at: Any, az: Any) -> tuple[Any, Any]:
+        i1, i2 = self.invariants(ar, at, az)
+        w1, w2 = self.derivatives(i1, i2)
+        r2, t2, z2 = ar * ar, at * at, az * az
+        return 2 * (t2 - r2) * (w1 + z2 * w2), 2 * (z2 - r2) * (w1 + t2 * w2)
+
+
+def _mu() -> Any:
+    return law_parameter(unit="MPa", low=0.0, low_open=True)
+
+
+def _symbolic(x: Any) -> bool:
+    return type(x).__module__.startswith("sympy") or getattr(x, "dtype", None) == np.dtype(
+        object)
 
 
 @dataclass(frozen=True)
-class MooneyRivlin(StrainEnergy):
+class NeoHookean(InvariantEnergy):
+    """W = (mu/2)(I1 - 3) (Eq 8); ``mu`` [MPa] > 0."""
+
+    mu: float = _mu()
+
+    def W(self, I1: Any, I2: Any) -> Any:
+        return 0.5 * self.mu * (I1 - 3)
+
+
+@dataclass(frozen=True)
+class MooneyRivlin(InvariantEnergy):
     """W = c1 (I1 - 3) + c2 (I2 - 3) with c1 = mu/2 - c2; ``mu``, ``c2`` [MPa].
 
     The small-strain shear modulus is 2 (c1 + c2) = mu, so ``c2 = 0`` is the
     neo-Hookean law with the same mu.
     """
 
-    mu: float
-    c2: float
+    mu: float = _mu()
+    c2: float = law_parameter(unit="MPa", low=0.0)
 
     @property
-    def c1(self) -> float:
+    def c1(self) -> Any:
         return 0.5 * self.mu - self.c2
 
-    def energy(self, ar: Array, at: Array, az: Array) -> Array:
-        i1 = ar**2 + at**2 + az**2
-        i2 = (ar * at) ** 2 + (at * az) ** 2 + (az * ar) ** 2
-        return self.c1 * (i1 - 3.0) + self.c2 * (i2 - 3.0)
-
-    def principal_terms(self, ar: Array, at: Array, az: Array) -> tuple[Array, Array, Array]:
-        r2, t2, z2 = ar**2, at**2, az**2
-        c1, c2 = self.c1, self.c2
-        return (
-            2 * c1 * r2 + 2 * c2 * r2 * (t2 + z2),
-            2 * c1 * t2 + 2 * c2 * t2 * (r2 + z2),
-            2 * c1 * z2 + 2 * c2 * z2 * (r2 + t2),
-        )
+    def W(self, I1: Any, I2: Any) -> Any:
+        return self.c1 * (I1 - 3) + self.c2 * (I2 - 3)
 
 
-MATERIALS: dict[str, Callable[[Parameters], StrainEnergy]] = {
-    "neo_hookean": lambda p: NeoHookean(p.mu),
-    "mooney_rivlin": lambda p: MooneyRivlin(p.mu, p.c2),
+@dataclass(frozen=True)
+class Gent(InvariantEnergy):
+    """W = -(mu J_m / 2) ln(1 - (I1 - 3)/J_m) (Gent 1996): stiffens as I1 - 3 nears J_m.
+
+    ``mu`` [MPa] is the small-strain shear modulus, ``J_m`` [-] the limit of I1 - 3;
+    J_m -> infinity is the neo-Hookean law. A state with I1 - 3 >= J_m is outside the law's
+    domain: the stresses are not finite there and the run ends as failed.
+    """
+
+    mu: float = _mu()
+    J_m: float = law_parameter(unit="1", low=0.0, low_open=True, parameter="gent_Jm")
+
+    def W(self, I1: Any, I2: Any) -> Any:
+        return -0.5 * self.mu * self.J_m * log(1 - (I1 - 3) / self.J_m)
+
+
+@dataclass(frozen=True)
+class Fung(InvariantEnergy):
+    """W = mu/(2b) (exp(b (I1 - 3)) - 1) (an isotropic Fung-type energy).
+
+    ``mu`` [MPa] is the small-strain shear modulus and ``b`` [-] the exponential
+    stiffening; b -> 0 is the neo-Hookean law.
+    """
+
+    mu: float = _mu()
+    b: float = law_parameter(unit="1", low=0.0, low_open=True, parameter="fung_b")
+
+    def W(self, I1: Any, I2: Any) -> Any:
+        return self.mu / (2 * self.b) * (exp(self.b * (I1 - 3)) - 1)
+
+
+#: The strain energies the option ``material`` chooses, by name.
+MATERIALS: dict[str, type[StrainEnergy]] = {
+    "neo_hookean": NeoHookean, "mooney_rivlin": MooneyRivlin, "gent": Gent, "fung": Fung,
 }
 
 
+def law_from_parameters(cls: type, params: Parameters, **given: float) -> Any:
+    """An instance of the law class ``cls`` with each field set from its parameter."""
+    proto: Any = object.__new__(cls)
+    for f in getattr(cls, "__dataclass_fields__", {}):
+        object.__setattr__(proto, f, 0.0)
+    names = parameter_names(proto)
+    kwargs = {f: given[f] if f in given else getattr(params, names[f])
+              for f in law_fields(proto)}
+    return cls(**kwargs)
+
+
 def material_from_parameters(params: Parameters) -> StrainEnergy:
-    """The strain-energy object selected by the option ``material``."""
-    return MATERIALS[params.material](params)
+    """The strain-energy object selected by the option ``material``, from its parameters."""
+    return law_from_parameters(MATERIALS[params.material], params)  # type: ignore[no-any-return]

@@ -58,7 +58,10 @@ __all__ = [
 AXIAL_KINDS = ("spring", "spring_intact", "free", "load", "stretch")
 #: Parameters a :class:`ParameterChange` may change mid-run: they enter the right-hand
 #: side only. The geometry (A, a_R, B, L), t_c, t_m and q are fixed by the start.
-CHANGEABLE = ("k", "m", "n", "f", "mu", "eta", "c2")
+#: The laws' constants (materials.py, growth.py) are changeable too: a change acts on
+#: the law that reads it.
+CHANGEABLE = ("k", "m", "n", "f", "mu", "eta", "c2", "gent_Jm", "fung_b", "basal_r",
+              "basal_theta", "basal_z", "T_sat")
 REMODEL_MODES = ("paper", "equilibrium")
 
 
@@ -86,6 +89,10 @@ class Step:
 
     def times(self) -> tuple[float, ...]:
         """The times [day] at which this step switches something."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """The step in words (``cut to r = 2 mm at day 10 (reheal)``)."""
         raise NotImplementedError
 
     def as_dict(self) -> dict[str, Any]:
@@ -138,6 +145,12 @@ class AxialCondition(Step):
     def times(self) -> tuple[float, ...]:
         return tuple(t for t in (self.start, self.end) if math.isfinite(t))
 
+    def describe(self) -> str:
+        window = f"[{self.start:g}, {self.end:g}) day"
+        if self.kind == "load":
+            return f"N_z = {self.value:g} N on {window}"
+        return f"axial {self.kind} on {window}"
+
 
 @dataclass(frozen=True)
 class Halt(Step):
@@ -168,6 +181,9 @@ class Halt(Step):
     def times(self) -> tuple[float, ...]:
         return (self.time,)
 
+    def describe(self) -> str:
+        return f"halt at day {self.time:g} ({self.mode or 'option remodel'})"
+
 
 @dataclass(frozen=True)
 class Cut(Step):
@@ -195,6 +211,10 @@ class Cut(Step):
 
     def times(self) -> tuple[float, ...]:
         return (self.time,)
+
+    def describe(self) -> str:
+        after = {True: "reheal", False: "no contraction", None: "option rewound"}[self.reheal]
+        return f"cut to r = {self.radius:g} mm at day {self.time:g} ({after})"
 
 
 @dataclass(frozen=True)
@@ -242,6 +262,10 @@ class ParameterChange(Step):
     def times(self) -> tuple[float, ...]:
         return (self.time,)
 
+    def describe(self) -> str:
+        values = ", ".join(f"{k} = {v:g}" for k, v in self.values.items())
+        return f"from day {self.time:g}: {values}"
+
     def as_dict(self) -> dict[str, Any]:
         return {"type": self.type, "time": self.time, "values": dict(self.values)}
 
@@ -277,6 +301,11 @@ class Protocol:
                             f"{symbol} is changed twice at t = {s.time:g} day (to "
                             f"{set_at[s.time, symbol]:g} and {value:g}); change it once")
                     set_at[s.time, symbol] = value
+
+    def describe(self) -> str:
+        """The steps in words, ``; `` between them (empty for no steps), e.g.
+        ``N_z = 10 N on [2, 14) day; halt at day 25 (paper)``."""
+        return "; ".join(s.describe() for s in self.steps)
 
     def with_steps(self, *steps: Step) -> Protocol:
         """A copy with more steps appended (later steps override earlier ones)."""
@@ -514,22 +543,29 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
 def _check_change_acts(params: Parameters, change: ParameterChange,
                        later: list[Segment]) -> None:
     """Refuse a change of a parameter that no later segment uses."""
+    from .growth import growth_from_parameters
+    from .lawgen import parameter_names
+    from .materials import material_from_parameters
+
+    material = set(parameter_names(material_from_parameters(params)).values())
+    growth = set(parameter_names(growth_from_parameters(params, 0.0)).values())
+
     def used(symbol: str, s: Segment) -> bool:
         if symbol == "f":
             return s.inner == "traction" and s.contraction != (0.0, 0.0)
         if symbol == "eta":
             return s.axial in ("spring", "spring_intact")
-        if symbol in ("k", "m", "n"):
+        if symbol in growth:
             return s.growth
-        if symbol == "c2":
-            return params.material == "mooney_rivlin"
-        return True  # mu: the stress of every segment
+        return symbol in material  # the stress of every segment
 
     for symbol in change.values:
         if not any(used(symbol, s) for s in later):
-            why = {"f": "contraction is off or the wound edge is held",
-                   "eta": "no axial spring acts", "k": "growth is off", "m": "growth is off",
-                   "n": "growth is off", "c2": "the material is not mooney_rivlin"}[symbol]
+            why = ("contraction is off or the wound edge is held" if symbol == "f" else
+                   "no axial spring acts" if symbol == "eta" else
+                   "growth is off" if symbol in growth else
+                   f"neither the material {params.material} nor the growth law "
+                   f"{params.growth} reads it")
             raise ParameterError(
                 f"ParameterChange of {symbol} at t = {change.time:g} day would not act: after "
                 f"it {why}")

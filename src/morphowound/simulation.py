@@ -14,9 +14,11 @@ finer, more clustered grid (docs/numerics.md); later segments go on from there.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time as _time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
@@ -27,8 +29,9 @@ import numpy.typing as npt
 
 from .errors import ParameterError, SolverError
 from .grid import Grid
-from .growth import GrowthLaw, MechanosensitiveGrowth
-from .materials import MooneyRivlin, NeoHookean, StrainEnergy, material_from_parameters
+from .growth import GrowthLaw, growth_from_parameters
+from .lawgen import LawTraceError, LawWarning, kernel_laws, law_fields, law_values
+from .materials import StrainEnergy, material_from_parameters
 from .parameters import Parameters, check_parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
@@ -74,23 +77,50 @@ class _Setup:
     atol: float
     until: float
     progress: ProgressCallback | None
-    material: StrainEnergy | None = None
-    law: GrowthLaw | None = None
+    material: StrainEnergy
+    law: GrowthLaw
+    user_material: bool = False  # the laws were passed to simulate, not chosen by params
+    user_law: bool = False
     deadline: float = math.inf  # time.perf_counter() by which the run must end [s]
     stats: dict[str, float] = field(default_factory=dict)
     _P_by_values: dict[tuple[tuple[str, float], ...], Array] = field(default_factory=dict)
 
+    def laws(self, seg: Segment) -> tuple[StrainEnergy, GrowthLaw]:
+        """The laws on ``seg``: those of the start with the segment's parameter changes.
+
+        A law chosen by the parameters is rebuilt from the changed parameters; a law
+        passed to simulate has each field named like a changed parameter replaced (the
+        reference state and its T_res stay those of the start).
+        """
+        if not seg.values:
+            return self.material, self.law
+        values = dict(seg.values)
+        if self.user_material:
+            material = _replace_fields(self.material, values)
+        else:
+            material = material_from_parameters(self.params.with_values(**values))
+        if self.user_law:
+            law = _replace_fields(self.law, values)
+        else:
+            law = growth_from_parameters(self.params.with_values(**values),
+                                         self.reference.T_res)
+        return material, law
+
     def constants(self, seg: Segment) -> Array:
-        """The kernel's constants on ``seg``: those of the start with the segment's
-        parameter changes applied (the reference state and T_res stay those of the start)."""
+        """The kernel's constants on ``seg`` (see :meth:`laws`)."""
         if not seg.values:
             return self.P
         if seg.values not in self._P_by_values:
-            changed = self.params.with_values(**dict(seg.values))
+            material, law = self.laws(seg)
             self._P_by_values[seg.values] = _constants(
-                changed, self.reference, material_from_parameters(changed),
-                MechanosensitiveGrowth(changed.k, changed.m, changed.n, self.reference.T_res))
+                self.params.with_values(**dict(seg.values)), self.reference, material, law)
         return self._P_by_values[seg.values]
+
+
+def _replace_fields(law: Any, values: dict[str, float]) -> Any:
+    """``law`` with its fields named in ``values`` replaced (a validated new object)."""
+    own = {k: v for k, v in values.items() if k in law_fields(law)}
+    return dataclasses.replace(law, **own) if own else law
 
 
 @dataclass
@@ -147,19 +177,50 @@ def _announce_compilation(K: Any) -> None:
 
 def _constants(params: Parameters, ref: ReferenceState, material: StrainEnergy,
                law: GrowthLaw) -> Array:
+    """The kernel's constant vector: the model's slots (``kernels.P_*``), then the laws'
+    numeric fields in the order of :attr:`lawgen.KernelLaws.fields`."""
     K = _kernels()
-    P = np.zeros((1, K.N_P))
+    values = law_values(material, law)
+    P = np.zeros((1, K.P_LAW + values.size))
     row = P[0]
     row[K.P_Q], row[K.P_TRES], row[K.P_F] = params.q, ref.T_res, params.f
     row[K.P_ETA], row[K.P_LAM1] = params.eta, ref.lambda_1
     row[K.P_A_CLOSED] = CLOSED_FRACTION * ref.A0
     row[K.P_SS] = params.steady_state_threshold
-    if isinstance(material, (NeoHookean, MooneyRivlin)):
-        c2 = float(getattr(material, "c2", 0.0))
-        row[K.P_C1], row[K.P_C2] = 0.5 * material.mu - c2, c2
-    if isinstance(law, MechanosensitiveGrowth):
-        row[K.P_K], row[K.P_M], row[K.P_N] = law.k, law.m, law.n
+    row[K.P_LAW:] = values
     return P
+
+
+def describe_law(law: Any) -> dict[str, Any]:
+    """A law as data: its class (module.qualname) and its numeric fields [their units]."""
+    cls = type(law)
+    return {"class": f"{cls.__module__}.{cls.__qualname__}",
+            "fields": {f: float(getattr(law, f)) for f in law_fields(law)}}
+
+
+def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
+                      backend: str) -> tuple[dict[str, Any], str]:
+    """The kernel of the two laws on ``backend`` and the backend that runs it.
+
+    Every law that can be traced into expressions runs compiled (``auto`` and
+    ``compiled``); one that cannot runs interpreted with its own methods, and
+    ``compiled`` is refused with the reason.
+    """
+    try:
+        laws = kernel_laws(material, law)
+    except LawTraceError as exc:
+        if backend == "compiled":
+            raise ParameterError(f"backend = 'compiled' needs laws written as expressions: "
+                                 f"{exc}; use backend = 'interpreted'") from None
+        if backend == "auto":
+            warnings.warn(f"the laws run on the interpreted backend (slower): {exc}",
+                          LawWarning, stacklevel=4)
+        return _kernels().namespace(True, material, law), "interpreted"
+    if backend == "interpreted":
+        return laws.interpreted(), "interpreted"
+    K = laws.module()
+    _announce_compilation(K)
+    return K.namespace(), "compiled"
 
 
 def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw | None,
@@ -169,27 +230,12 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
         raise ParameterError("method = 'bdf' needs drag q > 0 (with q = 0 (a, lambda) are "
                              "algebraic; use method = 'radau')")
     ref = solve_reference_state(params, material)
-    material = material or material_from_parameters(params)
-    law = growth if growth is not None else MechanosensitiveGrowth(
-        params.k, params.m, params.n, ref.T_res)
-    builtin_material = type(material) in (NeoHookean, MooneyRivlin)
-    builtin_law = type(law) is MechanosensitiveGrowth
-    if backend == "compiled" and not (builtin_material and builtin_law):
-        raise ParameterError(
-            "backend = 'compiled' covers the neo-Hookean and Mooney-Rivlin materials with the "
-            "growth law of Eq 24; user-defined laws run on backend = 'interpreted'")
-    chosen = ("compiled" if backend == "auto" and builtin_material and builtin_law
-              else backend if backend != "auto" else "interpreted")
-    K = _kernels()
-    if chosen == "compiled":
-        ns = K.namespace()
-        _announce_compilation(K)
-    else:
-        ns = K.namespace(False if builtin_material else material,
-                         False if builtin_law else law)
-    P = _constants(params, ref, material, law)
+    chosen_material = material or material_from_parameters(params)
+    law = growth if growth is not None else growth_from_parameters(params, ref.T_res)
+    ns, chosen = _kernel_namespace(chosen_material, law, backend)
+    P = _constants(params, ref, chosen_material, law)
     return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress,
-                  None if builtin_material else material, None if builtin_law else law)
+                  chosen_material, law, material is not None, growth is not None)
 
 
 MAX_UNTIL = 36500.0  # day: a century of remodelling; beyond it a run would not end in time
@@ -506,15 +552,19 @@ def _check_memory(n_times: int, nodes: int, resolution: str) -> None:
 
 def _check_supported(params: Parameters, segments: list[Segment],
                      material: StrainEnergy | None, growth: GrowthLaw | None) -> None:
+    # a change of a parameter that only the parameters' own law reads cannot act on a law
+    # passed to simulate unless that law has a field of the name
+    own_m = set(law_fields(material_from_parameters(params)))
+    own_g = set(law_fields(growth_from_parameters(params, 0.0))) - {"T_res"}
     for s in segments:
         names = {k for k, _ in s.values}
-        if material is not None and names & {"mu", "c2"}:
-            raise ParameterError(
-                "a ParameterChange of mu or c2 cannot act on a user-defined material (its "
-                "constants are its own); change the material object's parameters instead")
-        if growth is not None and names & {"k", "m", "n"}:
-            raise ParameterError(
-                "a ParameterChange of k, m or n cannot act on a user-defined growth law")
+        for law, own, what in ((material, own_m, "material"), (growth, own_g, "growth law")):
+            lost = (names & own) - set(law_fields(law)) if law is not None else set()
+            if lost:
+                raise ParameterError(
+                    f"a ParameterChange of {', '.join(sorted(lost))} cannot act on the "
+                    f"{what} {type(law).__name__} passed to simulate: it has no field of that "
+                    f"name (its fields: {', '.join(law_fields(law)) or 'none'})")
         if (params.q == 0.0 and s.mechanics == "balance" and s.outer == "fixed"
                 and (s.inner == "traction" or s.axial != "stretch")):
             raise ParameterError(
@@ -992,7 +1042,16 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     series = {k: np.concatenate(v) if v else np.zeros(0) for k, v in ser.items()}
     solver = {"method": setup.method, "backend": setup.backend, "rtol": setup.rtol,
               "atol": setup.atol, "nodes": max((r.grid.n for r in runs), default=0),
-              "resolution": history, "grids": grids}
+              "resolution": history, "grids": grids,
+              "laws": {"material": dict(describe_law(setup.material),
+                                        chosen_by="simulate(material=...)"
+                                        if setup.user_material else "parameters"),
+                       "growth": dict(describe_law(setup.law),
+                                      chosen_by="simulate(growth=...)"
+                                      if setup.user_law else "parameters"),
+                       "by_segment": [{"t0": s.t0, **{k: describe_law(v) for k, v in zip(
+                           ("material", "growth"), setup.laws(s), strict=True)}}
+                           for s in segments if s.values]}}
     return Result(times=times, series=series, fields=fields, status=status, message=message,
                   params=setup.params, reference=ref,
                   protocol=(protocol or Protocol()).resolved(setup.params),

@@ -14,6 +14,8 @@ import pytest
 from morphowound import parameters
 from morphowound.materials import (
     MATERIALS,
+    Fung,
+    Gent,
     MooneyRivlin,
     NeoHookean,
     StrainEnergy,
@@ -163,4 +165,6 @@ def test_material_from_parameters() -> None:
     assert material_from_parameters(parameters()) == NeoHookean(0.2)
     p = parameters(material="mooney_rivlin", c2=0.04, mu=0.3)
     assert material_from_parameters(p) == MooneyRivlin(0.3, 0.04)
-    assert set(MATERIALS) == {"neo_hookean", "mooney_rivlin"}
+    assert set(MATERIALS) == {"neo_hookean", "mooney_rivlin", "gent", "fung"}
+    assert material_from_parameters(parameters(material="fung", fung_b=1.5)) == Fung(0.2, 1.5)
+    assert material_from_parameters(parameters(material="gent", gent_Jm=4.0)) == Gent(0.2, 4.0)

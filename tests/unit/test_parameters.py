@@ -82,7 +82,8 @@ def _valid_value(symbol: str) -> float:
 
 def test_defaults_equal_table1() -> None:
     p = parameters()
-    assert p.values() == {**TABLE1, "c2": 0.0}
+    assert p.values() == {**TABLE1, "c2": 0.0, "gent_Jm": 10.0, "fung_b": 1.0, "basal_r": 0.0,
+                          "basal_theta": 0.0, "basal_z": 0.0, "T_sat": 1.0}
     for symbol, value in TABLE1.items():
         # Exact: these are decimal literals typed in a file, no arithmetic involved.
         assert getattr(p, symbol) == value, symbol
@@ -119,6 +120,7 @@ def test_default_options() -> None:
     p = parameters()
     assert p.options() == {
         "material": "neo_hookean",
+        "growth": "mechanosensitive",
         "growth_onset": "contraction",
         "axial": "spring",
         "start": "intact",
@@ -510,6 +512,13 @@ PHYSICAL = {
     "B": (None, None),
     "L": (0.0, None),
     "c2": (None, None),
+    # the other shipped laws' constants: not in the paper, no physical range
+    "gent_Jm": (None, None),
+    "fung_b": (None, None),
+    "basal_r": (None, None),
+    "basal_theta": (None, None),
+    "basal_z": (None, None),
+    "T_sat": (None, None),
 }
 
 

@@ -56,23 +56,21 @@ def test_every_step_type_takes_the_same_steps_on_both_backends(name):
     np.testing.assert_allclose(a.gamma_r, b.gamma_r, rtol=0, atol=1e-11)
 
 
-def test_user_law_hooks_reproduce_the_builtin_law():
-    """A user-defined (interpreted) copy of the neo-Hookean law gives the compiled numbers."""
+def test_a_user_law_runs_compiled_and_reproduces_the_builtin_law():
+    """A user-defined copy of the neo-Hookean law is traced into the same kernel: it runs
+    compiled and gives the built-in numbers exactly (same steps)."""
     p = mw.parameters()
     kw = dict(until=6.0, times=[2.0, 6.0])
     builtin = mw.simulate(p, **kw)
     user = mw.simulate(p, material=UserNeoHookean(p.mu), **kw)
-    assert user.solver["backend"] == "interpreted"
-    np.testing.assert_allclose(user.wound_radius, builtin.wound_radius, rtol=0, atol=1e-11)
+    assert user.solver["backend"] == "compiled"
+    np.testing.assert_allclose(user.wound_radius, builtin.wound_radius, rtol=0, atol=1e-13)
     assert user.stats["nsteps"] == builtin.stats["nsteps"]
 
 
-def test_compiled_backend_refuses_user_laws():
-    p = mw.parameters()
-    with pytest.raises(mw.ParameterError, match="interpreted"):
-        mw.simulate(p, material=UserNeoHookean(p.mu), backend="compiled")
+def test_an_unknown_backend_is_refused():
     with pytest.raises(mw.ParameterError, match="backend"):
-        mw.simulate(p, backend="numba")
+        mw.simulate(mw.parameters(), backend="numba")
 
 
 def test_failure_is_reported_identically_on_both_backends():

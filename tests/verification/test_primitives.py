@@ -1,8 +1,10 @@
 """The kernels' array primitives: compiled loops against their NumPy counterparts.
 
-The interpreted backend binds ``kernels.INTERPRETED_PRIMITIVES`` (and NumPy forms of
-the built-in laws) in place of the compiled loops; both must compute the same thing,
-to round-off, for any input. test_backends.py then checks whole runs step by step.
+The interpreted backend binds ``kernels.INTERPRETED_PRIMITIVES`` (and the NumPy forms
+generated with the compiled law hooks) in place of the compiled loops; both must compute
+the same thing, to round-off, for any input. test_backends.py then checks whole runs step
+by step. The kernel here is generated for the Mooney-Rivlin energy and Eq 24 (every law
+slot used).
 """
 
 from __future__ import annotations
@@ -10,7 +12,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from morphowound import kernels as K
+from morphowound import kernels as TEMPLATE
+from morphowound.growth import MechanosensitiveGrowth
+from morphowound.lawgen import kernel_laws
+from morphowound.materials import MooneyRivlin
+
+K = kernel_laws(MooneyRivlin(0.2, 0.03), MechanosensitiveGrowth(0.2, 0.1, 0.1, 0.04)).module()
 
 N = 23  # odd, not a multiple of the vector width
 
@@ -52,13 +59,13 @@ def _args(name: str, rng: np.random.Generator) -> tuple:
 
 
 SCRATCH = {("coupling_matrix", 5), ("solve_rows", 0)}  # work arrays (solve_rows: A's LU)
-NAMES = [*K.INTERPRETED_PRIMITIVES, "stress_differences", "growth_linearisation",
+NAMES = [*TEMPLATE.INTERPRETED_PRIMITIVES, "stress_differences", "growth_linearisation",
          "growth_log_rates"]
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_numpy_counterpart_computes_what_the_compiled_loop_computes(name):
-    interpreted = K.namespace(False, False)
+    interpreted = K.namespace(True)
     assert interpreted[name] is not getattr(K, name)
     for seed in range(3):
         a = _args(name, np.random.default_rng(seed))

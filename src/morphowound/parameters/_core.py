@@ -147,11 +147,34 @@ PARAMETERS: tuple[ParameterInfo, ...] = (
                   "Second Mooney-Rivlin constant; c1 = mu/2 - c2 (used only with "
                   "material = mooney_rivlin)", low=0.0, source="morphowound extension"),
     # (c2: not in the paper, no physical range)
+    # -- the constants of the other shipped laws (materials.py, growth.py): not in the
+    # paper, no physical range; each acts only with the law that reads it
+    ParameterInfo("gent_Jm", "gent_limit", "1", 10.0,
+                  "Gent limit of I1 - 3 (used only with material = gent)", low=0.0,
+                  low_open=True, source="morphowound extension (Gent 1996)"),
+    ParameterInfo("fung_b", "fung_exponent", "1", 1.0,
+                  "Fung exponential stiffening b (used only with material = fung)", low=0.0,
+                  low_open=True, source="morphowound extension (Sec 4 of the paper)"),
+    ParameterInfo("basal_r", "basal_radial_rate", "day-1", 0.0,
+                  "Stress-independent radial growth rate (used only with growth = basal)",
+                  source="morphowound extension (Sec 4 of the paper)"),
+    ParameterInfo("basal_theta", "basal_circumferential_rate", "day-1", 0.0,
+                  "Stress-independent circumferential growth rate (growth = basal)",
+                  source="morphowound extension (Sec 4 of the paper)"),
+    ParameterInfo("basal_z", "basal_axial_rate", "day-1", 0.0,
+                  "Stress-independent axial growth rate (growth = basal)",
+                  source="morphowound extension (Sec 4 of the paper)"),
+    ParameterInfo("T_sat", "growth_saturation_stress", "MPa", 1.0,
+                  "Stress at which the growth response saturates (growth = saturating)",
+                  low=0.0, low_open=True, source="morphowound extension"),
 )
 
 OPTIONS: tuple[OptionInfo, ...] = (
-    OptionInfo("material", "neo_hookean", ("neo_hookean", "mooney_rivlin"),
-               "Strain-energy function of the dermis"),
+    OptionInfo("material", "neo_hookean", ("neo_hookean", "mooney_rivlin", "gent", "fung"),
+               "Strain-energy function of the dermis (materials.MATERIALS)"),
+    OptionInfo("growth", "mechanosensitive", ("mechanosensitive", "basal", "saturating"),
+               "Growth law: Eq 24, Eq 24 with basal rates, or Eq 24 with a saturating "
+               "stress response (growth.GROWTH_LAWS)"),
     OptionInfo("growth_onset", "contraction", ("contraction",),
                "When growth starts: at contraction onset t_c, or a time in days",
                allows_number="a time in days >= 0"),
@@ -329,7 +352,14 @@ class Parameters:
     B: float = _DEFAULTS["B"]
     L: float = _DEFAULTS["L"]
     c2: float = _DEFAULTS["c2"]
-    material: Literal["neo_hookean", "mooney_rivlin"] = "neo_hookean"
+    gent_Jm: float = _DEFAULTS["gent_Jm"]
+    fung_b: float = _DEFAULTS["fung_b"]
+    basal_r: float = _DEFAULTS["basal_r"]
+    basal_theta: float = _DEFAULTS["basal_theta"]
+    basal_z: float = _DEFAULTS["basal_z"]
+    T_sat: float = _DEFAULTS["T_sat"]
+    material: Literal["neo_hookean", "mooney_rivlin", "gent", "fung"] = "neo_hookean"
+    growth: Literal["mechanosensitive", "basal", "saturating"] = "mechanosensitive"
     growth_onset: str | float = "contraction"
     axial: Literal["spring", "spring_intact", "free"] = "spring"
     start: Literal["intact", "recoiled"] = "intact"
