@@ -72,7 +72,7 @@ def range_text(low: float = -math.inf, high: float = math.inf, *, low_open: bool
 
 
 def with_context(exc: ParameterError, context: str) -> ParameterError:
-    """The error ``exc`` with ``context: `` before its message, its fields kept (for
+    """The error ``exc`` with ``"<context>: "`` before its message, its fields kept (for
     re-raising with the file or the sample that it came from)."""
     return type(exc)(f"{context}: {exc}", name=exc.name, value=exc.value, valid=exc.valid)
 
