@@ -16,9 +16,15 @@ import os
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import morphowound
+
+# numpydoc parses the docstrings of third-party base classes too (bokeh's Div writes an
+# "Example" section); that is their text, not ours, and not a problem of this site.
+warnings.filterwarnings("ignore", message="Unknown section Example", category=UserWarning,
+                        module="numpydoc")
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
