@@ -32,7 +32,7 @@ GENERATED = HERE / "_generated"
 
 project = "morphowound"
 author = "morphowound developers"
-copyright = "morphowound developers"  # noqa: A001 (Sphinx's name)
+copyright = "morphowound developers"
 release = morphowound.__version__
 version = release
 
