@@ -142,6 +142,79 @@ class Result:
         end = f"a({self.times[-1]:g}) = {a[-1]:.6f} mm" if a.size else "no output"
         return f"Result<{self.status.value}: {len(self.times)} times, {end}>"
 
+    # -- summaries ------------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        """The run as plain JSON values (``json.dumps(result.summary(), allow_nan=False)``
+        works: NaN and infinities are None): the times [day], the scalar series, the
+        edge stresses T_rr, T_tt, T_zz at node 0 (the wound edge) [MPa], T_res [MPa], the
+        steady-state and end times [day], the protocol, status, message and warnings."""
+        def col(values: Any) -> list[float | None]:
+            return [_json_number(v) for v in values]
+
+        names = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
+                 "tissue_volume", "net_volume_change", "contraction_stress",
+                 "inner_traction", "outer_traction", "axial_load")
+        out: dict[str, Any] = {"times": col(self.times)}
+        out.update({name: col(self.series[name]) for name in names})
+        out.update({f"edge_{name}": col(self.fields[name][:, 0])
+                    for name in ("T_rr", "T_tt", "T_zz")})
+        out.update(T_res=_json_number(self.reference.T_res),
+                   steady_state_time=_json_number(self.steady_state_time),
+                   end_time=_json_number(self.end_time), protocol=self.protocol.as_dict(),
+                   status=self.status.value, message=self.message,
+                   warnings=list(self.warnings))
+        return out
+
+    def table(self, until: float | None = None) -> str:
+        """A readable summary: T_res, then time, wound radius, area closed, volume change
+        and thickness at days 0, 1, 2, 5, 10, 14, 20, the switches of the protocol and the
+        last output; the protocol in words (:meth:`Protocol.describe`), the steady state
+        of a halt (by ``until`` [day], the end time asked for), status and statistics."""
+        a = self.series["wound_radius"]
+        t = self.times
+        lines = [f"residual tension T_res = {self.reference.T_res:.6g} MPa", "",
+                 f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
+                 f"{'l [mm]':>9}"]
+        a0 = self.reference.A  # the wound as cut [mm]
+        marks = {0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0}
+        for step in self.protocol.steps:  # the output times at the switches, too
+            marks |= set(step.times())
+        shown: set[int] = set()
+        for m in sorted(marks):
+            if not t.size or m < t[0] or m > t[-1]:
+                continue
+            i = int(abs(t - m).argmin())
+            if i in shown:
+                continue
+            shown.add(i)
+            closed = 100.0 * (1.0 - (a[i] / a0) ** 2)
+            lines.append(f"{t[i]:>10.3g} {a[i]:>10.5f} {closed:>11.2f} "
+                         f"{self.series['net_volume_change'][i]:>10.4f} "
+                         f"{self.series['thickness'][i]:>9.5f}")
+        lines.append("")
+        lines.append("closed [%]: wound area closed relative to the cut (1 - (a/A)^2)")
+        steps = self.protocol.steps
+        if steps:
+            lines.append("protocol: " + self.protocol.describe())
+        halts = [s for s in steps if s.type == "halt"]
+        if halts:
+            end = float(until) if until is not None and self.success else (
+                float(t[-1]) if t.size else 0.0)
+            tss = float(self.steady_state_time)
+            threshold = self.params.steady_state_threshold
+            at = getattr(halts[0], "time", math.nan)
+            if math.isfinite(tss):
+                lines.append(f"steady state at t = {tss:.6g} day (every |d gamma/dt| < "
+                             f"{threshold:g} day-1; remodelling from day {at:g})")
+            else:
+                lines.append(f"steady state not reached by day {end:g} (threshold "
+                             f"{threshold:g} day-1; remodelling from day {at:g})")
+        stats = self.stats
+        lines.append(f"status: {self.status.value} ({self.message}); "
+                     f"{int(stats.get('nfev', 0))} evaluations in "
+                     f"{stats.get('wall_time_s', 0):.3f} s")
+        return "\n".join(lines)
+
     # -- export -------------------------------------------------------------
     def to_xarray(self) -> xr.Dataset:
         """The run as an :class:`xarray.Dataset` (dims ``time`` [day], ``node``)."""
@@ -186,6 +259,12 @@ class Result:
         """Write the Dataset to NetCDF-4 atomically (a temporary file, then a rename)."""
         ds = self.to_xarray()
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def _json_number(v: Any) -> float | None:
+    """A float, or None (JSON null) for NaN and infinities, which JSON cannot hold."""
+    x = float(v)
+    return x if math.isfinite(x) else None
 
 
 def read_result_dataset(path: str | os.PathLike[str]) -> xr.Dataset:

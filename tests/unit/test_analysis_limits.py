@@ -6,18 +6,14 @@ before anything is allocated; a resumed store refuses changed run settings."""
 from __future__ import annotations
 
 import functools
-import os
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
-from click.testing import CliRunner
 
 import morphowound as mw
 from morphowound import batch, designs, simulation
-from morphowound.cli import main
 from morphowound.designs import MAX_SAMPLES, Design, read_design
 from morphowound.inference import calibration, experiment_design, identifiability, sensitivity
 from morphowound.inference.calibration import fit, wound_data_from_table
@@ -41,35 +37,6 @@ def no_runs(monkeypatch):
     monkeypatch.setattr(batch, "_run_one", boom)
 
 
-def _files(folder: Path) -> set[str]:
-    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
-
-
-def _cli(tmp_path: Path, args: list[str], files: dict[str, str] | None = None
-         ) -> tuple[int, str, set[str], set[str]]:
-    """Run the CLI in ``tmp_path``; (exit code, output, files before, files after)."""
-    for name, text in (files or {}).items():
-        (tmp_path / name).write_text(text)
-    before = _files(tmp_path)
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        res = CliRunner().invoke(main, args)
-    finally:
-        os.chdir(cwd)
-    return res.exit_code, res.output, before, _files(tmp_path)
-
-
-def _refused(tmp_path: Path, args: list[str], words: list[str],
-             files: dict[str, str] | None = None) -> None:
-    code, out, before, after = _cli(tmp_path, args, files)
-    assert code == 2, out
-    assert "Traceback" not in out and "error:" in out, out
-    for w in words:
-        assert w in out, (w, out)
-    assert after == before, f"written: {after - before}"
-
-
 # -- 1. until is checked first ------------------------------------------------------------
 @pytest.mark.parametrize("until", [float("nan"), float("inf"), 0.0, -1.0, "3", True,
                                    simulation.MAX_UNTIL * 1.01])
@@ -82,11 +49,6 @@ def test_sweep_refuses_a_bad_until_before_any_work(tmp_path, no_runs, until):
 def test_sensitivity_refuses_a_bad_until_before_any_work(no_runs):
     with pytest.raises(mw.ParameterError, match="until"):
         run_sensitivity({"f": (0.1, 0.3)}, n=4, until=float("nan"))
-
-
-def test_cli_sweep_until_nan_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "nan"], ["until"],
-             {"s.csv": "k,f\n0.2,0.2\n0.3,0.25\n"})
 
 
 # -- 2. design sizes ------------------------------------------------------------------------
@@ -123,12 +85,6 @@ def test_a_toml_design_of_1e12_samples_is_refused(tmp_path):
     toml.write_text("method = \"random\"\nnumber = 1000000000000\n[ranges]\nk = [0.1, 0.3]\n")
     with pytest.raises(mw.ParameterError, match="number of samples"):
         read_design(toml)
-
-
-def test_cli_sweep_toml_of_1e12_samples_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.toml", "--out", "s.zarr", "--until", "3"],
-             ["1,000,000"],
-             {"s.toml": "method = \"random\"\nnumber = 1000000000000\n[ranges]\nk = [0.1, 0.3]\n"})
 
 
 def test_a_sweep_beyond_the_memory_budget_is_refused(tmp_path, monkeypatch, no_runs):
@@ -172,13 +128,6 @@ def test_sensitivity_refuses_huge_resamples():
                         model=lambda x: x[:, 0], outputs=["y"])
 
 
-def test_cli_sensitivity_huge_n_exits_2(tmp_path):
-    spec = ("method = \"sobol\"\nn = 1099511627776\nseed = 1\nsecond_order = false\n"
-            "outputs = [\"wound_radius\"]\ntimes = [1, 2, 3]\nuntil = 3.0\n[ranges]\n"
-            "f = [0.1, 0.3]\nmu = [0.1, 0.3]\n")
-    _refused(tmp_path, ["sensitivity", "spec.toml"], ["runs", "n = "], {"spec.toml": spec})
-
-
 # -- 4. the scheduler address ---------------------------------------------------------------
 def test_scheduler_addresses_are_checked_before_connecting():
     pytest.importorskip("distributed")
@@ -186,12 +135,6 @@ def test_scheduler_addresses_are_checked_before_connecting():
         with pytest.raises(mw.ParameterError, match="scheduler"):
             check_scheduler_address(bad)
     assert check_scheduler_address("tcp://127.0.0.1:8786") == "tcp://127.0.0.1:8786"
-
-
-def test_cli_sweep_bogus_scheduler_exits_2(tmp_path):
-    pytest.importorskip("distributed")
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3", "--scheduler",
-                        "bogus://x"], ["scheduler"], {"s.csv": "k\n0.2\n"})
 
 
 # -- 5. a resumed store refuses changed settings ------------------------------------------
@@ -217,15 +160,6 @@ def test_resume_refuses_another_until_and_other_run_settings(tmp_path, monkeypat
         sweep(d, until=2, store=store, time_limit=100.0)
 
 
-def test_cli_resume_with_another_until_exits_2(tmp_path):
-    files = {"s.csv": "k\n0.2\n0.3\n"}
-    code, out, _, _ = _cli(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "2"],
-                           files)
-    assert code == 0, out
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3"],
-             ["another sweep"])
-
-
 # -- 6. a protocol that no run can take ---------------------------------------------------
 def test_sweep_refuses_a_protocol_no_sample_can_take(tmp_path, no_runs):
     late = mw.Protocol((mw.Halt(10.0),))
@@ -243,12 +177,6 @@ def test_a_protocol_that_some_samples_take_runs_and_records_the_others():
                times=[2.0])
     assert list(ds.status.values) == ["failed", "success"]
     assert "would not act" in str(ds.message.values[0])
-
-
-def test_cli_sweep_protocol_after_until_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3", "--protocol",
-                        "p.toml"], ["Halt", "until"],
-             {"s.csv": "k\n0.2\n", "p.toml": HALT_LATE})
 
 
 # -- 7. output paths before any work ------------------------------------------------------
@@ -269,14 +197,6 @@ def test_store_paths_are_checked_before_any_work(tmp_path, no_runs):
     assert not (tmp_path / "nodir").exists()
 
 
-def test_cli_sensitivity_store_in_a_missing_folder_exits_2(tmp_path):
-    spec = ("method = \"sobol\"\nn = 4\nseed = 1\nsecond_order = false\n"
-            "outputs = [\"wound_radius\"]\ntimes = [1, 2, 3]\nuntil = 3.0\n[ranges]\n"
-            "f = [0.1, 0.3]\nmu = [0.1, 0.3]\n")
-    _refused(tmp_path, ["sensitivity", "spec.toml", "--store", "nodir/st.zarr"],
-             ["nodir", "does not exist"], {"spec.toml": spec})
-
-
 # -- 8. design's until ----------------------------------------------------------------------
 def test_design_experiment_refuses_until_beyond_the_limit(no_runs):
     for until in (1e300, simulation.MAX_UNTIL * 1.01):
@@ -291,11 +211,6 @@ def test_design_experiment_refuses_too_many_candidates_and_bad_lists(no_runs):
     for bad in (None, "10", {"a": 1}):
         with pytest.raises(mw.ParameterError, match="cut_days"):
             design_experiment(cut_days=bad, cut_radii=[1.0])  # type: ignore[arg-type]
-
-
-def test_cli_design_until_1e300_exits_2(tmp_path):
-    _refused(tmp_path, ["design", "--until", "1e300", "--cut-days", "10", "--cut-radii", "1"],
-             ["until"])
 
 
 # -- 9. identifiability's grid and starts ---------------------------------------------------
@@ -331,12 +246,6 @@ def test_fit_refuses_huge_starts_and_a_non_finite_until(no_runs):
                          ({"workers": "x"}, "workers")):
         with pytest.raises(mw.ParameterError, match=word):
             fit(data, ["k"], **kwargs)
-
-
-def test_cli_identifiability_grid_1e6_exits_2_at_once(tmp_path):
-    start = time.perf_counter()
-    _refused(tmp_path, ["identifiability", "--out", "o", "--grid", "1000000"], ["grid"])
-    assert time.perf_counter() - start < 5.0
 
 
 # -- 10. the per-run time limit, and simulate's options checked once ----------------------

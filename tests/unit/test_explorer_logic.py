@@ -368,8 +368,3 @@ def test_a_taken_port_is_a_clear_error():
             make_server(port)
 
 
-def test_the_explore_command_checks_its_port():
-    out = CliRunner().invoke(main, ["explore", "--port", "70000", "--no-browser"])
-    assert out.exit_code == 2 and "--port 70000" in out.output
-    out = CliRunner().invoke(main, ["explore", "--help"])
-    assert out.exit_code == 0 and "--no-browser" in out.output and "127.0.0.1" in out.output

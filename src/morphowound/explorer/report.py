@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .._io import atomic_write
+from ..citation import paper_bibtex, paper_text
 from ..parameters import OPTIONS, PARAMETERS
 from .core import (
     PROTOCOL_FILE,
@@ -30,19 +31,9 @@ from .core import (
 
 __all__ = ["BIBTEX", "CITATION", "report_html", "write_report"]
 
-CITATION = ("L. G. Bowden, H. M. Byrne, P. K. Maini and D. E. Moulton, \"A morphoelastic "
-            "model for dermal wound closure\", Biomechanics and Modeling in Mechanobiology "
-            "15 (2016) 663-681, doi:10.1007/s10237-015-0716-7")
-BIBTEX = """@article{Bowden2016,
-  author  = {Bowden, L. G. and Byrne, H. M. and Maini, P. K. and Moulton, D. E.},
-  title   = {A morphoelastic model for dermal wound closure},
-  journal = {Biomechanics and Modeling in Mechanobiology},
-  volume  = {15},
-  number  = {3},
-  pages   = {663--681},
-  year    = {2016},
-  doi     = {10.1007/s10237-015-0716-7}
-}"""
+#: The paper's citation, as text and as BibTeX (from the one source, morphowound.citation).
+CITATION = paper_text()
+BIBTEX = paper_bibtex()
 
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; font-size: 14px;

@@ -395,12 +395,12 @@ def test_a_failed_write_of_heal_removes_the_outputs_written_before_it(runner, tm
                                                                      monkeypatch):
     """The outputs of heal are all written or none: a plot that cannot be written (here a
     full disk, simulated) removes the NetCDF and protocol written before it, exit 2."""
-    import morphowound.cli as cli
+    import morphowound.cli.run as run_command
 
     def full_disk(fig: object, path: str) -> None:
         raise OSError(28, "No space left on device", path)
 
-    monkeypatch.setattr(cli, "_save", full_disk)
+    monkeypatch.setattr(run_command, "save_figure", full_disk)
     out = runner.invoke(main, ["heal", "--until", "3", "--out", str(tmp_path / "r.nc"),
                                "--plot", str(tmp_path / "r.png")])
     assert out.exit_code == 2 and "No space left on device" in out.output

@@ -1,0 +1,233 @@
+"""``morphowound fit``, ``design`` and ``identifiability``: what data say about the
+parameters, and which experiment says more."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import click
+
+from .._io import check_output_folder
+from ..errors import ParameterError
+from .app import main
+from .options import (
+    IMAGE_FORMATS,
+    check_output,
+    float_list,
+    guard,
+    params_of,
+    params_option,
+    protocol_of,
+    save_figure,
+    set_option,
+)
+
+
+@main.command()
+@click.argument("data", type=click.Path(dir_okay=False))
+@click.argument("more_free", nargs=-1, metavar="")
+@click.option("--free", "free", multiple=True, required=True, metavar="NAME [NAME ...]",
+              help="The parameters to fit, e.g. --free k f (or --free k --free f, --free k,f).")
+@params_option
+@set_option
+@click.option("--observable", type=click.Choice(["radius", "area"]), default=None,
+              help="Fit the radius [mm] or the area [mm2] column (default: the one the file "
+                   "has).")
+@click.option("--sd", type=float, default=None,
+              help="One sd for every row [unit of the observable]; overrides an sd column. "
+                   "Without both the sd is estimated from the residuals.")
+@click.option("--bounds", "bounds", multiple=True, metavar="NAME=LOW,HIGH",
+              help="Search range of a free parameter (default: its physical range, an open "
+                   "upper end capped at 10x the base value). Repeatable.")
+@click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml", help="The experiments of every wound (docs/protocols.md).")
+@click.option("--until", type=float, default=None,
+              help="End of the runs [day] (default: the last data day).")
+@click.option("--starts", type=int, default=4, show_default=True,
+              help="Optimiser starts: the base values and Latin-hypercube points.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the starts.")
+@click.option("--level", type=float, default=0.95, show_default=True,
+              help="Confidence level of the profile-likelihood intervals.")
+@click.option("--no-profile", "no_profile", is_flag=True,
+              help="Estimates and covariance only (no profiles, no intervals).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="FILE.png",
+              help="Draw the fit with its residuals to FILE, and the profiles to "
+                   "FILE.profiles.png (same suffix).")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"estimates", "intervals", "cost", "status", ...} as JSON.')
+@guard
+def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
+        sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
+        protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
+        no_profile: bool, plot: str | None, as_json: bool) -> None:
+    """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
+    area [mm2], optional sd and wound columns), by weighted least squares from several
+    starts, with profile-likelihood intervals (docs/calibration.md).
+
+    An interval end that the profile does not reach within the bounds is open (null in
+    the JSON): the parameter is not identifiable there. Exit status 0 for a fit (also
+    with open ends), 1 when the fit failed, 2 for bad input (the data's line and column
+    named).
+    """
+    from ..inference.calibration import fit as fit_parameters
+    from ..inference.calibration import parse_bounds
+
+    names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
+    check_output(plot, "--plot", IMAGE_FORMATS)
+    protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
+    result = fit_parameters(data, names, base=params_of(params_file, sets),
+                            observable=observable, sd=sd, bounds=parse_bounds(bounds) or None,
+                            protocol=protocol, until=until, starts=starts, seed=seed,
+                            level=level, profile=not no_profile)
+    written: list[str] = []
+    if plot:
+        from ..figures.calibration import plot_fit, plot_profiles
+
+        save_figure(plot_fit(result), plot)
+        written.append(plot)
+        if result.profiles:
+            second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
+            save_figure(plot_profiles(result), second)
+            written.append(second)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), allow_nan=False))
+    else:
+        click.echo(result.table())
+        for path in written:
+            click.echo(f"wrote {path}")
+    if result.status == "failed":
+        click.echo(f"fit failed: {result.message}", err=True)
+        sys.exit(1)
+
+
+@main.command("design")
+@click.argument("more_free", nargs=-1, metavar="")
+@click.option("--free", "free", multiple=True, metavar="NAME [NAME ...]",
+              help="The parameters to learn (default k f): --free k f, --free k,f.")
+@params_option
+@set_option
+@click.option("--cut-days", "cut_days", default="10,15,20,25", show_default=True,
+              metavar="T1,T2,...", help="Candidate rewounding days [day].")
+@click.option("--cut-radii", "cut_radii", default="0.5,1,2", show_default=True,
+              metavar="R1,R2,...", help="Candidate cut radii [mm].")
+@click.option("--sd", type=float, default=0.01, show_default=True,
+              help="sd of the healing radii [mm].")
+@click.option("--cut-sd", "cut_sd", type=float, default=None,
+              help="sd of the post-cut radii [mm] (default: --sd).")
+@click.option("--healing-days", "healing_days", default=None, metavar="D1,D2,...",
+              help="Days of the healing radii [day] (default 1,2,...,25).")
+@click.option("--after", default="0.1,0.25,0.5,1,2,3,5", show_default=True,
+              metavar="DT1,DT2,...", help="Post-cut samples: the radii at the cut day + "
+                                          "these [day].")
+@click.option("--until", type=float, default=30.0, show_default=True,
+              help="Last observation day [day]; a cut must come before it.")
+@click.option("--partner", "partner", multiple=True, metavar="NAME=VALUE",
+              help="The ridge partner's value of a free parameter (the others are fitted "
+                   "to the healing curve); default: the first free parameter 1.96 "
+                   "healing-only standard errors lower. Repeatable.")
+@click.option("--reheal", is_flag=True,
+              help="After the cut contraction restarts (default: the option rewound).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="FILE.png",
+              help="Draw the information and separation of each candidate and the best "
+                   "cut's recoil.")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"best": {...}, "candidates": [...], ...} as JSON.')
+@guard
+def design_command(more_free: Sequence[str], free: Sequence[str], params_file: str | None,
+                   sets: Sequence[str], cut_days: str, cut_radii: str, sd: float,
+                   cut_sd: float | None, healing_days: str | None, after: str, until: float,
+                   partner: Sequence[str], reheal: bool, plot: str | None,
+                   as_json: bool) -> None:
+    """Rate candidate rewounding cuts (day, radius) by what their recoil adds to healing
+    data: the Fisher information of the free parameters (ln det gain over healing only,
+    from finite-difference sensitivities) and the separation of the recoils of two
+    parameter sets with the same healing curve; name the best (docs/identifiability.md).
+
+    A candidate that cannot run (a cut outside the tissue, a day not before --until) is
+    listed as infeasible. Exit status 0 with a best candidate, 2 for bad input or when
+    no candidate is feasible.
+    """
+    from ..inference.experiment_design import DEFAULT_HEALING_DAYS, design_experiment
+
+    names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
+    names = names or ["k", "f"]
+    check_output(plot, "--plot", IMAGE_FORMATS)
+    fixed: dict[str, float] = {}
+    for text in partner:
+        key, eq, value = text.partition("=")
+        try:
+            fixed[key.strip()] = float(value)
+        except ValueError:
+            raise ParameterError(f"--partner expects NAME=VALUE, got {text!r}",
+                                 name="--partner", value=text, valid="NAME=VALUE") from None
+        if not eq or not key.strip():
+            raise ParameterError(f"--partner expects NAME=VALUE, got {text!r}",
+                                 name="--partner", value=text, valid="NAME=VALUE")
+    result = design_experiment(
+        names, base=params_of(params_file, sets),
+        cut_days=float_list(cut_days, "--cut-days", "day") or [],
+        cut_radii=float_list(cut_radii, "--cut-radii", "mm") or [],
+        sd=sd, cut_sd=cut_sd,
+        healing_days=float_list(healing_days, "--healing-days", "day") or DEFAULT_HEALING_DAYS,
+        after=float_list(after, "--after", "day") or [], until=until,
+        partner=fixed or None, reheal=True if reheal else None)
+    written: list[str] = []
+    if plot and result.best is not None:
+        from ..figures.identifiability import plot_design
+
+        save_figure(plot_design(result), plot)
+        written.append(plot)
+    if as_json:
+        click.echo(json.dumps(dict(result.to_json(), plot=plot if written else None),
+                              allow_nan=False))
+    else:
+        click.echo(result.table())
+        for path in written:
+            click.echo(f"wrote {path}")
+    if result.best is None:
+        reasons = "; ".join(f"{c.label}: {c.message}" for c in result.infeasible)
+        click.echo(f"error: no feasible candidate ({reasons})", err=True)
+        sys.exit(2)
+
+
+@main.command("identifiability")
+@click.option("--out", required=True, type=click.Path(file_okay=False), metavar="DIR",
+              help="Folder to write data/ (the synthetic datasets, README, cut.toml), "
+                   "results.json, results.md and the plots to.")
+@click.option("--seed", type=int, default=2016, show_default=True, help="Noise seed.")
+@click.option("--grid", type=int, default=25, show_default=True,
+              help="Points per axis of the joint profiles (0: none).")
+@click.option("--starts", type=int, default=4, show_default=True,
+              help="Optimiser starts of each fit.")
+@click.option("--quick", is_flag=True,
+              help="A smoke test: grid 5, 2 starts (the numbers are not those of the docs).")
+@click.option("--json", "as_json", is_flag=True, help="Print the numbers as JSON.")
+@guard
+def identifiability_command(out: str, seed: int, grid: int, starts: int, quick: bool,
+                            as_json: bool) -> None:
+    """Reproduce the identifiability study of k and f on SYNTHETIC data: fits with
+    profile likelihoods to healing data alone and with the radii after a rewounding cut
+    (Fig 15's cut), joint profiles, and Fig 15's "same healing curve, different recoil"
+    (docs/identifiability.md). Takes about a minute on two cores.
+    """
+    from ..figures.identifiability import write_study
+    from ..inference.identifiability import identifiability_study
+
+    check_output_folder(out, "--out")
+    if quick:
+        grid, starts = min(grid, 5), min(starts, 2)
+
+    def progress(message: str) -> None:
+        if not as_json:
+            click.echo(message, err=True)
+
+    study = identifiability_study(seed=seed, grid=grid, starts=starts, progress=progress)
+    paths = write_study(study, out)
+    if as_json:
+        click.echo(json.dumps(study.to_json(), allow_nan=False))
+    else:
+        click.echo(study.table())
+        click.echo(f"wrote {len(paths)} files to {out}")

@@ -1,0 +1,238 @@
+"""What the commands share: the option decorators, the error guard, and the few helpers
+that turn option text into the library's objects. No checks of values live here: the
+library's own (:mod:`morphowound.validation`, the constructors) say what is wrong, and
+the CLI passes its option names to them so that the message names the option."""
+
+from __future__ import annotations
+
+import functools
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import click
+
+from .._io import all_or_none, atomic_write
+from ..errors import MorphowoundError, ParameterError, SolverError
+from ..parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
+from ..simulation import DEFAULT_TIME_LIMIT
+from ..validation import check_output_path
+
+if TYPE_CHECKING:
+    from ..protocols import Protocol
+
+__all__ = [
+    "CLUSTER_NAMES",
+    "IMAGE_FORMATS",
+    "check_output",
+    "cluster_options",
+    "float_list",
+    "guard",
+    "json_option",
+    "overrides",
+    "params_of",
+    "params_option",
+    "parse_times",
+    "protocol_of",
+    "protocol_path",
+    "save_figure",
+    "set_option",
+    "time_limit_of",
+    "time_limit_option",
+    "write_all",
+]
+
+IMAGE_FORMATS = ("png", "pdf", "svg")
+#: The CLI's names of a Dask cluster's worker processes and scheduler (the library calls
+#: them processes and scheduler: :func:`morphowound.sweeps.dask_executor`; its
+#: ``workers`` are threads in one process).
+CLUSTER_NAMES = ("--workers", "--scheduler")
+
+
+# -- errors ------------------------------------------------------------------------------
+def guard(fn: Callable[..., None]) -> Callable[..., None]:
+    """Turn library errors into clean messages and exit codes (no tracebacks): bad input
+    (and I/O errors) exit 2, a solver failure 1, Ctrl-C 130."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> None:
+        import numpy as np
+
+        try:
+            # floating-point warnings of extreme inputs are noise here: every result is
+            # checked (non-finite states end a run as failed, with a message)
+            with np.errstate(all="ignore"):
+                fn(*args, **kwargs)
+        except KeyboardInterrupt:
+            click.echo("interrupted: nothing half-written was left (outputs are written "
+                       "atomically)", err=True)
+            sys.exit(130)
+        except SystemError as exc:  # Ctrl-C that arrived inside compiled code
+            if isinstance(exc.__context__ or exc.__cause__, KeyboardInterrupt):
+                click.echo("interrupted: nothing half-written was left", err=True)
+                sys.exit(130)
+            raise
+        except (MorphowoundError, OSError) as exc:
+            bad_input = isinstance(exc, (ParameterError, OSError))  # I/O errors: exit 2 too
+            prefix = "solver error" if isinstance(exc, SolverError) else "error"
+            click.echo(f"{prefix}: {exc}", err=True)
+            sys.exit(2 if bad_input else 1)
+
+    return wrapper
+
+
+# -- options shared by several commands ------------------------------------------------------
+params_option = click.option(
+    "--params", "params_file", metavar="FILE|NAME", default=None,
+    help=f"Parameter set: a TOML file or a shipped set ({', '.join(available_parameter_sets())}).",
+)
+set_option = click.option(
+    "--set", "sets", multiple=True, metavar="NAME=VALUE",
+    help="Override a parameter or option by paper symbol or name, e.g. --set mu=0.3 "
+         "--set shear_modulus=0.3 --set axial=free. Repeatable.",
+)
+time_limit_option = click.option(
+    "--time-limit", type=float, default=DEFAULT_TIME_LIMIT, show_default=True,
+    metavar="SECONDS", help="Wall-clock limit of a run [s]: a longer run ends as failed and "
+                            "says how far it got (inf: no limit).")
+json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+
+
+def cluster_options(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``--workers N`` (a local Dask cluster of N worker processes) and ``--scheduler
+    ADDRESS`` (a running one): the library's ``processes`` and ``scheduler`` of
+    :func:`morphowound.sweeps.dask_executor`."""
+    fn = click.option("--scheduler", default=None, metavar="ADDRESS",
+                      help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786 "
+                           "(docs/sweeps.md).")(fn)
+    return click.option("--workers", type=int, default=None, metavar="N",
+                        help="Start a local Dask cluster of N worker processes (default: "
+                             "this process, on every core).")(fn)
+
+
+# -- option text -> library objects ---------------------------------------------------------
+def overrides(sets: Sequence[str]) -> dict[str, Any]:
+    """--set NAME=VALUE pairs; a parameter set twice (by any of its names) is refused."""
+    from ..parameters import resolve_name
+
+    out: dict[str, Any] = {}
+    seen: dict[str, str] = {}
+    for text in sets:
+        key, value = parse_assignment(text)
+        field = resolve_name(key)
+        if field in seen:
+            raise ParameterError(f"--set gives {field} twice ({seen[field]} and {text}); give "
+                                 "it once", name="--set", value=text, valid="each name once")
+        seen[field] = text
+        out[key] = value
+    return out
+
+
+def params_of(params_file: str | None, sets: Sequence[str],
+              default: Parameters | None = None) -> Parameters:
+    """The parameters of ``--params`` (or ``default``, else the default set) with ``--set``."""
+    if params_file is not None and not params_file.strip():
+        raise ParameterError("--params is empty; give a shipped set's name or a TOML file",
+                             name="--params", value=params_file,
+                             valid="a shipped set's name or a TOML file")
+    if params_file:
+        base = load_parameters(params_file)
+    else:
+        base = default if default is not None else load_parameters()
+    return base.with_values(**overrides(sets))
+
+
+def time_limit_of(seconds: float) -> float | None:
+    """``--time-limit``: ``inf`` is no limit (None)."""
+    return None if seconds == math.inf else seconds
+
+
+def float_list(text: str | None, option: str, unit: str) -> list[float] | None:
+    """``10,15,20`` -> [10.0, 15.0, 20.0] (None for None); a bad entry is refused."""
+    if text is None:
+        return None
+    out = []
+    for part in text.split(","):
+        if not part.strip():
+            continue
+        try:
+            out.append(float(part))
+        except ValueError:
+            raise ParameterError(f"{option} expects comma-separated numbers [{unit}], got "
+                                 f"{part.strip()!r} in {text!r}", name=option, value=text,
+                                 valid=f"comma-separated numbers [{unit}]") from None
+    if not out:
+        raise ParameterError(f"{option} is empty; give comma-separated numbers [{unit}]",
+                             name=option, value=text, valid=f"comma-separated numbers [{unit}]")
+    return out
+
+
+def parse_times(text: str | None) -> list[float] | None:
+    """``--times T1,T2,...`` [day] (the library checks them: validation.check_times)."""
+    if text is None:
+        return None
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ParameterError(f"--times expects comma-separated days, got {text!r}",
+                             name="--times", value=text, valid="comma-separated days"
+                             ) from None
+
+
+def protocol_of(protocol_file: str | None, loads: Sequence[str] = (), cuts: Sequence[str] = (),
+                halt_at: float | None = None, reheal: bool = False,
+                changes: Sequence[str] = ()) -> Protocol:
+    """The protocol of a file (if any) with the steps of the CLI options appended."""
+    from ..protocols import Protocol, protocol_from_options
+
+    base = None
+    if protocol_file is not None:
+        try:
+            base = Protocol.load(protocol_file)
+        except ParameterError as exc:
+            if str(exc).startswith("protocol file"):
+                raise
+            raise ParameterError(f"protocol file {protocol_file}: {exc}", name=exc.name,
+                                 value=exc.value, valid=exc.valid) from None
+        except OSError as exc:
+            raise ParameterError(
+                f"--protocol {protocol_file}: cannot read it ({exc.strerror or exc})",
+                name="--protocol", value=protocol_file, valid="a readable TOML file") from None
+        except (TypeError, ValueError, AttributeError) as exc:  # e.g. step = 3, not a table
+            raise ParameterError(
+                f"protocol file {protocol_file}: not a protocol ({exc}); expected [[step]] "
+                "tables, see docs/protocols.md", name="--protocol", value=protocol_file,
+                valid="a protocol file ([[step]] tables)") from None
+    return protocol_from_options(loads=loads, cuts=cuts, halt_at=halt_at,
+                                 reheal=True if reheal else None, base=base, changes=changes)
+
+
+def protocol_path(out: str) -> Path:
+    """``run.nc`` -> ``run.protocol.toml`` (the resolved protocol beside the NetCDF file)."""
+    return Path(out).with_suffix(".protocol.toml")
+
+
+# -- outputs ----------------------------------------------------------------------------------
+def check_output(path: str | None, option: str, suffixes: Sequence[str]) -> None:
+    """Refuse an output file before any work (:func:`morphowound.validation.check_output_path`);
+    None (the option not given) passes."""
+    if path is not None:
+        check_output_path(path, option, suffixes=suffixes)
+
+
+def write_all(jobs: Sequence[tuple[str, Callable[[], object]]]) -> list[str]:
+    """Write the outputs of a command in order, all or none: each job writes its path
+    (atomically); if one fails, the ones written before it are removed."""
+    with all_or_none() as written:
+        for path, write in jobs:
+            write()
+            written.append(Path(path))
+    return [str(p) for p in written]
+
+
+def save_figure(fig: Any, path: str) -> None:
+    """A figure to ``path`` (its suffix is the format), atomically, at 200 dpi."""
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=Path(path).suffix[1:] or "png",
+                                               dpi=200))

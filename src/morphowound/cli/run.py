@@ -1,0 +1,204 @@
+"""``morphowound reference``, ``params``, ``heal`` and ``plot``: one run and its outputs."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..errors import ParameterError
+from ..parameters import available_parameter_sets, load_parameters
+from ..result import Status
+from .app import main
+from .options import (
+    IMAGE_FORMATS,
+    check_output,
+    guard,
+    params_of,
+    params_option,
+    parse_times,
+    protocol_of,
+    protocol_path,
+    save_figure,
+    set_option,
+    time_limit_of,
+    time_limit_option,
+    write_all,
+)
+
+
+@main.command()
+@params_option
+@set_option
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@guard
+def reference(params_file: str | None, sets: Sequence[str], as_json: bool) -> None:
+    """Stress-free reference state and residual tension from the recoil (Secs 2.3-2.5).
+
+    Prints A0, B0, L0 [mm], lambda_1, lambda_2 [-], a_R, b_R [mm] and T_res [MPa].
+    """
+    from ..reference_state import solve_reference_state
+
+    rs = solve_reference_state(params_of(params_file, sets))
+    if as_json:
+        click.echo(json.dumps(rs.as_dict()))
+    else:
+        click.echo(rs.table())
+
+
+@main.command()
+@click.argument("name", required=False)
+@guard
+def params(name: str | None) -> None:
+    """List the shipped parameter sets, or show one (NAME or a TOML file)."""
+    if name is None:
+        for s in available_parameter_sets():
+            click.echo(s)
+        return
+    click.echo(load_parameters(name).table())
+
+
+@main.command()
+@params_option
+@set_option
+@click.option("--until", type=float, default=25.0, show_default=True,
+              help="End time [day]; may lie far past --halt-at (e.g. 400).")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="Output times [day] (default: every 0.25 day).")
+@click.option("--halt-at", "halt_at", type=float, default=None, metavar="T",
+              help="Halt the wound edge, outer edge and lambda from day T and let the tissue "
+                   "remodel (Eq 31, Sec 3.5); the mode comes from --set remodel=paper|"
+                   "equilibrium, steady state from --set steady_state_threshold [day-1].")
+@click.option("--load", "loads", multiple=True, metavar="N@T1:T2",
+              help="Prescribe the axial load N_z = N [N] on days [T1, T2) (pressure therapy, "
+                   "Sec 3.6.2; +10 negative pressure, -10 a bandage). Repeatable.")
+@click.option("--cut", "cuts", multiple=True, metavar="R@T",
+              help="Rewound: at day T cut away the tissue of current radius below R [mm]; the "
+                   "new edge is traction free (Sec 3.6.1). Repeatable.")
+@click.option("--reheal", is_flag=True,
+              help="After a --cut, contraction restarts as f a H(t - T) (default: the option "
+                   "rewound, remove = contraction stays off).")
+@click.option("--change", "changes", multiple=True, metavar="NAME=VALUE@T",
+              help="From day T on, parameter NAME (k, m, n, f, mu, eta, c2) takes VALUE; the "
+                   "reference state and T_res stay those of the start (Fig 14: e.g. "
+                   "--halt-at 25 --change mu=0.22@25). Repeatable.")
+@click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml",
+              help="Steps from a protocol file (docs/protocols.md); --load, --cut and "
+                   "--halt-at, --change steps are appended to it.")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Write the result to this NetCDF file, and the protocol that ran beside it "
+                   "(run.nc -> run.protocol.toml).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw the healing curve (Fig 9) to this PNG file.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+@click.option("--rtol", type=float, default=None,
+              help="Relative tolerance of the integrator (default 1e-6; atol = rtol/100).")
+@click.option("--nodes", type=int, default=None,
+              help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
+@click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
+              show_default=True, help="Refine the grid until the solution is resolved, or not.")
+@time_limit_option
+@guard
+def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
+         halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
+         changes: Sequence[str], protocol_file: str | None, out: str | None,
+         plot: str | None, as_json: bool,
+         rtol: float | None, nodes: int | None, resolution: str, time_limit: float) -> None:
+    """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
+    experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
+
+    Units: mm, MPa, day, N. Bad input (including a step at or after --until, or a cut
+    outside the tissue) exits with status 2. A run that fails writes no output file and
+    says how far it got (exit status 1).
+    """
+    from ..simulation import simulate
+
+    check_output(out, "--out", ("nc",))
+    check_output(plot, "--plot", IMAGE_FORMATS)
+    p = params_of(params_file, sets)
+    t_out = parse_times(times)
+    protocol = protocol_of(protocol_file, loads, cuts, halt_at, reheal, changes)
+    kwargs: dict[str, Any] = {"resolution": resolution, "time_limit": time_limit_of(time_limit)}
+    if rtol is not None:
+        kwargs.update(rtol=rtol, atol=rtol * 1e-2)
+    if nodes is not None:
+        kwargs["nodes"] = nodes
+    show_bar = sys.stderr.isatty() and not as_json
+    if show_bar:
+        with click.progressbar(length=1000, label="healing", file=sys.stderr) as bar:
+            state = {"done": 0}
+
+            def progress(t: float, end: float) -> None:
+                new = int(1000 * t / end)
+                if new > state["done"]:  # a re-run on a finer grid does not move the bar back
+                    bar.update(new - state["done"])
+                    state["done"] = new
+
+            result = simulate(p, protocol, until=until, times=t_out, progress=progress,
+                              throw=False, **kwargs)
+    else:  # a callback all the same: the run returns to Python often, so Ctrl-C acts at once
+        result = simulate(p, protocol, until=until, times=t_out, throw=False,
+                          progress=lambda t, end: None, **kwargs)
+    if result.status is Status.FAILED:
+        reached = float(result.times[-1]) if result.times.size else 0.0
+        click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
+                   "no output file written", err=True)
+        sys.exit(1)
+    jobs: list[tuple[str, Callable[[], object]]] = []
+    if out:
+        proto_path = str(protocol_path(out))
+        jobs += [(out, lambda: result.to_netcdf(out)),
+                 (proto_path, lambda: result.protocol.save(proto_path))]
+    if plot:
+        from ..figures.healing import plot_healing_curve
+
+        jobs.append((plot, lambda: save_figure(plot_healing_curve(result.to_xarray()), plot)))
+    written = write_all(jobs)  # all the outputs or none
+    if as_json:
+        click.echo(json.dumps(result.summary(), allow_nan=False))
+    else:
+        click.echo(result.table(until))
+        for path in written:
+            click.echo(f"wrote {path}")
+    for text in result.warnings:
+        click.echo(f"warning: {text}", err=True)
+    if not result.success:
+        click.echo(f"run ended early: {result.message}", err=True)
+        sys.exit(1)
+
+
+@main.command()
+@click.argument("path", type=click.Path(exists=True, dir_okay=False))
+@click.option("--out", default=None, metavar="PREFIX",
+              help="Output prefix (default: PATH without .nc); writes PREFIX_fig9.png, "
+                   "PREFIX_fig10.png.")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="Times [day] of the field profiles (default: days 2, 14 and 25 where the "
+                   "run has them, else its first, middle and last output).")
+@guard
+def plot(path: str, out: str | None, times: str | None) -> None:
+    """Draw Fig 9- and Fig 10-style figures from a saved result (NetCDF)."""
+    from ..figures.healing import plot_fields, plot_healing_curve
+    from ..result import read_result_dataset
+
+    if out is not None and not out.strip():
+        raise ParameterError("--out is empty; give a prefix (PREFIX_fig9.png is written)",
+                             name="--out", value=out, valid="a prefix")
+    prefix = out or str(Path(path).with_suffix(""))
+    names = (f"{prefix}_fig9.png", f"{prefix}_fig10.png")
+    for name in names:
+        check_output(name, "--out", ("png",))
+    ds = read_result_dataset(path)
+    ts = parse_times(times) if times is not None else None
+    if ts == []:
+        raise ParameterError(f"--times {times!r} gives no time; give days like 2,14,25",
+                             name="--times", value=times, valid="days like 2,14,25")
+    figures = (plot_healing_curve(ds), plot_fields(ds, ts))  # both drawn before any file
+    write_all([(names[0], lambda: save_figure(figures[0], names[0])),
+                (names[1], lambda: save_figure(figures[1], names[1]))])
+    click.echo(f"wrote {prefix}_fig9.png and {prefix}_fig10.png")
