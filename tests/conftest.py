@@ -13,8 +13,15 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 SEED = 20160419  # fixed, so that a failure can be reproduced exactly
+
+# Every property test draws the same examples on every run and machine (a test's own
+# @settings inherit this): what CI checks is what was checked here, and a failure
+# reproduces. New examples come from changing max_examples or the strategy, on purpose.
+settings.register_profile("morphowound", derandomize=True, database=None)
+settings.load_profile("morphowound")
 
 
 @pytest.fixture

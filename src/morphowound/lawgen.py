@@ -339,7 +339,8 @@ def _scalar(x: Any, what: str) -> Any:
 
 
 def _trace_material(material: Any) -> tuple[list[Any], list[Any]]:
-    """(T_tt - T_rr, T_zz - T_rr) as expressions of ar, at, az and the field symbols."""
+    """(T_tt - T_rr, T_zz - T_rr, domain) as expressions of ar, at, az and the field
+    symbols; ``domain`` > 0 inside the law's domain (1 when the law has none)."""
     sp = _sympy()
     ar, at, az = (sp.Symbol(n, positive=True) for n in ("_ar", "_at", "_az"))
     shadow, symbols = _shadow(material, "_pm_")
@@ -347,12 +348,15 @@ def _trace_material(material: Any) -> tuple[list[Any], list[Any]]:
     try:
         with _traced():
             d_t, d_z = shadow.stress_differences(*vec)
+            dom = shadow.domain(*vec) if hasattr(shadow, "domain") else None
     except LawTraceError:
         raise
     except Exception as exc:
         raise LawTraceError(f"{type(material).__name__}.stress_differences: "
                             f"{type(exc).__name__}: {exc}") from exc
-    return [_scalar(d_t, "stress_differences"), _scalar(d_z, "stress_differences")], symbols
+    domain = sp.Integer(1) if dom is None else _scalar(dom, "domain")
+    return [_scalar(d_t, "stress_differences"), _scalar(d_z, "stress_differences"),
+            domain], symbols
 
 
 def _trace_growth(growth: Any) -> tuple[list[Any], list[Any]]:
@@ -400,7 +404,8 @@ def _loads(symbols: list[Any], offset: int, indent: str) -> list[str]:
 def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], ...], bool]:
     """The law hooks' source (compiled and NumPy forms), the slots and affinity."""
     sp = _sympy()
-    (d_t, d_z), msyms = _trace_material(material)
+    (d_t, d_z, dom), msyms = _trace_material(material)
+    bounded = dom != 1
     rates, gsyms = _trace_growth(growth)
     trr = sp.Symbol("_trr", real=True)
     total = rates[0] + rates[1] + rates[2]
@@ -432,7 +437,10 @@ def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], .
            *_loads(msyms, 0, "    "),
            "    for i in range(ar.size):",
            "        _ar = ar[i]", "        _at = at[i]", "        _az = az[i]",
-           *_body([d_t, d_z], ["d_t[i]", "d_z[i]"], py, "        "), "", "",
+           *_body([d_t, d_z, dom], ["d_t[i]", "d_z[i]", "_dom"], py, "        "),
+           *(["        if not _dom > 0.0:  # outside the law's domain: no stress",
+              "            d_t[i] = math.nan", "            d_z[i] = math.nan"]
+             if bounded else []), "", "",
            '@njit(cache=True, nogil=True, error_model="numpy")',
            "def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  "
            "# type: ignore[no-untyped-def]",
@@ -456,7 +464,10 @@ def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], .
            "def _np_stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]",
            *_loads(msyms, 0, "    "),
            "    _ar, _at, _az = ar, at, az",
-           *_body([d_t, d_z], ["d_t[:]", "d_z[:]"], npy, "    "), "", "",
+           *_body([d_t, d_z, dom], ["d_t[:]", "d_z[:]", "_dom"], npy, "    "),
+           *(["    outside = ~(numpy.broadcast_to(_dom, d_t.shape) > 0.0)",
+              "    d_t[outside] = numpy.nan", "    d_z[outside] = numpy.nan"]
+             if bounded else []), "", "",
            "def _np_growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  "
            "# type: ignore[no-untyped-def]",
            "    nn = t_rr.size",

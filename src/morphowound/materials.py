@@ -69,6 +69,11 @@ class StrainEnergy(ABC):
         wr, wt, wz = self.principal_terms(ar, at, az)
         return wt - wr, wz - wr
 
+    def domain(self, ar: Any, at: Any, az: Any) -> Any:
+        """Positive where the law is defined (None: everywhere). Outside it the stress
+        differences are NaN, and a run that gets there fails saying so."""
+        return None
+
 
 class InvariantEnergy(StrainEnergy):
     """A strain energy given by one formula of the invariants, ``W(I1, I2)`` [MPa].
@@ -114,7 +119,12 @@ class InvariantEnergy(StrainEnergy):
         i1, i2 = self.invariants(ar, at, az)
         w1, w2 = self.derivatives(i1, i2)
         r2, t2, z2 = ar * ar, at * at, az * az
-        return 2 * (t2 - r2) * (w1 + z2 * w2), 2 * (z2 - r2) * (w1 + t2 * w2)
+        d_t, d_z = 2 * (t2 - r2) * (w1 + z2 * w2), 2 * (z2 - r2) * (w1 + t2 * w2)
+        dom = self.domain(ar, at, az)
+        if dom is None or _symbolic(i1):
+            return d_t, d_z
+        outside = ~(np.broadcast_to(dom, np.shape(d_t)) > 0)
+        return np.where(outside, np.nan, d_t), np.where(outside, np.nan, d_z)
 
 
 def _mu() -> Any:
@@ -169,6 +179,10 @@ class Gent(InvariantEnergy):
 
     def W(self, I1: Any, I2: Any) -> Any:
         return -0.5 * self.mu * self.J_m * log(1 - (I1 - 3) / self.J_m)
+
+    def domain(self, ar: Any, at: Any, az: Any) -> Any:
+        """1 - (I1 - 3)/J_m: the law holds while I1 - 3 < J_m."""
+        return 1 - (self.invariants(ar, at, az)[0] - 3) / self.J_m
 
 
 @dataclass(frozen=True)

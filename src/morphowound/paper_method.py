@@ -65,6 +65,7 @@ from scipy.integrate import solve_bvp
 from scipy.interpolate import CubicSpline
 
 from .errors import ParameterError, SolverError
+from .growth import GrowthLaw, growth_from_parameters
 from .materials import StrainEnergy, material_from_parameters
 from .parameters import Parameters
 from .reference_state import solve_reference_state
@@ -131,6 +132,7 @@ class _Model:
     """Constants of one run, from the parameters and the reference state."""
 
     material: StrainEnergy
+    growth: GrowthLaw
     T_res: float
     A0: float
     B0: float
@@ -142,7 +144,6 @@ class _Model:
     t_c: float
     t_m: float
     q: float
-    rates: tuple[float, float, float]
     onset: float
     axial: str
     eta: float
@@ -152,9 +153,10 @@ class _Model:
     def from_parameters(cls, p: Parameters, paper_eq30b: bool) -> _Model:
         ref = solve_reference_state(p)
         return cls(
-            material=material_from_parameters(p), T_res=ref.T_res, A0=ref.A0, B0=ref.B0,
+            material=material_from_parameters(p), growth=growth_from_parameters(p, ref.T_res),
+            T_res=ref.T_res, A0=ref.A0, B0=ref.B0,
             lambda_1=ref.lambda_1, lambda_2=ref.lambda_2, a_R=ref.a_R, stretch=ref.stretch,
-            f=p.f, t_c=p.t_c, t_m=p.t_m, q=p.q, rates=(p.k, p.m, p.n),
+            f=p.f, t_c=p.t_c, t_m=p.t_m, q=p.q,
             onset=p.growth_onset_time, axial=p.axial, eta=p.eta, paper_eq30b=paper_eq30b,
         )
 
@@ -201,9 +203,8 @@ def _stress_differences(
 
 
 def _growth_rates(model: _Model, gamma: Array, t_rr: Array, t_tt: Array, t_zz: Array) -> Array:
-    """d gamma / dt [day^-1] of Eq 24, shape (3, N)."""
-    k, m, n = model.rates
-    return gamma * np.stack([k * (t_rr - model.T_res), m * (t_tt - model.T_res), n * t_zz])
+    """d gamma / dt [day^-1] of the growth law (Eq 24 by default), shape (3, N)."""
+    return gamma * model.growth.log_rates(t_rr, t_tt, t_zz, gamma)
 
 
 def _growth_interval(model: _Model, t: float, dt: float) -> float:

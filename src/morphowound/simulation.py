@@ -223,6 +223,18 @@ def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
     return K.namespace(), "compiled"
 
 
+def _check_intact_in_domain(material: StrainEnergy, ref: ReferenceState) -> None:
+    """Refuse a strain energy whose domain excludes the intact skin (stretch s, s, 1/s^2)."""
+    s = np.array([ref.stretch])
+    margin = material.domain(s, s, s**-2)
+    if margin is not None and not float(np.asarray(margin, dtype=float).ravel()[0]) > 0:
+        fields = ", ".join(f"{k} = {v:g}" for k, v in describe_law(material)["fields"].items())
+        raise ParameterError(
+            f"the intact skin (stretch s = {ref.stretch:.6g}) lies outside the domain of "
+            f"{type(material).__name__} ({fields}): {type(material).domain.__doc__ or ''} "
+            f"(margin {float(np.ravel(margin)[0]):.3g} <= 0)")
+
+
 def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw | None,
            backend: str, method: str, rtol: float, atol: float, until: float,
            progress: ProgressCallback | None) -> _Setup:
@@ -231,6 +243,7 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
                              "algebraic; use method = 'radau')")
     ref = solve_reference_state(params, material)
     chosen_material = material or material_from_parameters(params)
+    _check_intact_in_domain(chosen_material, ref)
     law = growth if growth is not None else growth_from_parameters(params, ref.T_res)
     ns, chosen = _kernel_namespace(chosen_material, law, backend)
     P = _constants(params, ref, chosen_material, law)
@@ -399,7 +412,7 @@ def simulate(
             break
         if run.status < 0:
             status = Status.FAILED
-            message = _failure_message(run)
+            message = _failure_message(run, setup.laws(seg)[0])
             break
     setup.stats["wall_time_s"] = _time.perf_counter() - wall
     result = _build_result(setup, runs, initial, status, message, steady_time, history,
@@ -576,12 +589,15 @@ def _without_steady_state(seg: Segment) -> Segment:
     return replace(seg, steady_state=False, stop_at_steady_state=False)
 
 
-def _failure_message(run: _SegmentRun) -> str:
+def _failure_message(run: _SegmentRun, material: StrainEnergy) -> str:
     K = _kernels()
     n = run.grid.n
     u = run.y_end[: 3 * n]
     if run.status == K.ST_UNPHYSICAL:
         return _domain_message(run)
+    edge = _law_domain_edge(run, material)
+    if edge:
+        return f"the run failed at t = {run.t_end:.6g} day: {edge}"
     why = {K.ST_NONFINITE: "the right-hand side is not finite or Newton did not converge",
            K.ST_UNDERFLOW: "step size underflow",
            K.ST_MAXSTEPS: f"more than {MAX_STEPS} steps in one segment",
@@ -592,6 +608,29 @@ def _failure_message(run: _SegmentRun) -> str:
             f"a = {run.y_end[3 * n]:.6g} mm, lambda = {run.y_end[3 * n + 1]:.6g}, max gamma_r = "
             f"{np.exp(u[:n]).max():.4g}); a finer grid (nodes, cluster) may resolve the growth "
             "layer at the wound edge")
+
+
+def _law_domain_edge(run: _SegmentRun, material: StrainEnergy) -> str:
+    """Why a run failed if the strain energy's domain did it (''otherwise): the margin
+    ``material.domain`` > 0 at the last state, within 2 % of its value in the reference."""
+    n, y, R0 = run.grid.n, run.y_end, run.grid.R0
+    ln = y[: 3 * n].reshape(3, n)
+    a, lam = y[3 * n], y[3 * n + 1]
+    J = run.grid.Q @ (np.exp(ln.sum(axis=0)) * R0)
+    with np.errstate(all="ignore"):
+        at = np.sqrt(a * a + 2.0 * J / lam) / (np.exp(ln[1]) * R0)
+        az = lam / np.exp(ln[2])
+        margin = material.domain(1.0 / (at * az), at, az)
+    if margin is None:
+        return ""
+    margin = np.broadcast_to(np.asarray(margin, dtype=float), R0.shape)
+    i = int(np.nanargmin(margin)) if np.isfinite(margin).any() else 0
+    if not (margin[i] < 0.02 or not np.isfinite(margin[i])):
+        return ""
+    return (f"the elastic state reached the edge of the {type(material).__name__} law's domain "
+            f"at R0 = {R0[i]:.4g} mm (domain margin {margin[i]:.2g}; "
+            f"{type(material).domain.__doc__ or 'see the law'}) and its stress is not defined "
+            "beyond it")
 
 
 def _domain_message(run: _SegmentRun) -> str:

@@ -287,3 +287,21 @@ def test_a_user_growth_law_keeps_its_own_T_res():
 def test_law_objects_are_validated_where_they_are_built(build, field):
     with pytest.raises(ParameterError, match=rf"\.{field} = .* outside its valid range"):
         build()
+
+
+def test_a_gent_limit_the_intact_skin_violates_is_refused():
+    """The intact skin has I1 - 3 = 2 s^2 + s^-4 - 3 = 0.0104 (s = 1.0319): J_m below it
+    is refused before the run, naming the law and its fields."""
+    with pytest.raises(ParameterError, match=r"outside the domain of Gent .*J_m = 0.01\b"):
+        mw.simulate(mw.parameters(material="gent", gent_Jm=0.01), times=[25.0])
+
+
+@pytest.mark.parametrize("backend", ["compiled", "interpreted"])
+def test_a_run_leaving_the_gent_domain_ends_failed_and_says_so(backend):
+    """Strong contraction without growth compresses the edge until I1 - 3 reaches J_m =
+    0.05: the stress is undefined beyond, so the run fails there, naming the law."""
+    p = mw.parameters(material="gent", gent_Jm=0.05, f=1.3, k=0.0, m=0.0, n=0.0)
+    res = mw.simulate(p, times=[25.0], throw=False, backend=backend)
+    assert res.status is mw.Status.FAILED
+    assert "edge of the Gent law's domain" in res.message
+    assert 2.0 < res.end_time < 25.0  # during contraction, which starts at t_c = 2 day
