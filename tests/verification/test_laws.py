@@ -305,3 +305,30 @@ def test_a_run_leaving_the_gent_domain_ends_failed_and_says_so(backend):
     assert res.status is mw.Status.FAILED
     assert "edge of the Gent law's domain" in res.message
     assert 2.0 < res.end_time < 25.0  # during contraction, which starts at t_c = 2 day
+
+
+def test_a_law_parameter_is_an_ordinary_parameter(tmp_path, fung_run):
+    """Swept, set from the CLI and written to (and read back from) a parameter file."""
+    import json
+
+    from click.testing import CliRunner
+
+    from morphowound.cli import main
+    from morphowound.sweeps import sweep
+
+    base = mw.parameters(material="fung")
+    ds = sweep([{"fung_b": 1.0}, {"fung_b": 2.0}], base=base, times=[25.0],
+               outputs=["wound_radius"])
+    runs = ds["wound_radius"].values.ravel()
+    assert runs[0] == pytest.approx(fung_run.wound_radius[-1], rel=1e-12)
+    assert runs[1] == pytest.approx(
+        mw.simulate(base.with_values(fung_b=2.0), times=[25.0]).wound_radius[-1], rel=1e-12)
+    out = CliRunner().invoke(main, ["heal", "--set", "material=fung", "--set", "fung_b=1",
+                                    "--times", "10,25", "--json"])
+    assert out.exit_code == 0, out.output
+    assert json.loads(out.output)["wound_radius"] == pytest.approx(
+        list(fung_run.wound_radius), rel=1e-12)
+    path = tmp_path / "fung.toml"
+    mw.save_parameters(base.with_values(fung_b=1.5), path)
+    back = mw.load_parameters(path)
+    assert back.material == "fung" and back.fung_b == 1.5
