@@ -18,9 +18,8 @@ option decorators of :mod:`.options`:
 
 from __future__ import annotations
 
-from . import cite, explore, figures, inference, run, sweeps
+# importing the command modules registers their commands on main
+from . import cite, explore, figures, inference, run, sweeps  # noqa: F401
 from .app import main
 
 __all__ = ["main"]
-
-del cite, explore, figures, inference, run, sweeps  # registered on main when imported
