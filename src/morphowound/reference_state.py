@@ -44,6 +44,7 @@ import numpy.typing as npt
 
 from .errors import ParameterError, SolverError
 from .grid import Grid
+from .lawgen import law_fields
 from .materials import StrainEnergy, material_from_parameters
 from .mechanics import axial_load, material_scale, quasi_static_stress, solve_equilibrium
 from .parameters import Parameters, check_parameters
@@ -567,23 +568,35 @@ def solve_reference_state(
     check_parameters(params)
     if material is not None and not isinstance(material, StrainEnergy):
         raise ParameterError(f"material = {material!r} must be a StrainEnergy object or None")
-    with np.errstate(all="ignore"):  # huge geometries: non-finite values are refused below
-        if material is not None:
-            return _solve_reference_state(params, material)
-        return _solved(params)
+    law = material if material is not None else material_from_parameters(params)
+    try:
+        with np.errstate(all="ignore"):  # huge geometries: non-finite values are refused below
+            if material is not None:
+                return _solve_reference_state(params, material)
+            return _solved(params)
+    except SolverError as exc:
+        one = np.ones(1)
+        if law.domain(one, one, one) is None:
+            raise
+        fields = ", ".join(f"{f} = {getattr(law, f):g}" for f in law_fields(law))
+        raise ParameterError(
+            f"the strain energy {type(law).__name__} ({fields}) has no stress in the states "
+            f"the recoil passes through: its domain ({type(law).domain.__doc__ or ''}) is too "
+            f"small for this geometry ({exc})") from None
 
 
 def _solved(params: Parameters) -> ReferenceState:
-    return _cached(params.A, params.a_R, params.B, params.L, params.mu, params.c2,
-                   params.material, params.residual_stress)
+    # keyed on the strain-energy object itself (a frozen dataclass: its class and every
+    # constant), so that each law's own parameters (gent_Jm, fung_b, ...) are in the key
+    return _cached(params.A, params.a_R, params.B, params.L, params.residual_stress,
+                   material_from_parameters(params))
 
 
 @lru_cache(maxsize=256)
-def _cached(A: float, a_R: float, B: float, L: float, mu: float, c2: float, material: str,
-            residual_stress: str | float) -> ReferenceState:
-    geometry = Parameters(A=A, a_R=a_R, B=B, L=L, mu=mu, c2=c2, material=material,  # type: ignore[arg-type]
-                          residual_stress=residual_stress)
-    return _solve_reference_state(geometry)
+def _cached(A: float, a_R: float, B: float, L: float, residual_stress: str | float,
+            material: StrainEnergy) -> ReferenceState:
+    geometry = Parameters(A=A, a_R=a_R, B=B, L=L, residual_stress=residual_stress)
+    return _solve_reference_state(geometry, material)
 
 
 def _solve_reference_state(

@@ -289,18 +289,18 @@ def test_law_objects_are_validated_where_they_are_built(build, field):
         build()
 
 
-def test_a_gent_limit_the_intact_skin_violates_is_refused():
-    """The intact skin has I1 - 3 = 2 s^2 + s^-4 - 3 = 0.0104 (s = 1.0319): J_m below it
-    is refused before the run, naming the law and its fields."""
-    with pytest.raises(ParameterError, match=r"outside the domain of Gent .*J_m = 0.01\b"):
+def test_a_gent_limit_the_recoil_violates_is_refused():
+    """The recoiled skin has I1 - 3 of order 0.01-0.03 near the edge (s = 1.03, a_R/A =
+    1.1): J_m = 0.01 leaves no stress there, refused before the run naming the law."""
+    with pytest.raises(ParameterError, match=r"Gent \(mu = 0.2, J_m = 0.01\).*domain"):
         mw.simulate(mw.parameters(material="gent", gent_Jm=0.01), times=[25.0])
 
 
 @pytest.mark.parametrize("backend", ["compiled", "interpreted"])
 def test_a_run_leaving_the_gent_domain_ends_failed_and_says_so(backend):
     """Strong contraction without growth compresses the edge until I1 - 3 reaches J_m =
-    0.05: the stress is undefined beyond, so the run fails there, naming the law."""
-    p = mw.parameters(material="gent", gent_Jm=0.05, f=1.3, k=0.0, m=0.0, n=0.0)
+    0.2: the stress is undefined beyond, so the run fails there, naming the law."""
+    p = mw.parameters(material="gent", gent_Jm=0.2, f=1.3, k=0.0, m=0.0, n=0.0)
     res = mw.simulate(p, times=[25.0], throw=False, backend=backend)
     assert res.status is mw.Status.FAILED
     assert "edge of the Gent law's domain" in res.message
@@ -332,3 +332,18 @@ def test_a_law_parameter_is_an_ordinary_parameter(tmp_path, fung_run):
     mw.save_parameters(base.with_values(fung_b=1.5), path)
     back = mw.load_parameters(path)
     assert back.material == "fung" and back.fung_b == 1.5
+
+
+def test_the_reference_state_is_that_of_the_law_and_its_own_parameters():
+    """Chosen by the parameters or passed in, the same law gives the same reference state
+    (the cache of the first keyed every constant of the law, not only mu and c2: gent_Jm
+    = 5 once reused the state of gent_Jm = 10)."""
+    p = mw.parameters()
+    for kw, law in ((dict(material="gent", gent_Jm=5.0), Gent(0.2, 5.0)),
+                    (dict(material="fung", fung_b=2.0), Fung(0.2, 2.0))):
+        chosen = mw.solve_reference_state(p.with_values(**kw))
+        given = mw.solve_reference_state(p, law)
+        assert chosen.T_res == pytest.approx(given.T_res, rel=1e-13)
+        assert chosen.B0 == pytest.approx(given.B0, rel=1e-13)
+    assert (mw.solve_reference_state(p.with_values(material="gent", gent_Jm=5.0)).T_res
+            != mw.solve_reference_state(p.with_values(material="gent", gent_Jm=10.0)).T_res)
