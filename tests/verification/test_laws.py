@@ -344,6 +344,6 @@ def test_the_reference_state_is_that_of_the_law_and_its_own_parameters():
         chosen = mw.solve_reference_state(p.with_values(**kw))
         given = mw.solve_reference_state(p, law)
         assert chosen.T_res == pytest.approx(given.T_res, rel=1e-13)
-        assert chosen.B0 == pytest.approx(given.B0, rel=1e-13)
+        assert pytest.approx(given.B0, rel=1e-13) == chosen.B0
     assert (mw.solve_reference_state(p.with_values(material="gent", gent_Jm=5.0)).T_res
             != mw.solve_reference_state(p.with_values(material="gent", gent_Jm=10.0)).T_res)
