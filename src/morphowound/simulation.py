@@ -81,6 +81,7 @@ class _Setup:
     law: GrowthLaw
     user_material: bool = False  # the laws were passed to simulate, not chosen by params
     user_law: bool = False
+    compiling_since: float | None = None  # perf_counter() when its kernel's compile began
     deadline: float = math.inf  # time.perf_counter() by which the run must end [s]
     stats: dict[str, float] = field(default_factory=dict)
     _P_by_values: dict[tuple[tuple[str, float], ...], Array] = field(default_factory=dict)
@@ -145,7 +146,7 @@ def _kernels() -> Any:
 
 
 COMPILE_SECONDS = 15  # the kernels' cold compile on one 2.6 GHz core (benchmarks/bench_heal.py)
-_announced = False
+_announced: set[str] = set()  # the kernels (by module name) announced in this process
 
 
 def _kernels_cached(K: Any) -> bool:
@@ -159,19 +160,27 @@ def _kernels_cached(K: Any) -> bool:
                for key in index)
 
 
-def _announce_compilation(K: Any) -> None:
-    """Say once, on stderr, that the first compiled run compiles the kernels."""
-    global _announced
-    if _announced:
-        return
-    _announced = True
+def _announce_compilation(K: Any, laws: str) -> float | None:
+    """Say once per kernel, on stderr, that its first run compiles it; the time it started
+    (for :func:`_announce_compiled`), or None when nothing is compiled."""
+    if K.__name__ in _announced:
+        return None
+    _announced.add(K.__name__)
     try:
         cached = _kernels_cached(K)
     except Exception:  # numba internals differ (or JIT disabled): say nothing
-        return
-    if not cached:
-        print(f"morphowound: compiling the numerical kernels for this machine, about "
-              f"{COMPILE_SECONDS} s (once: numba caches them on disk)", file=sys.stderr,
+        return None
+    if cached:
+        return None
+    print(f"morphowound: compiling the numerical kernels of {laws} for this machine, about "
+          f"{COMPILE_SECONDS} s (once: numba caches them on disk)", file=sys.stderr,
+          flush=True)
+    return _time.perf_counter()
+
+
+def _announce_compiled(since: float | None) -> None:
+    if since is not None:
+        print(f"morphowound: compiled in {_time.perf_counter() - since:.1f} s", file=sys.stderr,
               flush=True)
 
 
@@ -199,8 +208,9 @@ def describe_law(law: Any) -> dict[str, Any]:
 
 
 def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
-                      backend: str) -> tuple[dict[str, Any], str]:
-    """The kernel of the two laws on ``backend`` and the backend that runs it.
+                      backend: str) -> tuple[dict[str, Any], str, float | None]:
+    """The kernel of the two laws on ``backend``, the backend that runs it and, when its
+    first run compiles it, the time that started.
 
     Every law that can be traced into expressions runs compiled (``auto`` and
     ``compiled``); one that cannot runs interpreted with its own methods, and
@@ -215,12 +225,12 @@ def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
         if backend == "auto":
             warnings.warn(f"the laws run on the interpreted backend (slower): {exc}",
                           LawWarning, stacklevel=4)
-        return _kernels().namespace(True, material, law), "interpreted"
+        return _kernels().namespace(True, material, law), "interpreted", None
     if backend == "interpreted":
-        return laws.interpreted(), "interpreted"
+        return laws.interpreted(), "interpreted", None
     K = laws.module()
-    _announce_compilation(K)
-    return K.namespace(), "compiled"
+    since = _announce_compilation(K, f"{type(material).__name__} and {type(law).__name__}")
+    return K.namespace(), "compiled", since
 
 
 def _check_intact_in_domain(material: StrainEnergy, ref: ReferenceState) -> None:
@@ -245,10 +255,11 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
     chosen_material = material or material_from_parameters(params)
     _check_intact_in_domain(chosen_material, ref)
     law = growth if growth is not None else growth_from_parameters(params, ref.T_res)
-    ns, chosen = _kernel_namespace(chosen_material, law, backend)
+    ns, chosen, since = _kernel_namespace(chosen_material, law, backend)
     P = _constants(params, ref, chosen_material, law)
     return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress,
-                  chosen_material, law, material is not None, growth is not None)
+                  chosen_material, law, material is not None, growth is not None,
+                  compiling_since=since)
 
 
 MAX_UNTIL = 36500.0  # day: a century of remodelling; beyond it a run would not end in time
@@ -415,6 +426,7 @@ def simulate(
             message = _failure_message(run, setup.laws(seg)[0])
             break
     setup.stats["wall_time_s"] = _time.perf_counter() - wall
+    _announce_compiled(setup.compiling_since)
     result = _build_result(setup, runs, initial, status, message, steady_time, history,
                            segments, protocol)
     end = runs[-1].t_end if runs else 0.0
