@@ -26,5 +26,5 @@ settings.load_profile("morphowound")
 
 @pytest.fixture
 def rng() -> np.random.Generator:
-    """A freshly seeded generator per test (SPEC 7 style; no global seeding)."""
+    """A freshly seeded generator per test (no global seeding)."""
     return np.random.default_rng(SEED)

@@ -24,7 +24,7 @@ a, lambda]`` (a [mm]; lambda [-]). Model constants come as rows of ``P``
 of a sweep). A segment of the protocol is the vector ``seg`` (``S_*`` indices):
 its boundary kinds, whether growth acts and which mechanics holds.
 
-Mechanics of one instant (:func:`evaluate_row`), SPEC §3 and §9:
+Mechanics of one instant (:func:`evaluate_row`), docs/model.md §3 and §9:
 
 * ``MECH_BALANCE``: radial balance with drag (Eq 29b). The radial stress is
   affine in the unknowns (the edge velocity da/dt, or the edge traction when the
@@ -300,7 +300,7 @@ LAW_HOOKS_NUMPY: dict[str, Any] = {}
 # ============================================================================ one instant
 @njit(cache=True, nogil=True, error_model="numpy")
 def axial_target(lam, seg, p):  # type: ignore[no-untyped-def]
-    """The prescribed axial load N_z [N] (Eq 29j and SPEC §8)."""
+    """The prescribed axial load N_z [N] (Eq 29j and docs/model.md §8)."""
     kind = seg[S_AXIAL]
     if kind == AXIAL_SPRING:
         return p[P_ETA] * (1.0 - lam)
@@ -685,7 +685,7 @@ def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def growth_speed(y, f):  # type: ignore[no-untyped-def]
-    """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, SPEC §11)."""
+    """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, docs/model.md §11)."""
     s = 0.0
     for i in range(y.size - 2):
         s = max(s, abs(math.exp(y[i]) * f[i]))

@@ -800,7 +800,7 @@ def _tail(setup: _Setup, run: _SegmentRun) -> float:
 
 
 def _edge_layer(run: _SegmentRun) -> float:
-    """Distance in R0 of the fields' nearest singularity from the edge [mm] (VALIDATION.md).
+    """Distance in R0 of the fields' nearest singularity from the edge [mm] (model §17).
 
     delta = a^2 lambda / (2 A0 det G(A0)), minimised over the segment's states.
     """
@@ -988,8 +988,9 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
 
 
 def _cut(setup: _Setup, seg: Segment, grid: Grid, y: Array) -> tuple[Grid, Array]:
-    """Rewounding at t = seg.t0 (SPEC §11): remove the material with current radius below
-    the cut radius; the new edge is where the cut is. Returns the new grid and state."""
+    """Rewounding at t = seg.t0 (docs/model.md §10-§11, option rewound): remove the
+    material with current radius below the cut radius; the new edge is where the cut is.
+    Returns the new grid and state."""
     radius = float(seg.cut)  # type: ignore[arg-type]
     n = grid.n
     a = float(y[3 * n])
