@@ -685,7 +685,7 @@ def _factor(h, h_old, err, err_old):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def growth_speed(y, f):  # type: ignore[no-untyped-def]
-    """max_i |d gamma_i / dt| over every node [1/day] (the steady-state measure, docs/model.md §11)."""
+    """max_i |d gamma_i / dt| over every node [1/day] (steady-state measure, model §11)."""
     s = 0.0
     for i in range(y.size - 2):
         s = max(s, abs(math.exp(y[i]) * f[i]))

@@ -315,12 +315,16 @@ class _traced:
 
 
 def _shadow(law: Any, prefix: str) -> tuple[Any, list[Any]]:
-    """A copy of ``law`` whose numeric fields are SymPy symbols (no validation runs)."""
+    """A copy of ``law`` whose numeric fields are SymPy symbols (no validation runs).
+
+    The symbols are named by position (``prefix0``, ``prefix1``, ...), not by field, so
+    that laws of the same formula share one generated kernel whatever their fields' names.
+    """
     sp = _sympy()
     shadow = copy.copy(law)
     symbols = []
-    for name in law_fields(law):
-        s = sp.Symbol(f"{prefix}{name}", real=True)
+    for j, name in enumerate(law_fields(law)):
+        s = sp.Symbol(f"{prefix}{j}", real=True)
         object.__setattr__(shadow, name, s)
         symbols.append(s)
     return shadow, symbols
