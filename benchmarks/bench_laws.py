@@ -4,7 +4,8 @@
 
 Part 1, in one process: the default 25-day run (neo-Hookean, Eq 24) is the baseline; each
 shipped law and a law defined here as the docs show are timed on the same protocol (best
-of ``--repeat`` after a warm-up run) and printed as a ratio to the baseline.
+of ``--repeat`` interleaved rounds after a warm-up run) and printed as a ratio to the
+baseline.
 
 Part 2, in fresh processes with an empty kernel cache (``MORPHOWOUND_CACHE_DIR``): the
 first run of a law (tracing and the kernel's compile), then the first run of a second
@@ -56,15 +57,11 @@ print(time.perf_counter() - t)
 """
 
 
-def best(kw: dict, material: object, repeat: int) -> tuple[float, float]:
+def timed(kw: dict, material: object) -> float:
     p = mw.parameters(**kw)
-    res = mw.simulate(p, times=[25.0], material=material)  # warm-up (and compile)
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        mw.simulate(p, times=[25.0], material=material)
-        times.append(time.perf_counter() - t)
-    return min(times), float(res.wound_radius[-1])
+    t = time.perf_counter()
+    mw.simulate(p, times=[25.0], material=material)
+    return time.perf_counter() - t
 
 
 def main() -> None:
@@ -72,12 +69,16 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--skip-compile", action="store_true", help="part 1 only")
     args = ap.parse_args()
-    base = None
+    radius = {name: float(mw.simulate(mw.parameters(**kw), times=[25.0], material=m)
+                          .wound_radius[-1]) for name, (kw, m) in CASES.items()}  # + compile
+    best = dict.fromkeys(CASES, float("inf"))
+    for _ in range(args.repeat):  # interleaved, so that a busy machine slows every case alike
+        for name, (kw, material) in CASES.items():
+            best[name] = min(best[name], timed(kw, material))
+    base = best[next(iter(CASES))]
     print(f"{'law':38s} {'run [ms]':>9s} {'x baseline':>11s} {'a(25) [mm]':>11s}")
-    for name, (kw, material) in CASES.items():
-        t, a = best(kw, material, args.repeat)
-        base = base or t
-        print(f"{name:38s} {1e3 * t:9.2f} {t / base:11.2f} {a:11.6f}")
+    for name, t in best.items():
+        print(f"{name:38s} {1e3 * t:9.2f} {t / base:11.2f} {radius[name]:11.6f}")
     if args.skip_compile:
         return
     with tempfile.TemporaryDirectory() as cache:
