@@ -147,7 +147,8 @@ class Result:
         """The run as plain JSON values (``json.dumps(result.summary(), allow_nan=False)``
         works: NaN and infinities are None): the times [day], the scalar series, the
         edge stresses T_rr, T_tt, T_zz at node 0 (the wound edge) [MPa], T_res [MPa], the
-        steady-state and end times [day], the protocol, status, message and warnings."""
+        steady-state and end times [day], the protocol, the laws that ran (their classes
+        and constants, ``solver["laws"]``), status, message and warnings."""
         def col(values: Any) -> list[float | None]:
             return [_json_number(v) for v in values]
 
@@ -161,7 +162,7 @@ class Result:
         out.update(T_res=_json_number(self.reference.T_res),
                    steady_state_time=_json_number(self.steady_state_time),
                    end_time=_json_number(self.end_time), protocol=self.protocol.as_dict(),
-                   status=self.status.value, message=self.message,
+                   laws=self.solver.get("laws", {}), status=self.status.value, message=self.message,
                    warnings=list(self.warnings))
         return out
 

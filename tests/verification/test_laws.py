@@ -326,8 +326,11 @@ def test_a_law_parameter_is_an_ordinary_parameter(tmp_path, fung_run):
     out = CliRunner().invoke(main, ["heal", "--set", "material=fung", "--set", "fung_b=1",
                                     "--times", "10,25", "--json"])
     assert out.exit_code == 0, out.output
-    assert json.loads(out.output)["wound_radius"] == pytest.approx(
-        list(fung_run.wound_radius), rel=1e-12)
+    summary = json.loads(out.output)
+    assert summary["wound_radius"] == pytest.approx(list(fung_run.wound_radius), rel=1e-12)
+    assert summary["laws"]["material"] == {"class": "morphowound.materials.Fung",
+                                           "fields": {"mu": 0.2, "b": 1.0},
+                                           "chosen_by": "parameters"}
     path = tmp_path / "fung.toml"
     mw.save_parameters(base.with_values(fung_b=1.5), path)
     back = mw.load_parameters(path)
