@@ -145,7 +145,7 @@ def _kernels() -> Any:
     return kernels
 
 
-COMPILE_SECONDS = 15  # the kernels' cold compile on one 2.6 GHz core (benchmarks/bench_heal.py)
+COMPILE_SECONDS = 35  # a kernel's cold compile on this project's 2-core machine (34 s measured)
 _announced: set[str] = set()  # the kernels (by module name) announced in this process
 
 
