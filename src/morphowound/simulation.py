@@ -36,6 +36,7 @@ from .parameters import Parameters, check_parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import FIELD_NAMES, SERIES_NAMES, Result, Status
+from .validation import check_times
 
 __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "check_options", "simulate"]
 
@@ -262,36 +263,7 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
                   compiling_since=since)
 
 
-MAX_UNTIL = 36500.0  # day: a century of remodelling; beyond it a run would not end in time
-MAX_OUTPUTS = 100_000  # output times per run
-DEFAULT_OUTPUTS = 400  # the default output spacing is 0.25 day, or until/400 for long runs
 MEMORY_BUDGET = 2 * 1024**3  # bytes of output fields a run may hold
-
-
-def _check_times(times: Sequence[float] | Array | None, until: float) -> Array:
-    """The output times [day]: checked (type, finiteness, order, count), or the default."""
-    if isinstance(until, bool) or not isinstance(until, (int, float, np.floating, np.integer)
-                                                 ) or not (math.isfinite(until) and until > 0):
-        raise ParameterError(f"until = {until!r} must be a finite time > 0 [day]")
-    if until > MAX_UNTIL:
-        raise ParameterError(f"until = {until!r} day is beyond the {MAX_UNTIL:g}-day limit "
-                             "(a century: the tissue is at steady state long before)")
-    if times is None:
-        return np.linspace(0.0, until, min(max(round(until * 4), 1), DEFAULT_OUTPUTS) + 1)
-    if isinstance(times, (str, bytes)):
-        raise ParameterError(f"times = {times!r} must be a sequence of numbers [day]")
-    try:
-        t = np.asarray(times, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"times = {times!r} must be a sequence of numbers [day]") from None
-    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
-        raise ParameterError("times must be a non-empty list of finite times [day]")
-    if t.size > MAX_OUTPUTS:
-        raise ParameterError(f"times has {t.size} entries; at most {MAX_OUTPUTS} output times")
-    if np.any(np.diff(t) <= 0) or t[0] < 0 or t[-1] > until:
-        raise ParameterError(
-            f"times must increase strictly within [0, until = {until}] day; got {t.tolist()}")
-    return t
 
 
 def simulate(
@@ -368,7 +340,7 @@ def simulate(
         longer ends with status ``failed`` and says how far it got, e.g. for stiff
         extremes far outside the model's regime.
     """
-    t_out = _check_times(times, until)
+    t_out = check_times(times, until)
     check_options(params, protocol, rtol=rtol, atol=atol, nodes=nodes, cluster=cluster,
                   growth=growth, material=material, progress=progress, method=method,
                   backend=backend, resolution=resolution, time_limit=time_limit,

@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 
 import morphowound as mw
-from morphowound import batch, designs, simulation
+from morphowound import batch, designs, simulation, validation
 from morphowound.designs import MAX_SAMPLES, Design, read_design
 from morphowound.inference import calibration, experiment_design, identifiability, sensitivity
 from morphowound.inference.calibration import fit, wound_data_from_table
@@ -39,7 +39,7 @@ def no_runs(monkeypatch):
 
 # -- 1. until is checked first ------------------------------------------------------------
 @pytest.mark.parametrize("until", [float("nan"), float("inf"), 0.0, -1.0, "3", True,
-                                   simulation.MAX_UNTIL * 1.01])
+                                   validation.MAX_UNTIL * 1.01])
 def test_sweep_refuses_a_bad_until_before_any_work(tmp_path, no_runs, until):
     with pytest.raises(mw.ParameterError, match="until"):
         sweep(Design.from_list(TWO), until=until, store=tmp_path / "s.zarr")
@@ -199,7 +199,7 @@ def test_store_paths_are_checked_before_any_work(tmp_path, no_runs):
 
 # -- 8. design's until ----------------------------------------------------------------------
 def test_design_experiment_refuses_until_beyond_the_limit(no_runs):
-    for until in (1e300, simulation.MAX_UNTIL * 1.01):
+    for until in (1e300, validation.MAX_UNTIL * 1.01):
         with pytest.raises(mw.ParameterError, match="until"):
             design_experiment(until=until, cut_days=[10.0], cut_radii=[1.0])
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import morphowound as mw
-from morphowound import simulation, validation
+from morphowound import validation
 from morphowound.errors import ParameterError
 from morphowound.parameters import (
     is_option,
@@ -137,27 +137,6 @@ def test_check_times_and_until():
         with pytest.raises(ParameterError) as info:
             check_times(times, until)
         assert info.value.name == name
-
-
-@pytest.mark.parametrize(("times", "until"), [
-    (None, 25.0), (None, 400.0), ([0, 1, 2], 3.0), ([1, 1], 2.0), ([0, 3], 2.0), ("x", 2.0),
-    ([], 2.0), (None, -1.0), (None, 1e9), (None, math.inf), ([0.0, math.nan], 1.0),
-])
-def test_check_times_behaves_as_the_simulation_check(times, until):
-    """Until simulation.py calls validation.check_times itself, both give the same."""
-    old = getattr(simulation, "_check_times", None)
-    if old is None:
-        pytest.skip("simulation uses validation.check_times")
-    for constant in ("MAX_UNTIL", "MAX_OUTPUTS", "DEFAULT_OUTPUTS"):
-        assert getattr(validation, constant) == getattr(simulation, constant)
-    try:
-        want = old(times, until)
-    except ParameterError as exc:
-        with pytest.raises(ParameterError) as info:
-            check_times(times, until)
-        assert str(info.value) == str(exc)
-    else:
-        np.testing.assert_array_equal(check_times(times, until), want)
 
 
 # -- the one output-path check ------------------------------------------------------------
