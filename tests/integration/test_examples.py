@@ -23,7 +23,9 @@ def _load(name: str):  # type: ignore[no-untyped-def]
 def test_healing_run_example(tmp_path):
     result = _load("healing_run").main(str(tmp_path), until=25.0)
     assert (tmp_path / "healing.nc").exists() and (tmp_path / "healing.png").exists()
-    assert 1.508 <= result.wound_radius[-1] <= 1.520  # docs/model.md §16 band
+    # the pinned converged a(25) (tests/validation/test_pinned_radius.py), to the 1e-6 mm
+    # accuracy promise of the defaults
+    assert result.wound_radius[-1] == pytest.approx(1.5102375858, abs=1e-6)
 
 
 def test_custom_laws_example():
