@@ -7,6 +7,7 @@ generator. Heavy fixtures belong next to the tests that use them.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 # Must run before anything imports matplotlib (figure tests run headless in CI).
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -28,3 +29,18 @@ settings.load_profile("morphowound")
 def rng() -> np.random.Generator:
     """A freshly seeded generator per test (no global seeding)."""
     return np.random.default_rng(SEED)
+
+
+SUITES = ("unit", "verification", "validation", "cli", "browser", "integration", "fuzz")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every test with its folder's suite (``pytest -m cli`` runs tests/cli)."""
+    root = Path(__file__).parent
+    for item in items:
+        try:
+            suite = item.path.relative_to(root).parts[0]
+        except ValueError:
+            continue
+        if suite in SUITES:
+            item.add_marker(suite)

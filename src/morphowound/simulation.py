@@ -297,8 +297,9 @@ def simulate(
     until : float
         End time [day].
     times : sequence of float, optional
-        Output times [day] (default: every 0.25 day). An output at a protocol switch
-        is the left limit (the state and stress just before the switch).
+        Output times [day] (default: every 0.25 day up to 100 days, then 401 outputs
+        until/400 apart). An output at a protocol switch is the left limit (the state
+        and stress just before the switch).
     rtol, atol : float
         Error tolerances of the time integrator (atol in the units of the state:
         ln gamma [-], a [mm], lambda [-]; the error norm is the RMS over the

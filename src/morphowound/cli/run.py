@@ -68,7 +68,7 @@ def params(name: str | None) -> None:
 @click.option("--until", type=float, default=25.0, show_default=True,
               help="End time [day]; may lie far past --halt-at (e.g. 400).")
 @click.option("--times", default=None, metavar="T1,T2,...",
-              help="Output times [day] (default: every 0.25 day).")
+              help="Output times [day] (default: every 0.25 day; 401 outputs past 100 days).")
 @click.option("--halt-at", "halt_at", type=float, default=None, metavar="T",
               help="Halt the wound edge, outer edge and lambda from day T and let the tissue "
                    "remodel (Eq 31, Sec 3.5); the mode comes from --set remodel=paper|"
