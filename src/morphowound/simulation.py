@@ -973,7 +973,8 @@ def _cut(setup: _Setup, seg: Segment, grid: Grid, y: Array) -> tuple[Grid, Array
     if not radius < b:
         raise ParameterError(
             f"Cut radius = {radius:g} mm at t = {seg.t0:g} day lies outside the tissue: "
-            f"its current radii are {a:.6g} to {b:.6g} mm")
+            f"its current radii are {a:.6g} to {b:.6g} mm", name="Cut.radius", value=radius,
+            valid=f"below the outer radius {b:.6g} mm at t = {seg.t0:g} day")
     if a >= radius:  # no dermis inside the cut: the cut frees the edge only
         return grid, y
     from scipy.optimize import brentq
