@@ -714,8 +714,15 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
         # (a coarse edge layer overshoots), so the grid is refined as for any failure
         left_resolved = (run.status == _kernels().ST_UNPHYSICAL
                          and run.tail <= tail_tolerance(setup.rtol))
+        late = _time.perf_counter() > setup.deadline
+        if late and not (resolved or left_resolved or resolution == "fixed"
+                         or grid.n >= MAX_NODES) and run.status >= 0:
+            # out of time before the segment was resolved: the run fails by its time limit
+            # (accepting the unresolved grid would report a success that depends on the
+            # machine's speed)
+            run.status = ST_TIMEOUT
         final = (resolution == "fixed" or resolved or left_resolved or grid.n >= MAX_NODES
-                 or run.status == ST_TIMEOUT or _time.perf_counter() > setup.deadline)
+                 or run.status == ST_TIMEOUT or late)
         history.append({"t0": seg.t0, "t1": seg.t1, "nodes": grid.n,
                         "cluster_mm": grid.cluster or grid.A0, "tail": run.tail,
                         "status": int(run.status), "accepted": final})

@@ -222,3 +222,13 @@ def test_protocol_without_steps_stays_in_the_recoiled_state():
     p = mw.parameters(axial="free")
     res = mw.simulate(p.with_values(start="recoiled"), until=2.0, times=[2.0], nodes=32)
     assert res.wound_radius[-1] == pytest.approx(p.a_R, abs=1e-10)
+
+
+def test_a_run_out_of_time_before_its_grid_is_resolved_fails_by_the_limit():
+    """q = 1000 needs the finest grid; with a time limit already passed when its first,
+    coarse attempt ends, the run fails by the limit instead of accepting the unresolved
+    grid (which made the outcome depend on the machine's speed: a CI run under load
+    reported success)."""
+    res = mw.simulate(mw.parameters(q=1000.0), until=5.0, times=[5.0], throw=False,
+                      time_limit=1e-6)
+    assert res.status is mw.Status.FAILED and "time limit" in res.message
