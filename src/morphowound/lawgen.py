@@ -57,6 +57,8 @@ __all__ = ["CACHE_ENV", "KernelLaws", "LawTraceError", "LawWarning", "cache_fold
 CACHE_ENV = "MORPHOWOUND_CACHE_DIR"
 _BEGIN, _END = "# <law hooks>", "# </law hooks>"
 _LOCK = threading.Lock()
+# tracing patches SymPy's Expr class for its duration (_traced): one trace at a time
+_TRACE_LOCK = threading.RLock()
 _BY_KEY: dict[tuple[Any, ...], KernelLaws] = {}
 _MODULES: dict[str, ModuleType] = {}
 
@@ -242,14 +244,15 @@ def kernel_laws(material: Any, growth: Any) -> KernelLaws:
         (template, _class_source(mtype), str(local[1]), _class_source(gtype),
          str(local[3]))).encode()).hexdigest()[:24]
     index = cache_folder() / f"laws_{ident}.json"
-    laws = _from_index(index)
-    if laws is None:
-        hooks, fields, affine = _generate(material, growth)
-        key = hashlib.sha256((template + hooks).encode()).hexdigest()[:20]
-        laws = KernelLaws(key, fields, affine, hooks)
-        _write(laws.path, _kernel_source(laws))
-        _write(index, json.dumps({"key": key, "fields": [list(f) for f in fields],
-                                  "affine": affine}))
+    with _TRACE_LOCK:
+        laws = _from_index(index)
+        if laws is None:
+            hooks, fields, affine = _generate(material, growth)
+            key = hashlib.sha256((template + hooks).encode()).hexdigest()[:20]
+            laws = KernelLaws(key, fields, affine, hooks)
+            _write(laws.path, _kernel_source(laws))
+            _write(index, json.dumps({"key": key, "fields": [list(f) for f in fields],
+                                      "affine": affine}))
     with _LOCK:
         _BY_KEY[local] = laws
     return laws
@@ -298,6 +301,7 @@ class _traced:
              "log1p", "expm1")
 
     def __enter__(self) -> None:
+        _TRACE_LOCK.acquire()
         sp = _sympy()
         fns = {"arctan": sp.atan, "log1p": lambda x: sp.log(1 + x),
                "expm1": lambda x: sp.exp(x) - 1}
@@ -312,6 +316,7 @@ class _traced:
         sp = _sympy()
         for name in self.added:
             delattr(sp.Expr, name)
+        _TRACE_LOCK.release()
 
 
 def _shadow(law: Any, prefix: str) -> tuple[Any, list[Any]]:

@@ -350,3 +350,20 @@ def test_the_reference_state_is_that_of_the_law_and_its_own_parameters():
         assert pytest.approx(given.B0, rel=1e-13) == chosen.B0
     assert (mw.solve_reference_state(p.with_values(material="gent", gent_Jm=5.0)).T_res
             != mw.solve_reference_state(p.with_values(material="gent", gent_Jm=10.0)).T_res)
+
+
+def test_a_new_law_traced_from_several_threads_at_once_runs_compiled_in_each():
+    """Tracing patches SymPy for its duration; concurrent first runs of one new law (a
+    threaded sweep) each get the compiled kernel, none a spurious fallback."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    @dataclass(frozen=True)
+    class Quartic(InvariantEnergy):
+        mu: float = law_parameter(0.2, unit="MPa", low=0.0, low_open=True)
+
+        def W(self, I1, I2):  # type: ignore[no-untyped-def]
+            return 0.5 * self.mu * (I1 - 3) + 0.01 * (I1 - 3) ** 2
+
+    with ThreadPoolExecutor(4) as pool:
+        found = list(pool.map(lambda _: kernel_laws(Quartic(0.2), GROWTH[0]), range(4)))
+    assert len({f.key for f in found}) == 1
