@@ -6,34 +6,5 @@ studies).
 
 from __future__ import annotations
 
-from ..inference.calibration import (
-    CAP_FACTOR,
-    MAX_PROFILE_POINTS,
-    MAX_STARTS,
-    OBSERVABLES,
-    FitResult,
-    Observable,
-    Profile,
-    WoundData,
-    fit,
-    fit_bounds,
-    parse_bounds,
-    read_wound_data,
-    wound_data_from_table,
-)
-
-__all__ = [
-    "CAP_FACTOR",
-    "MAX_PROFILE_POINTS",
-    "MAX_STARTS",
-    "OBSERVABLES",
-    "FitResult",
-    "Observable",
-    "Profile",
-    "WoundData",
-    "fit",
-    "fit_bounds",
-    "parse_bounds",
-    "read_wound_data",
-    "wound_data_from_table",
-]
+from ..inference.calibration import *  # noqa: F403 (the names of its __all__, listed there once)
+from ..inference.calibration import __all__  # noqa: F401

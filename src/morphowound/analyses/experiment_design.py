@@ -6,42 +6,5 @@ studies).
 
 from __future__ import annotations
 
-from ..inference.experiment_design import (
-    DEFAULT_AFTER,
-    DEFAULT_CUT_DAYS,
-    DEFAULT_CUT_RADII,
-    DEFAULT_SD,
-    DEFAULT_UNTIL,
-    MAX_CANDIDATES,
-    REL_STEP,
-    CandidateDesign,
-    ExperimentDesign,
-    Partner,
-    d_gain,
-    design_experiment,
-    fisher_information,
-    log_det,
-    rank_by_information,
-    ridge_partner,
-    sensitivities,
-)
-
-__all__ = [
-    "DEFAULT_AFTER",
-    "DEFAULT_CUT_DAYS",
-    "DEFAULT_CUT_RADII",
-    "DEFAULT_SD",
-    "DEFAULT_UNTIL",
-    "MAX_CANDIDATES",
-    "REL_STEP",
-    "CandidateDesign",
-    "ExperimentDesign",
-    "Partner",
-    "d_gain",
-    "design_experiment",
-    "fisher_information",
-    "log_det",
-    "rank_by_information",
-    "ridge_partner",
-    "sensitivities",
-]
+from ..inference.experiment_design import *  # noqa: F403 (the names of its __all__, listed there once)
+from ..inference.experiment_design import __all__  # noqa: F401

@@ -6,45 +6,5 @@ studies; the report writers are in :mod:`morphowound.figures.identifiability`).
 
 from __future__ import annotations
 
-from ..figures.identifiability import write_datasets, write_study
-from ..inference.identifiability import (
-    CASES,
-    DAILY_RADII,
-    DEFAULT_CUT,
-    DEFAULT_SEED,
-    DEFAULT_TRUTH,
-    FIG15_CASES,
-    MAX_GRID,
-    SAMPLINGS,
-    WEEKLY_AREAS,
-    IdentifiabilityStudy,
-    JointProfile,
-    Sampling,
-    SyntheticData,
-    datasets_readme,
-    identifiability_study,
-    joint_profile,
-    synthetic_data,
-)
-
-__all__ = [
-    "CASES",
-    "DAILY_RADII",
-    "DEFAULT_CUT",
-    "DEFAULT_SEED",
-    "DEFAULT_TRUTH",
-    "FIG15_CASES",
-    "MAX_GRID",
-    "SAMPLINGS",
-    "WEEKLY_AREAS",
-    "IdentifiabilityStudy",
-    "JointProfile",
-    "Sampling",
-    "SyntheticData",
-    "datasets_readme",
-    "identifiability_study",
-    "joint_profile",
-    "synthetic_data",
-    "write_datasets",
-    "write_study",
-]
+from ..inference.identifiability import *  # noqa: F403 (the names of its __all__, listed there once)
+from ..inference.identifiability import __all__  # noqa: F401

@@ -6,30 +6,5 @@ studies).
 
 from __future__ import annotations
 
-from ..inference.sensitivity import (
-    DEFAULT_N,
-    MAX_RESAMPLES,
-    METHODS,
-    MORRIS_INDICES,
-    ON_FAILURE,
-    SCALAR_OUTPUTS,
-    SOBOL_INDICES,
-    load_spec,
-    report,
-    sensitivity,
-    summary,
-)
-
-__all__ = [
-    "DEFAULT_N",
-    "MAX_RESAMPLES",
-    "METHODS",
-    "MORRIS_INDICES",
-    "ON_FAILURE",
-    "SCALAR_OUTPUTS",
-    "SOBOL_INDICES",
-    "load_spec",
-    "report",
-    "sensitivity",
-    "summary",
-]
+from ..inference.sensitivity import *  # noqa: F403 (the names of its __all__, listed there once)
+from ..inference.sensitivity import __all__  # noqa: F401
