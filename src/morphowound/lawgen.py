@@ -197,15 +197,20 @@ def _template() -> str:
 
 @lru_cache(maxsize=256)
 def _class_source(cls: type) -> str:
-    """Source of a law class and its bases (what its traced expressions come from)."""
+    """Source of a law class and its bases (what its traced expressions come from).
+
+    Under the trace lock: ``inspect.getsource`` parses the file, and CPython 3.11's parser
+    is not safe in concurrent threads (SystemError "AST constructor recursion depth
+    mismatch", seen with four threads asking for one new law at once)."""
     parts = []
-    for c in cls.__mro__:
-        if c.__module__ in ("builtins", "abc"):
-            continue
-        try:
-            parts.append(inspect.getsource(c))
-        except (OSError, TypeError):  # no source (a REPL): unique to this process
-            parts.append(f"{c.__module__}.{c.__qualname__}:{id(c)}:{os.getpid()}")
+    with _TRACE_LOCK:
+        for c in cls.__mro__:
+            if c.__module__ in ("builtins", "abc"):
+                continue
+            try:
+                parts.append(inspect.getsource(c))
+            except (OSError, TypeError):  # no source (a REPL): unique to this process
+                parts.append(f"{c.__module__}.{c.__qualname__}:{id(c)}:{os.getpid()}")
     return "\n".join(parts)
 
 
