@@ -1,0 +1,445 @@
+r"""Wound shapes and the graded mesh of the dermis around them (planar model).
+
+A wound is a convex, centred shape with two mirror axes (x and y), given in the intact
+skin S1 [mm]:
+
+* :class:`Circle` ``circle:R`` - radius R;
+* :class:`Ellipse` ``ellipse:A,B`` - semi-axes A along x and B along y;
+* :class:`Slash` ``slash:L,W`` - a rectangle of length L (along x) and width W with
+  semicircular ends (a stadium: the points within W/2 of a segment of length L - W).
+
+The mesh covers the region between the wound and the outer circle of radius B0 in the
+stress-free state S0, where every length of S1 is divided by the in-plane stretch
+s = B/B0 of the intact skin (paper Eq 16). It is structured: node (i, j) sits at
+
+.. math:: X(\xi_i, t_j) = (1 - g(\xi_i))\,P(t_j) + g(\xi_i)\,B_0(\cos 2\pi t_j, \sin 2\pi t_j),
+          \qquad g(\xi) = \rho\,\frac{(B_0/\rho)^\xi - 1}{B_0 - \rho},
+
+with P(t) the wound edge at arc-length fraction t, rho the radius of the circle of the
+wound's area, and xi uniform in [0, 1]. On a circle this is the polar grid uniform in
+ln R0 (element aspect ratio near 1 everywhere); elsewhere it blends the wound edge into
+the outer circle. Quadratic (isoparametric) triangles put their mid-edge nodes on the
+same map, so the wound edge and the outer circle are represented to O(h^3). The mesh of
+one quadrant is mirrored into the full disc, so the full mesh is symmetric about both
+axes; the quadrant alone (with symmetry conditions) is the default domain.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import ParameterError
+
+__all__ = ["Circle", "Ellipse", "PlanarMesh", "Slash", "WoundShape", "build_mesh",
+           "parse_wound"]
+
+Array = npt.NDArray[np.float64]
+_SAMPLES = 4096  # points per quadrant for the arc-length map of a curved edge
+
+
+class WoundShape(ABC):
+    """A convex wound, symmetric about the x and y axes, in the intact skin S1 [mm]."""
+
+    @abstractmethod
+    def quadrant_angles(self, n: int) -> Array:
+        """Parameters of n + 1 edge points from (x, 0) to (0, y), equally spaced in
+        arc length."""
+
+    @abstractmethod
+    def points(self, theta: Array) -> Array:
+        """Edge points (2, ...) at the shape's own parameter ``theta`` [mm]."""
+
+    @abstractmethod
+    def nearest(self, X: Array) -> tuple[Array, Array]:
+        """Nearest edge point (2, ...) and the outward unit normal of the tissue there
+        (pointing away from the wound) for points X (2, ...) outside the wound."""
+
+    @property
+    @abstractmethod
+    def area(self) -> float:
+        """Area [mm^2]."""
+
+    @property
+    @abstractmethod
+    def half_extents(self) -> tuple[float, float]:
+        """Half-extents along x and y [mm]."""
+
+    @abstractmethod
+    def scaled(self, factor: float) -> WoundShape:
+        """The shape with every length multiplied by ``factor``."""
+
+    @abstractmethod
+    def spec(self) -> str:
+        """The shape as the CLI writes it (``ellipse:4,2``)."""
+
+    @property
+    def equivalent_radius(self) -> float:
+        """Radius of the circle of the same area [mm]."""
+        return math.sqrt(self.area / math.pi)
+
+
+def _arc_length_angles(points: callable, n: int) -> Array:  # type: ignore[valid-type]
+    """Parameters in [0, pi/2] of n + 1 points equally spaced in arc length along
+    ``points(theta)`` (a dense sample, then linear inversion of the cumulative length)."""
+    th = np.linspace(0.0, 0.5 * math.pi, _SAMPLES + 1)
+    p = points(th)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=1)))])
+    return np.interp(np.linspace(0.0, s[-1], n + 1), s, th)  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True)
+class Circle(WoundShape):
+    """A circular wound of radius ``R`` [mm]."""
+
+    R: float
+
+    def quadrant_angles(self, n: int) -> Array:
+        return np.linspace(0.0, 0.5 * math.pi, n + 1)
+
+    def points(self, theta: Array) -> Array:
+        return self.R * np.stack([np.cos(theta), np.sin(theta)])
+
+    def nearest(self, X: Array) -> tuple[Array, Array]:
+        nrm = X / np.hypot(X[0], X[1])
+        return self.R * nrm, nrm
+
+    @property
+    def area(self) -> float:
+        return math.pi * self.R**2
+
+    @property
+    def half_extents(self) -> tuple[float, float]:
+        return self.R, self.R
+
+    def scaled(self, factor: float) -> Circle:
+        return Circle(self.R * factor)
+
+    def spec(self) -> str:
+        return f"circle:{self.R:g}"
+
+
+@dataclass(frozen=True)
+class Ellipse(WoundShape):
+    """An elliptical wound with semi-axes ``A`` along x and ``B`` along y [mm]."""
+
+    A: float
+    B: float
+
+    def quadrant_angles(self, n: int) -> Array:
+        return _arc_length_angles(self.points, n)
+
+    def points(self, theta: Array) -> Array:
+        return np.stack([self.A * np.cos(theta), self.B * np.sin(theta)])
+
+    def nearest(self, X: Array) -> tuple[Array, Array]:
+        # Newton on the stationarity of |P(th) - X|^2, started from a dense sample.
+        shape = X.shape[1:]
+        x, y = X[0].ravel(), X[1].ravel()
+        th_s = np.linspace(-math.pi, math.pi, 721)
+        ps = self.points(th_s)
+        d2 = (x[:, None] - ps[0]) ** 2 + (y[:, None] - ps[1]) ** 2
+        th = th_s[np.argmin(d2, axis=1)]
+        a, b = self.A, self.B
+        for _ in range(30):
+            c, s = np.cos(th), np.sin(th)
+            f = (a * c - x) * (-a * s) + (b * s - y) * (b * c)
+            df = (a * a * s * s + (a * c - x) * (-a * c)) + (b * b * c * c + (b * s - y) * (-b * s))
+            step = f / np.where(np.abs(df) > 1e-300, df, 1e-300)
+            th = th - step
+            if np.max(np.abs(step)) < 1e-15:
+                break
+        c, s = np.cos(th), np.sin(th)
+        p = np.stack([a * c, b * s])
+        nrm = np.stack([b * c, a * s])  # outward normal of the ellipse
+        nrm = nrm / np.hypot(nrm[0], nrm[1])
+        return p.reshape(2, *shape), nrm.reshape(2, *shape)
+
+    @property
+    def area(self) -> float:
+        return math.pi * self.A * self.B
+
+    @property
+    def half_extents(self) -> tuple[float, float]:
+        return self.A, self.B
+
+    def scaled(self, factor: float) -> Ellipse:
+        return Ellipse(self.A * factor, self.B * factor)
+
+    def spec(self) -> str:
+        return f"ellipse:{self.A:g},{self.B:g}"
+
+
+@dataclass(frozen=True)
+class Slash(WoundShape):
+    """A slash: length ``L`` along x, width ``W`` along y, semicircular ends [mm]."""
+
+    L: float
+    W: float
+
+    @property
+    def _c(self) -> float:
+        return 0.5 * (self.L - self.W)  # half-length of the straight part
+
+    def quadrant_angles(self, n: int) -> Array:
+        # parameter = arc length from (L/2, 0): first the quarter circle, then the flat part
+        r, c = 0.5 * self.W, self._c
+        total = 0.5 * math.pi * r + c
+        return np.linspace(0.0, total, n + 1)
+
+    def points(self, theta: Array) -> Array:
+        r, c = 0.5 * self.W, self._c
+        total = 0.5 * math.pi * r + c
+        s = np.mod(np.asarray(theta, dtype=float), 4.0 * total)
+        # unfold the quadrant parameter by mirror symmetry
+        q = np.floor_divide(s, total).astype(int)
+        u = s - q * total
+        u = np.where(q % 2 == 1, total - u, u)
+        on_arc = u <= 0.5 * math.pi * r
+        phi = np.where(on_arc, u / r, 0.5 * math.pi)
+        x = np.where(on_arc, c + r * np.cos(phi), c - (u - 0.5 * math.pi * r))
+        y = np.where(on_arc, r * np.sin(phi), r)
+        sx = np.where((q == 1) | (q == 2), -1.0, 1.0)
+        sy = np.where(q >= 2, -1.0, 1.0)
+        return np.stack([sx * x, sy * y])
+
+    def nearest(self, X: Array) -> tuple[Array, Array]:
+        c = self._c
+        qx = np.clip(X[0], -c, c)
+        d = np.stack([X[0] - qx, X[1]])
+        nrm = d / np.hypot(d[0], d[1])
+        return np.stack([qx, np.zeros_like(qx)]) + 0.5 * self.W * nrm, nrm
+
+    @property
+    def area(self) -> float:
+        r = 0.5 * self.W
+        return math.pi * r * r + 2.0 * r * (self.L - self.W)
+
+    @property
+    def half_extents(self) -> tuple[float, float]:
+        return 0.5 * self.L, 0.5 * self.W
+
+    def scaled(self, factor: float) -> Slash:
+        return Slash(self.L * factor, self.W * factor)
+
+    def spec(self) -> str:
+        return f"slash:{self.L:g},{self.W:g}"
+
+
+_NUM = r"([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)"
+
+
+def parse_wound(text: str | WoundShape, outer_radius: float | None = None) -> WoundShape:
+    """A wound from ``circle:R``, ``ellipse:A,B`` or ``slash:L,W`` [mm] (or a shape).
+
+    Raises :class:`~morphowound.errors.ParameterError` naming ``wound``, the value and the
+    valid forms and ranges: every length > 0, a slash with L >= W, and the wound inside
+    half the outer radius ``outer_radius`` [mm] of the intact skin when it is given.
+    """
+    valid = "circle:R, ellipse:A,B or slash:L,W with lengths > 0 mm (slash: L >= W)"
+    if isinstance(text, WoundShape):
+        shape = text
+    else:
+        s = str(text).strip().lower()
+        m = (re.fullmatch(rf"circle:{_NUM}", s) or re.fullmatch(rf"ellipse:{_NUM},{_NUM}", s)
+             or re.fullmatch(rf"slash:{_NUM},{_NUM}", s))
+        if m is None:
+            raise ParameterError(f"wound = {text!r} is not a wound shape; write {valid}",
+                                 name="wound", value=text, valid=valid)
+        vals = [float(v) for v in m.groups()]
+        if any(not (math.isfinite(v) and v > 0.0) for v in vals):
+            raise ParameterError(f"wound = {text!r}: every length must be > 0 mm",
+                                 name="wound", value=text, valid=valid)
+        kind = s.split(":")[0]
+        if kind == "circle":
+            shape = Circle(vals[0])
+        elif kind == "ellipse":
+            shape = Ellipse(vals[0], vals[1])
+        else:
+            if vals[0] < vals[1]:
+                raise ParameterError(
+                    f"wound = {text!r}: a slash's length L = {vals[0]:g} mm must be at least "
+                    f"its width W = {vals[1]:g} mm", name="wound", value=text, valid=valid)
+            shape = Slash(vals[0], vals[1])
+    if outer_radius is not None and max(shape.half_extents) > 0.5 * outer_radius:
+        raise ParameterError(
+            f"wound = {shape.spec()!r} reaches {max(shape.half_extents):g} mm from the centre; "
+            f"it must lie within half the domain radius B = {outer_radius:g} mm",
+            name="wound", value=shape.spec(), valid=f"half-extents <= {0.5 * outer_radius:g} mm")
+    return shape
+
+
+@dataclass(frozen=True)
+class PlanarMesh:
+    """A quadratic triangular mesh of the dermis in S0 with its boundaries.
+
+    ``mesh`` is a :class:`skfem.MeshTri2`; ``boundaries`` name facet index arrays
+    ``wound``, ``outer`` and, on a quadrant, ``sym_y0`` (on y = 0) and ``sym_x0`` (on
+    x = 0). ``quarter`` tells whether the mesh is the quadrant x, y >= 0.
+    ``wound_shape`` is the wound in S0 [mm], ``B0`` the outer radius [mm].
+    """
+
+    mesh: object
+    quarter: bool
+    wound_shape: WoundShape
+    B0: float
+    n_angular: int
+    n_radial: int
+
+    @property
+    def multiplicity(self) -> int:
+        """How many copies of the mesh make the full disc."""
+        return 4 if self.quarter else 1
+
+    @property
+    def elements(self) -> int:
+        """Triangles of the whole disc (the quadrant's times 4)."""
+        return int(self.mesh.t.shape[1]) * self.multiplicity  # type: ignore[attr-defined]
+
+
+def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool = True,
+               stretch: float = 1.0) -> PlanarMesh:
+    """The graded quadratic mesh around ``shape`` (S1 [mm]) in S0.
+
+    Parameters
+    ----------
+    shape : WoundShape
+        The wound in the intact skin S1 [mm].
+    B0 : float
+        Outer radius in S0 [mm].
+    mesh_size : float
+        Element edge length along the wound edge in S1 [mm] (> 0); the rings follow at
+        an aspect ratio near 1, growing geometrically towards the outer circle.
+    quarter : bool
+        The quadrant x, y >= 0 (default) or the full disc (the quadrant mirrored).
+    stretch : float
+        In-plane stretch s of S1 relative to S0: the wound in S0 is ``shape`` / s.
+    """
+    from skfem import MeshTri1, MeshTri2
+
+    if not (math.isfinite(mesh_size) and mesh_size > 0.0):
+        raise ParameterError(f"mesh_size = {mesh_size!r} mm must be a number > 0",
+                             name="mesh_size", value=mesh_size, valid="(0, inf) mm")
+    w0 = shape.scaled(1.0 / stretch)
+    quarter_perimeter = float(np.sum(np.hypot(*np.diff(w0.points(
+        w0.quadrant_angles(2048)), axis=1)))) * stretch
+    nq = max(2, math.ceil(quarter_perimeter / mesh_size))
+    rho = w0.equivalent_radius
+    if not B0 > 2.0 * max(w0.half_extents):
+        raise ParameterError(f"the wound {shape.spec()} does not fit inside half the domain",
+                             name="wound", value=shape.spec(), valid=f"< {0.5 * B0 * stretch:g} mm")
+    nr = max(2, math.ceil(4 * nq * math.log(B0 / rho) / (2.0 * math.pi)))
+    if nq * nr * 8 > 400_000:
+        raise ParameterError(f"mesh_size = {mesh_size:g} mm gives {8 * nq * nr} triangles "
+                             "(more than 400000)", name="mesh_size", value=mesh_size,
+                             valid=f">= {mesh_size * math.sqrt(nq * nr * 8 / 400_000):.3g} mm")
+    ts = w0.quadrant_angles(nq)  # the shape's parameter of each angular node
+    frac = np.linspace(0.0, 0.25, nq + 1)  # the fraction of a turn of each angular node
+
+    def xmap(xi: Array, th: Array, fr: Array) -> Array:
+        g = rho * ((B0 / rho) ** xi - 1.0) / (B0 - rho)
+        inner = w0.points(th)
+        outer = B0 * np.stack([np.cos(2 * math.pi * fr), np.sin(2 * math.pi * fr)])
+        return (1.0 - g) * inner + g * outer  # type: ignore[no-any-return]
+
+    xi = np.linspace(0.0, 1.0, nr + 1)
+    I, J = np.meshgrid(np.arange(nr + 1), np.arange(nq + 1), indexing="ij")
+    idx = I * (nq + 1) + J
+    # two triangles per cell, the diagonal alternating so that the quadrant mesh is
+    # itself symmetric about the line of its middle angle only in the number of cells
+    tri = []
+    for i in range(nr):
+        for j in range(nq):
+            a, b, c, d = idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]
+            tri += [(a, b, c), (a, c, d)]
+    t = np.array(tri, dtype=np.int64).T
+    # parameter coordinates of each node: (xi, quadrant parameter index j)
+    pxi = xi[I.ravel()]
+    pj = J.ravel().astype(float)
+
+    def param_to_x(px: Array, pjj: Array) -> Array:
+        th = np.interp(pjj, np.arange(nq + 1), ts)  # exact on a circle and a slash
+        return xmap(px, th, 0.25 * pjj / nq)
+
+    if quarter:
+        P = param_to_x(pxi, pj)
+        tt, pxi_t, pj_t = t, pxi, pj
+    else:
+        # mirror the quadrant into the four quadrants; node (i, j) -> angular index
+        n_ang = 4 * nq
+        maps = [lambda j: j, lambda j: 2 * nq - j, lambda j: 2 * nq + j, lambda j: n_ang - j]
+        gid = np.full((nr + 1, n_ang), -1, dtype=np.int64)
+        gid[:, :] = (np.arange(nr + 1)[:, None] * n_ang + np.arange(n_ang)[None, :])
+        tris = []
+        for k, mp in enumerate(maps):
+            jj = np.mod(mp(J), n_ang)
+            g = gid[I, jj].ravel()
+            tk = g[t]
+            if k in (1, 3):
+                tk = tk[[0, 2, 1]]
+            tris.append(tk)
+        tt = np.concatenate(tris, axis=1)
+        full_i, full_j = np.meshgrid(np.arange(nr + 1), np.arange(n_ang), indexing="ij")
+        pxi_t = xi[full_i.ravel()]
+        pj_t = full_j.ravel().astype(float)
+        P = _full_points(param_to_x, pxi_t, pj_t, nq)
+    m1 = MeshTri1(P, tt)
+    m2 = MeshTri2.from_mesh(m1)
+    # mid-edge nodes on the map: the midpoint in parameter space of each facet
+    f = m2.facets
+    a_xi, b_xi = pxi_t[f[0]], pxi_t[f[1]]
+    a_j, b_j = pj_t[f[0]], pj_t[f[1]]
+    if not quarter:
+        n_ang = 4 * nq
+        wrap = np.abs(a_j - b_j) > n_ang / 2
+        b_j = np.where(wrap & (b_j < a_j), b_j + n_ang, b_j)
+        a_j = np.where(wrap & (a_j < b_j), a_j + n_ang, a_j)
+        mid = _full_points(param_to_x, 0.5 * (a_xi + b_xi), np.mod(0.5 * (a_j + b_j), n_ang), nq)
+    else:
+        mid = param_to_x(0.5 * (a_xi + b_xi), 0.5 * (a_j + b_j))
+    doflocs = m2.doflocs.copy()
+    doflocs[:, m1.p.shape[1]:] = mid
+    from dataclasses import replace
+
+    m2 = replace(m2, doflocs=doflocs)
+    # boundaries from the parameter coordinates of the facet ends
+    bf = m2.boundary_facets()
+    fx0, fx1 = pxi_t[f[0, bf]], pxi_t[f[1, bf]]
+    fj0, fj1 = pj_t[f[0, bf]], pj_t[f[1, bf]]
+    bnd = {"wound": bf[(fx0 == 0.0) & (fx1 == 0.0)], "outer": bf[(fx0 == 1.0) & (fx1 == 1.0)]}
+    if quarter:
+        bnd["sym_y0"] = bf[(fj0 == 0) & (fj1 == 0)]
+        bnd["sym_x0"] = bf[(fj0 == nq) & (fj1 == nq)]
+    m2 = replace(m2, _boundaries=bnd)
+    detj = _min_jacobian(m2)
+    if not detj > 0.0:
+        raise ParameterError(f"the mesh of {shape.spec()} at mesh_size = {mesh_size:g} mm "
+                             "folds over; choose a smaller mesh size", name="mesh_size",
+                             value=mesh_size, valid="smaller")
+    return PlanarMesh(m2, quarter, w0, B0, 4 * nq, nr)
+
+
+def _full_points(param_to_x, pxi: Array, pj: Array, nq: int) -> Array:  # type: ignore[no-untyped-def]
+    """Points of the full disc from angular index pj in [0, 4 nq) by mirroring the
+    quadrant map (so the full mesh is exactly symmetric)."""
+    q = np.floor_divide(pj, nq).astype(int) % 4
+    u = pj - q * nq
+    u = np.where(q % 2 == 1, nq - u, u)
+    P = param_to_x(pxi, u)
+    sx = np.where((q == 1) | (q == 2), -1.0, 1.0)
+    sy = np.where(q >= 2, -1.0, 1.0)
+    return np.stack([sx * P[0], sy * P[1]])
+
+
+def _min_jacobian(m2: object) -> float:
+    from skfem import CellBasis, ElementTriP1
+
+    basis = CellBasis(m2, ElementTriP1(), intorder=4)
+    det = basis.mapping.detDF(basis.X)  # (elements, points); skfem may reorder vertices
+    sign = np.sign(det[:, :1])
+    return float(np.min(det * sign))

@@ -1,0 +1,585 @@
+r"""Mixed P2/P1 finite elements, Newton and BDF time stepping of the planar model.
+
+Unknowns: the in-plane displacement u from S0 (quadratic, Taylor-Hood P2), the pressure p
+(linear, P1), the axial stretch lambda (one number), and the log growth stretches
+ln gamma_i at every quadrature point. With drag q (paper Eq 25: a body force -q v per
+unit current volume, v the in-plane velocity) the weak balance laws at time t are, per
+unit stress-free thickness L0 (S0 area dA, reference edge length dS),
+
+.. math::
+
+    \int P : \nabla w\,dA + \int g\,q\,v\cdot w\,dA
+        - \oint \sigma_b\,\lambda\,\mathrm{cof}(F_p) N\cdot w\,dS = 0,\qquad
+    \int (J - g)\,\pi\,dA = 0,\qquad
+    \int P_{zz}\,dA = N_z(\lambda, t) / m,
+
+with w, pi the test functions, m the number of copies of the mesh in the disc (4 on a
+quadrant). sigma_b is the prescribed normal traction of the edge (Cauchy t = sigma_b n
+on the current edge): T_res on the outer circle (Eq 29i) and the contraction
+f a H(t) on the wound edge (Eq 27-28), a being the radius of the circle of the current
+wound area (on a circle this is the wound radius, so the condition is Eq 29h). The last
+equation is the axial condition (Eq 29j and its alternatives, docs/model.md §8):
+(2 pi / lambda) int g T_zz R0 dR0 of the axisymmetric model is the integral of P_zz.
+
+Time: BDF2 with variable steps (BDF1 on the first step of each segment), for the
+drag velocity and the growth law alike; the step is controlled by the difference of
+the solution at the wound edge and its polynomial predictor (a local error estimate).
+Each step is solved by Newton on (u, p, lambda) with the consistent tangent at fixed
+growth and a backtracking line search, the growth update at the quadrature points
+(ln gamma_{n+1} from the BDF formula with the stresses of the iterate) being applied
+between Newton iterations until both have converged (a staggered fixed point, which
+converges because dt k T << 1).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from ..errors import SolverError
+from ..growth import GrowthLaw
+from .geometry import PlanarMesh
+from .mechanics import Constitutive
+
+__all__ = ["PlanarFE", "State"]
+
+Array = npt.NDArray[np.float64]
+import os
+_DEBUG = bool(os.environ.get("MW_PLANAR_DEBUG"))
+
+
+@dataclass
+class State:
+    """The solution at one time: t [day], nodal displacement U (2 * nodes) [mm] from S0,
+    nodal pressure P [MPa], lambda [-], nodal ln gamma (3, nodes) [-]."""
+
+    t: float
+    U: Array
+    P: Array
+    lam: float
+    lng: Array  # (3, P2 nodes): growth is a continuous quadratic field
+
+
+@dataclass
+class Loads:
+    """The boundary and axial conditions on one segment of the protocol."""
+
+    h0: float = 0.0  # contraction switch H = h0 + h1 t (Eq 28)
+    h1: float = 0.0
+    growth: bool = False
+    axial: str = "spring"
+    load: float = 0.0  # N_z [N] for the kind 'load'
+    lam_hold: float = math.nan  # lambda for the kind 'stretch'
+
+
+@dataclass
+class StepStats:
+    newton: list[int] = field(default_factory=list)
+    rejected: int = 0
+    assemblies: int = 0
+
+
+class PlanarFE:
+    """The discrete planar model on one mesh (see the module docstring).
+
+    Parameters
+    ----------
+    pmesh : PlanarMesh
+    constitutive : Constitutive
+    growth : GrowthLaw
+    q : float
+        Drag [MPa day / mm^2] (> 0: the drag also fixes the rigid motions).
+    f, T_res, eta, lambda_1 : float
+        Contraction [MPa/mm], residual tension [MPa], axial spring [N], intact axial
+        stretch [-].
+    """
+
+    def __init__(self, pmesh: PlanarMesh, constitutive: Constitutive, growth: GrowthLaw,
+                 *, q: float, f: float, T_res: float, eta: float, lambda_1: float,
+                 intorder: int = 4) -> None:
+        from skfem import CellBasis, ElementTriP1, ElementTriP2, FacetBasis
+
+        self.pm = pmesh
+        mesh: Any = pmesh.mesh
+        self.law = constitutive
+        self.growth = growth
+        self.q, self.f, self.T_res, self.eta, self.lambda_1 = q, f, T_res, eta, lambda_1
+        self.m = pmesh.multiplicity
+        ub = CellBasis(mesh, ElementTriP2(), intorder=intorder)
+        pb = CellBasis(mesh, ElementTriP1(), mapping=ub.mapping, quadrature=ub.quadrature)
+        self.ub, self.pb = ub, pb
+        self.nn = ub.N  # scalar P2 dofs
+        self.nu = 2 * self.nn
+        self.np_ = pb.N
+        self.ndof = self.nu + self.np_ + 1
+        self.il = self.ndof - 1  # index of lambda
+        self.phi = np.stack([b[0].value for b in ub.basis])  # (6, E, Q)
+        self.dphi = np.stack([b[0].grad for b in ub.basis])  # (6, 2, E, Q)
+        self.psi = np.stack([b[0].value for b in pb.basis])  # (3, E, Q)
+        self.dx = ub.dx  # (E, Q)
+        ed = ub.element_dofs  # (6, E)
+        self.ed = ed
+        mloc = np.einsum("aeq,beq,eq->abe", self.phi, self.phi, ub.dx)
+        mass = sps.coo_matrix((mloc.ravel(), (np.broadcast_to(ed[:, None], mloc.shape).ravel(),
+                                             np.broadcast_to(ed[None, :], mloc.shape).ravel())),
+                              shape=(self.nn, self.nn)).tocsc()
+        self._mass_lu = spla.splu(mass)
+        self.udofs = np.stack([2 * ed, 2 * ed + 1], axis=1).reshape(12, -1)  # (a, i) -> 2a+i
+        self.pdofs = pb.element_dofs + self.nu  # (3, E)
+        self.Xn = ub.doflocs  # (2, nn) nodal positions in S0
+        Xq = ub.global_coordinates().value  # (2, E, Q)
+        self.Xq = Xq
+        _p, nrm = pmesh.wound_shape.nearest(Xq)
+        self.eR = nrm  # (2, E, Q) the local "radial" growth direction
+        self.eT = np.stack([-nrm[1], nrm[0]])
+        self.facets = {}
+        for name in ("wound", "outer"):
+            fb = FacetBasis(mesh, ElementTriP2(), facets=mesh.boundaries[name], intorder=intorder)
+            self.facets[name] = {
+                "phi": np.stack([b[0].value for b in fb.basis]),
+                "dphi": np.stack([b[0].grad for b in fb.basis]),
+                "dx": fb.dx, "N": fb.normals.value,
+                "udofs": np.stack([2 * fb.element_dofs, 2 * fb.element_dofs + 1],
+                                  axis=1).reshape(12, -1),
+            }
+        wd = ub.get_dofs(facets=mesh.boundaries["wound"])
+        self.wound_nodes = np.unique(np.concatenate([wd.nodal["u"], wd.facet["u"]]))
+        fixed = []
+        if pmesh.quarter:
+            d0 = ub.get_dofs(facets=mesh.boundaries["sym_y0"])
+            fixed.append(2 * np.concatenate([d0.nodal["u"], d0.facet["u"]]) + 1)  # u_y = 0
+            d1 = ub.get_dofs(facets=mesh.boundaries["sym_x0"])
+            fixed.append(2 * np.concatenate([d1.nodal["u"], d1.facet["u"]]))  # u_x = 0
+        self.fixed = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=int)
+        self.free = np.setdiff1d(np.arange(self.ndof), self.fixed)
+        self.stats = StepStats()
+        self._pattern()
+
+    # ------------------------------------------------------------------ sparse pattern
+    def _pattern(self) -> None:
+        E = self.dx.shape[0]
+        ud, pd = self.udofs, self.pdofs
+        il = np.full((1, E), self.il)
+        rows, cols = [], []
+        for r, c in ((ud, ud), (ud, pd), (pd, ud), (ud, il), (il, ud), (pd, il), (il, pd)):
+            rows.append(np.broadcast_to(r[:, None, :], (r.shape[0], c.shape[0], E)).ravel())
+            cols.append(np.broadcast_to(c[None, :, :], (r.shape[0], c.shape[0], E)).ravel())
+        self._rows = np.concatenate(rows)
+        self._cols = np.concatenate(cols)
+        frows, fcols = [], []
+        for name in ("wound", "outer"):
+            fu = self.facets[name]["udofs"]
+            nf = fu.shape[1]
+            fl = np.full((1, nf), self.il)
+            for r, c in ((fu, fu), (fu, fl)):
+                frows.append(np.broadcast_to(r[:, None, :], (r.shape[0], c.shape[0], nf)).ravel())
+                fcols.append(np.broadcast_to(c[None, :, :], (r.shape[0], c.shape[0], nf)).ravel())
+        self._rows = np.concatenate([self._rows, *frows, [self.il]])
+        self._cols = np.concatenate([self._cols, *fcols, [self.il]])
+
+    # ------------------------------------------------------------------ fields
+    def grad(self, U: Array, dphi: Array, udofs: Array) -> Array:
+        """F (2, 2, E, Q) from nodal displacements."""
+        ue = U[udofs].reshape(6, 2, -1)  # (a, i, E)
+        F = np.einsum("aie,ajeq->ijeq", ue, dphi)
+        F[0, 0] += 1.0
+        F[1, 1] += 1.0
+        return F
+
+    def at_points(self, nodal: Array) -> Array:
+        """Interpolate nodal P2 fields (k, nodes) to the quadrature points (k, E, Q)."""
+        return np.einsum("kae,aeq->keq", nodal[:, self.ed], self.phi)
+
+    def project(self, vals: Array) -> Array:
+        """L2 projection of quadrature-point fields (k, E, Q) onto P2 (k, nodes)."""
+        b = np.zeros((vals.shape[0], self.nn))
+        loc = np.einsum("keq,aeq,eq->kae", vals, self.phi, self.dx)
+        for k in range(vals.shape[0]):
+            np.add.at(b[k], self.ed.ravel(), loc[k].ravel())
+        return np.stack([self._mass_lu.solve(bk) for bk in b])
+
+    def growth_tensors(self, lng: Array) -> tuple[Array, Array, Array]:
+        """(G_p^{-1} (2, 2, E, Q), gamma_z, g = det G) from nodal ln gamma (3, nodes)."""
+        lng = self.at_points(lng)
+        gr, gt = np.exp(-lng[0]), np.exp(-lng[1])
+        eR, eT = self.eR, self.eT
+        Gi = gr * eR[:, None] * eR[None, :] + gt * eT[:, None] * eT[None, :]
+        return Gi, np.exp(lng[2]), np.exp(lng.sum(axis=0))
+
+    def pressure_q(self, P: Array) -> Array:
+        return np.einsum("ce,ceq->eq", P[self.pdofs - self.nu], self.psi)
+
+    def cauchy(self, state: State) -> dict[str, Array]:
+        """Cauchy stress at the quadrature points [MPa]: T11, T12, T22, T_zz and its
+        components in the growth frame pushed forward (T_rr, T_tt)."""
+        return self._cauchy(state.U, state.P, state.lam, state.lng)
+
+    def _cauchy(self, U: Array, P: Array, lam: float, lng: Array) -> dict[str, Array]:
+        F = self.grad(U, self.dphi, self.udofs)
+        Gi, gz, g = self.growth_tensors(lng)
+        A = np.einsum("ikeq,kjeq->ijeq", F, Gi)
+        t11, t12, t22, tzz = self.law.kirchhoff(A[0, 0], A[0, 1], A[1, 0], A[1, 1], lam / gz)
+        J = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) * lam
+        c = g / J
+        p = self.pressure_q(P) - self.law.kappa * (J / g - 1.0)
+        T11, T12, T22, Tzz = c * t11 - p, c * t12, c * t22 - p, c * tzz - p
+        er = np.einsum("ijeq,jeq->ieq", F, self.eR)
+        er /= np.hypot(er[0], er[1])
+        Trr = er[0] * er[0] * T11 + 2 * er[0] * er[1] * T12 + er[1] * er[1] * T22
+        Ttt = er[1] * er[1] * T11 - 2 * er[0] * er[1] * T12 + er[0] * er[0] * T22
+        return {"T11": T11, "T12": T12, "T22": T22, "T_zz": Tzz, "T_rr": Trr, "T_tt": Ttt,
+                "J": J, "g": g}
+
+    def wound_area(self, U: Array) -> float:
+        """Current area of the wound [mm^2]: -1/2 of the edge integral of x . n."""
+        fc = self.facets["wound"]
+        F = self.grad(U, fc["dphi"], fc["udofs"])
+        ue = U[fc["udofs"]].reshape(6, 2, -1)
+        xq = np.einsum("aie,aeq->ieq", ue, fc["phi"])
+        # reference coordinates at the facet points: interpolate the nodal positions
+        Xe = self.Xn[:, fc["udofs"][0::2] // 2]  # (2, 6, nf)
+        xq = xq + np.einsum("iae,aeq->ieq", Xe, fc["phi"])
+        N = fc["N"]
+        cofN = np.stack([F[1, 1] * N[0] - F[1, 0] * N[1], -F[0, 1] * N[0] + F[0, 0] * N[1]])
+        return float(-0.5 * np.sum(fc["dx"] * (xq[0] * cofN[0] + xq[1] * cofN[1]))) * self.m
+
+    def wound_points(self, U: Array) -> Array:
+        """Current positions (2, n) of the wound-edge nodes [mm]."""
+        d = self.wound_nodes
+        return self.Xn[:, d] + np.stack([U[2 * d], U[2 * d + 1]])
+
+    # ------------------------------------------------------------------ assembly
+    def axial_target(self, lam: float, loads: Loads) -> tuple[float, float]:
+        """(N_z, dN_z/dlambda) [N] of the axial condition."""
+        kind = loads.axial
+        if kind == "spring":
+            return self.eta * (1.0 - lam), -self.eta
+        if kind == "spring_intact":
+            return self.eta * (1.0 - lam / self.lambda_1), -self.eta / self.lambda_1
+        if kind == "free":
+            return 0.0, 0.0
+        if kind == "load":
+            return loads.load, 0.0
+        raise SolverError(f"axial condition {kind!r} is not handled here")
+
+    def assemble(self, U: Array, P: Array, lam: float, lng: Array, vel: tuple[float, Array],
+                 sig_w: float, loads: Loads, tangent: bool = True,
+                 sig_dA: float | None = None) -> tuple[Array, sps.csr_matrix | None]:
+        """Residual and (optionally) Jacobian of the step equations.
+
+        ``vel`` = (c0, V): the BDF velocity is v = c0 x + V (nodal, x = X + U);
+        ``sig_w`` the wound-edge traction [MPa], ``sig_dA`` its derivative with respect
+        to the wound area [MPa/mm^2] (the consistent tangent of f a H, a = sqrt(area/pi)).
+        """
+        self.stats.assemblies += 1
+        F = self.grad(U, self.dphi, self.udofs)
+        Gi, gz, g = self.growth_tensors(lng)
+        p = self.pressure_q(P)
+        dx = self.dx
+        if tangent:
+            Pp, Pzz, J, dP, dPzz, dJ = self.law.tangent(F, lam, p, Gi, gz, g)
+        else:
+            Pp, Pzz, J = self.law.piola(F, lam, p, Gi, gz, g)
+        c0, V = vel
+        xn = np.concatenate([self.Xn[0][:, None], self.Xn[1][:, None]], axis=1).ravel() + U
+        vn = c0 * xn + V  # (2 nn) nodal velocity
+        ve = vn[self.udofs].reshape(6, 2, -1)
+        vq = np.einsum("aie,aeq->ieq", ve, self.phi)
+        gq = g * self.q * dx
+        R = np.zeros(self.ndof)
+        ru = (np.einsum("ijeq,ajeq,eq->aie", Pp, self.dphi, dx)
+              + np.einsum("ieq,aeq,eq->aie", vq, self.phi, gq))
+        np.add.at(R, self.udofs.ravel(), ru.reshape(12, -1).ravel())
+        rp = -np.einsum("eq,ceq,eq->ce", J - g, self.psi, dx)
+        np.add.at(R, self.pdofs.ravel(), rp.ravel())
+        nz, dnz = (0.0, 0.0) if loads.axial == "stretch" else self.axial_target(lam, loads)
+        if loads.axial == "stretch":
+            R[self.il] = lam - loads.lam_hold
+        else:
+            R[self.il] = float(np.sum(Pzz * dx)) - nz / self.m
+        blocks: list[Array] = []
+        if tangent:
+            E = dx.shape[0]
+            # C[i, l, j, m] = dP_il / dF_jm
+            C = dP[:, :, :4].reshape(2, 2, 2, 2, *dx.shape)
+            kuu = np.einsum("aleq,iljmeq,bmeq,eq->aibje", self.dphi, C, self.dphi, dx,
+                            optimize=True)
+            m_ab = np.einsum("aeq,beq,eq->abe", self.phi, self.phi, gq * c0)
+            kuu[:, 0, :, 0] += m_ab
+            kuu[:, 1, :, 1] += m_ab
+            kup = np.einsum("aleq,ileq,ceq,eq->aice", self.dphi, dP[:, :, 5], self.psi, dx,
+                            optimize=True)
+            kpu = -np.einsum("ceq,jmeq,bmeq,eq->cbje", self.psi, dJ[:4].reshape(2, 2, *dx.shape),
+                             self.dphi, dx, optimize=True)
+            kul = np.einsum("aleq,ileq,eq->aie", self.dphi, dP[:, :, 4], dx)
+            klu = np.einsum("jmeq,bmeq,eq->bje", dPzz[:4].reshape(2, 2, *dx.shape), self.dphi, dx)
+            kpl = -np.einsum("ceq,eq,eq->ce", self.psi, dJ[4], dx)
+            klp = np.einsum("ceq,eq,eq->ce", self.psi, dPzz[5], dx)
+            if loads.axial == "stretch":
+                klu = 0 * klu
+                klp = 0 * klp
+            blocks = [kuu.reshape(12, 12, E), kup.reshape(12, 3, E), kpu.reshape(3, 12, E),
+                      kul.reshape(12, 1, E), klu.reshape(1, 12, E), kpl.reshape(3, 1, E),
+                      klp.reshape(1, 3, E)]
+            kll = 1.0 if loads.axial == "stretch" else float(np.sum(dPzz[4] * dx)) - dnz / self.m
+        fblocks: list[Array] = []
+        extra: sps.coo_matrix | None = None
+        for name, sig in (("wound", sig_w), ("outer", self.T_res)):
+            fc = self.facets[name]
+            Ff = self.grad(U, fc["dphi"], fc["udofs"])
+            N = fc["N"]
+            cofN = np.stack([Ff[1, 1] * N[0] - Ff[1, 0] * N[1],
+                             -Ff[0, 1] * N[0] + Ff[0, 0] * N[1]])
+            w = sig * fc["dx"]
+            rf = -np.einsum("ieq,aeq,eq->aie", cofN, fc["phi"], w * lam)
+            np.add.at(R, fc["udofs"].ravel(), rf.reshape(12, -1).ravel())
+            if tangent:
+                nf = w.shape[0]
+                D = np.zeros((2, 2, 2, *N.shape[1:]))
+                D[0, 1, 1], D[0, 1, 0], D[1, 0, 1], D[1, 0, 0] = N[0], -N[1], -N[0], N[1]
+                kf = -np.einsum("aeq,ijmeq,bmeq,eq->aibje", fc["phi"], D, fc["dphi"], w * lam,
+                                optimize=True)
+                kfl = -np.einsum("ieq,aeq,eq->aie", cofN, fc["phi"], w)
+                fblocks += [kf.reshape(12, 12, nf), kfl.reshape(12, 1, nf)]
+                if name == "wound" and sig_dA is not None and sig_dA != 0.0:
+                    # the traction f a H depends on the wound's area through a: the
+                    # rank-one term d(residual)/d(sigma) x d(sigma)/dU on the edge dofs
+                    cw = -np.einsum("ieq,aeq,eq->aie", cofN, fc["phi"], fc["dx"] * lam)
+                    ga = self._area_gradient(U)
+                    rows_w = fc["udofs"].ravel()
+                    vals = np.zeros(self.ndof)
+                    np.add.at(vals, rows_w, cw.reshape(12, -1).ravel())
+                    nzr = np.flatnonzero(vals)
+                    nzc = np.flatnonzero(ga)
+                    extra = sps.coo_matrix(
+                        (np.outer(vals[nzr], sig_dA * ga[nzc]).ravel(),
+                         (np.repeat(nzr, nzc.size), np.tile(nzc, nzr.size))),
+                        shape=(self.ndof, self.ndof))
+        if not tangent:
+            return R, None
+        data = np.concatenate([b.ravel() for b in blocks] + [b.ravel() for b in fblocks]
+                              + [np.array([kll])])
+        K = sps.coo_matrix((data, (self._rows, self._cols)), shape=(self.ndof, self.ndof)).tocsr()
+        if extra is not None:
+            K = K + extra.tocsr()
+        return R, K
+
+    def _area_gradient(self, U: Array) -> Array:
+        """d(wound area)/dU (ndof) [mm]: the derivative of :meth:`wound_area`."""
+        fc = self.facets["wound"]
+        F = self.grad(U, fc["dphi"], fc["udofs"])
+        ue = U[fc["udofs"]].reshape(6, 2, -1)
+        Xe = self.Xn[:, fc["udofs"][0::2] // 2]
+        xq = np.einsum("aie,aeq->ieq", ue, fc["phi"]) + np.einsum("iae,aeq->ieq", Xe, fc["phi"])
+        N = fc["N"]
+        cofN = np.stack([F[1, 1] * N[0] - F[1, 0] * N[1], -F[0, 1] * N[0] + F[0, 0] * N[1]])
+        D = np.zeros((2, 2, 2, *N.shape[1:]))
+        D[0, 1, 1], D[0, 1, 0], D[1, 0, 1], D[1, 0, 0] = N[0], -N[1], -N[0], N[1]
+        w = -0.5 * self.m * fc["dx"]
+        g1 = np.einsum("jeq,aeq,eq->aje", cofN, fc["phi"], w)
+        g2 = np.einsum("ieq,ijmeq,ameq,eq->aje", xq, D, fc["dphi"], w)
+        out = np.zeros(self.ndof)
+        np.add.at(out, fc["udofs"].ravel(), (g1 + g2).reshape(12, -1).ravel())
+        return out
+
+    # ------------------------------------------------------------------ growth
+    def growth_update(self, U: Array, P: Array, lam: float, lng_hist: Array, c0: float,
+                      active: bool) -> Array:
+        """ln gamma_{n+1} = (rate(T) - hist) / c0 from the BDF formula c0 y + hist = rate."""
+        if not active:
+            return -lng_hist / c0
+        T = self._cauchy(U, P, lam, self._lng_now)
+        Tn = self.project(np.stack([T["T_rr"], T["T_tt"], T["T_zz"]]))
+        gam = np.exp(self._lng_now)
+        rates = np.asarray(self.growth.log_rates(Tn[0], Tn[1], Tn[2], gam), dtype=float)
+        return (rates - lng_hist) / c0
+
+    # ------------------------------------------------------------------ one step
+    def solve_step(self, guess: State, t: float, vel_hist: Array, lng_hist: Array, c0: float,
+                   loads: Loads, *, tol: float = 1e-10, maxit: int = 25) -> tuple[State, int]:
+        """Newton (with line search) and the growth fixed point for one time step.
+
+        The BDF formulas: v = c0 x + vel_hist (nodal), d ln gamma/dt = c0 ln gamma + lng_hist.
+        """
+        U, P, lam, lng = guess.U.copy(), guess.P.copy(), guess.lam, guess.lng.copy()
+        H = loads.h0 + loads.h1 * t
+        free = self.free
+        for it in range(1, maxit + 1):
+            self._lng_now = lng
+            lng_new = self.growth_update(U, P, lam, lng_hist, c0, loads.growth)
+            dg = float(np.max(np.abs(lng_new - lng))) if lng.size else 0.0
+            lng = lng_new
+            area = self.wound_area(U)
+            if not area > 0.0:
+                raise SolverError(f"the wound closed at t = {t:g} day")
+            a = math.sqrt(area / math.pi)
+            R, K = self.assemble(U, P, lam, lng, (c0, vel_hist), self.f * a * H, loads,
+                                 sig_dA=self.f * H / (2.0 * math.pi * a))
+            assert K is not None
+            r0 = float(np.linalg.norm(R[free]))
+            dz = np.zeros(self.ndof)
+            dz[free] = spla.spsolve(K[free][:, free].tocsc(), -R[free])
+            if not np.all(np.isfinite(dz)):
+                raise SolverError(f"the linear solve failed at t = {t:g} day")
+            step = 1.0
+            for _ in range(6):
+                Ut, Pt, lt = U + step * dz[:self.nu], P + step * dz[self.nu:self.il], \
+                    lam + step * dz[self.il]
+                at = math.sqrt(max(self.wound_area(Ut), 0.0) / math.pi)
+                Rt, _k = self.assemble(Ut, Pt, lt, lng, (c0, vel_hist), self.f * at * H, loads,
+                                       tangent=False)
+                rt = float(np.linalg.norm(Rt[free]))
+                if np.isfinite(rt) and (rt <= r0 or step < 0.05 or r0 < 1e-12):
+                    break
+                step *= 0.5
+            U, P, lam = Ut, Pt, lt
+            du = float(np.max(np.abs(dz[:self.nu]))) * step
+            if _DEBUG:
+                print("  newton", t, it, r0, du, dg, step)
+            if du < tol and abs(dz[self.il]) * step < tol and dg < tol:
+                self.stats.newton.append(it)
+                lng = self.growth_update(U, P, lam, lng_hist, c0, loads.growth) \
+                    if loads.growth else lng
+                return State(t, U, P, lam, lng), it
+        raise SolverError(f"Newton did not converge at t = {t:g} day in {maxit} iterations "
+                          f"(last displacement step {du:.3g} mm)")
+
+    # ------------------------------------------------------------------ initial state
+    def intact_state(self, s: float) -> State:
+        """S1: x = s X, lambda = lambda_1, G = I, Cauchy T = T_res in the plane, T_zz = 0."""
+        U = np.stack([(s - 1.0) * self.Xn[0], (s - 1.0) * self.Xn[1]], axis=1).ravel()
+        lam = self.lambda_1
+        _t11, _t12, _t22, tzz = self.law.kirchhoff(np.array(s), np.array(0.0), np.array(0.0),
+                                                   np.array(s), np.array(lam))
+        P = np.full(self.np_, float(tzz))  # T_zz = tau_zz - p = 0
+        lng = np.zeros((3, self.nn))
+        return State(0.0, U, P, lam, lng)
+
+
+def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, float]:
+    """(c0, c1, c2) with y'(t_{n+1}) ~ c0 y_{n+1} + c1 y_n + c2 y_{n-1} [1/day]: BDF1 when
+    ``dt_prev`` is None, else variable-step BDF2 (omega = dt / dt_prev)."""
+    if dt_prev is None:
+        return 1.0 / dt, -1.0 / dt, 0.0
+    w = dt / dt_prev
+    return (1 + 2 * w) / ((1 + w) * dt), -(1 + w) / dt, w * w / ((1 + w) * dt)
+
+
+def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]],
+          outputs: Array, *, tol: float = 2e-5, dt0: float = 1e-4, dt_max: float = 0.5,
+          on_output: Any = None) -> tuple[list[State], dict[str, Any]]:
+    """Integrate from ``start`` through ``segments`` [(t0, t1, loads)], returning the
+    states at the ``outputs`` times [day].
+
+    The step is accepted when the local error estimate at the wound edge, 1/5 (BDF2;
+    1/2 after a restart) of the largest difference between the solution and its
+    polynomial predictor [mm], is below ``tol`` [mm].
+    """
+    t_start = time.perf_counter()
+    xs = []
+    out_states: list[State] = []
+    outs = sorted(float(t) for t in outputs)
+    oi = 0
+    while oi < len(outs) and outs[oi] <= start.t + 1e-12:
+        out_states.append(start)
+        oi += 1
+    hist: list[State] = [start]
+    dt = dt0
+    steps = 0
+    for t0, t1, loads in segments:
+        restart = True
+        if loads.axial == "stretch":
+            loads.lam_hold = hist[-1].lam
+        t = t0
+        while t < t1 - 1e-12:
+            targets = [t1] + [o for o in outs[oi:] if o > t + 1e-12]
+            t_next = min(targets)
+            h = min(dt, t_next - t)
+            if t_next - (t + h) < 1e-3 * h:
+                h = t_next - t
+            order2 = not restart and len(hist) >= 3
+            dt_prev = hist[-1].t - hist[-2].t if order2 else None
+            c0, c1, c2 = bdf_coefficients(h, dt_prev)
+            y1 = hist[-1]
+            X = np.stack([fe.Xn[0], fe.Xn[1]], axis=1).ravel()
+            x1 = X + y1.U
+            vel_hist = c1 * x1
+            lng_hist = c1 * y1.lng
+            if order2:
+                y2 = hist[-2]
+                vel_hist = vel_hist + c2 * (X + y2.U)
+                lng_hist = lng_hist + c2 * y2.lng
+            guess = _predict(hist, t + h, order2)
+            try:
+                new, _it = fe.solve_step(guess, t + h, vel_hist, lng_hist, c0, loads)
+            except SolverError:
+                if h < 1e-8:
+                    raise
+                dt = 0.25 * h
+                fe.stats.rejected += 1
+                continue
+            if len(hist) < 2:
+                err = 0.0  # the first step from the start: no history to estimate with
+            elif restart or len(hist) < 3:
+                err = 0.5 * _edge_diff(fe, new, guess)
+            else:
+                err = 0.2 * _edge_diff(fe, new, guess)
+            order = 1 if restart else 2
+            if err > tol and h > 1e-8:
+                fe.stats.rejected += 1
+                dt = h * max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1)))
+                continue
+            steps += 1
+            t = t + h
+            new.t = t
+            hist = [*hist[-2:], new]
+            fac = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1))))
+            if restart:
+                fac = min(fac, 2.0)
+            dt = min(dt_max, h * fac)
+            restart = False
+            while oi < len(outs) and abs(outs[oi] - t) < 1e-9:
+                out_states.append(new)
+                if on_output is not None:
+                    on_output(new)
+                oi += 1
+            xs.append((t, h))
+    info = {"steps": steps, "rejected": fe.stats.rejected,
+            "newton_iterations": int(np.sum(fe.stats.newton)),
+            "assemblies": fe.stats.assemblies,
+            "seconds": time.perf_counter() - t_start, "step_sizes": xs}
+    return out_states, info
+
+
+def _edge_diff(fe: PlanarFE, a: State, b: State) -> float:
+    d = fe.wound_nodes
+    du = np.concatenate([a.U[2 * d] - b.U[2 * d], a.U[2 * d + 1] - b.U[2 * d + 1]])
+    return float(np.max(np.abs(du)))
+
+
+def _predict(hist: list[State], t: float, order2: bool) -> State:
+    """Lagrange extrapolation of the last states to t: quadratic through three states
+    for BDF2 (its error is O(h^3), as BDF2's local error), linear through two after a
+    restart, the last state when there is only one."""
+    pts = hist[-3:] if order2 else hist[-2:]
+    ts = [y.t for y in pts]
+    wts = []
+    for i, ti in enumerate(ts):
+        w = 1.0
+        for j, tj in enumerate(ts):
+            if j != i:
+                w *= (t - tj) / (ti - tj)
+        wts.append(w)
+
+    def comb(get: Any) -> Any:
+        return sum(w * get(y) for w, y in zip(wts, pts, strict=True))
+
+    return State(t, comb(lambda y: y.U), comb(lambda y: y.P), float(comb(lambda y: y.lam)),
+                 comb(lambda y: y.lng))
