@@ -22,6 +22,7 @@ from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
+from .stability import stability
 from .sweeps import sweep
 
 __all__ = [
@@ -45,5 +46,6 @@ __all__ = [
     "simulate",
     "simulate_many",
     "solve_reference_state",
+    "stability",
     "sweep",
 ]

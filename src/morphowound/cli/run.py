@@ -102,13 +102,17 @@ def params(name: str | None) -> None:
               help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
 @click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
               show_default=True, help="Refine the grid until the solution is resolved, or not.")
+@click.option("--stability", "with_stability", is_flag=True,
+              help="Also analyse the run's stability to edge wrinkles, modes 2-120 "
+                   "(morphowound stability; docs/stability.md).")
 @time_limit_option
 @guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
          changes: Sequence[str], protocol_file: str | None, out: str | None,
          plot: str | None, as_json: bool,
-         rtol: float | None, nodes: int | None, resolution: str, time_limit: float) -> None:
+         rtol: float | None, nodes: int | None, resolution: str, with_stability: bool,
+         time_limit: float) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
 
@@ -158,11 +162,21 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         from ..figures.healing import plot_healing_curve
 
         jobs.append((plot, lambda: save_figure(plot_healing_curve(result.to_xarray()), plot)))
+    if with_stability:
+        from ..stability import stability, stability_summary
+        from .stability import stability_text
+
+        st = stability(result)
     written = write_all(jobs)  # all the outputs or none
     if as_json:
-        click.echo(json.dumps(result.summary(), allow_nan=False))
+        summary = result.summary()
+        if with_stability:
+            summary["stability"] = stability_summary(st)
+        click.echo(json.dumps(summary, allow_nan=False))
     else:
         click.echo(result.table(until))
+        if with_stability:
+            click.echo(stability_text(st))
         for path in written:
             click.echo(f"wrote {path}")
     for text in result.warnings:

@@ -1,0 +1,791 @@
+r"""Linear stability of the healing annulus to wrinkles of the wound edge, :math:`\cos n\theta`.
+
+The axisymmetric state of a run at one output time (elastic stretches
+:math:`\alpha_r, \alpha_\theta, \alpha_z`, radial stress :math:`T_{rr}`, edge loads) is
+perturbed by a small plane displacement :math:`u = (U(r)\cos n\theta,\, V(r)\sin n\theta, 0)`
+with growth frozen and the axial stretch :math:`\lambda` held (generalized plane strain;
+z-dependent modes are not treated). Incompressibility of the increment,
+:math:`\operatorname{tr} L = 0`, gives :math:`nV = -(rU)'`, so the increment is one function
+:math:`U`. Its energy, the second variation of the total potential energy about the state
+(Ogden's incremental moduli :math:`\mathcal A^0_{ijkl}`, the state's pressure :math:`p`), is
+
+.. math::
+
+   Q_n[U] = \int_{a}^{b} \big(\mathcal A^0 L\!:\!L + p\,L\!:\!L^{T}\big)\,r\,dr
+            + \sigma_a\,\Delta_2 A(a) - \sigma_b\,\Delta_2 A(b),
+
+where :math:`\Delta_2 A` is the second-order change of the area enclosed by an edge and
+:math:`\sigma_a = T_{rr}(a)`, :math:`\sigma_b = T_{rr}(b)` are the edge loads. The loads
+are *follower* loads by default: Eq 27 prescribes the Cauchy radial stress on the current
+wound edge (the paper calls it a radial pressure, Fig 1; T_res is "a pressure applied by
+the external skin", Sec 2.1), i.e. a normal traction per current length, which follows the
+wrinkled edge. ``load="dead"`` keeps the nominal traction fixed instead (no area terms). An
+edge whose displacement is prescribed (a halt, Eq 31) is clamped, :math:`U = U' = 0`.
+
+The state is stable to mode n when :math:`Q_n` is positive definite. The **margin** is the
+smallest eigenvalue :math:`\omega` of :math:`Q_n[U] = \omega\,Q^0_n[U]`, where
+:math:`Q^0_n` is the energy of the same annulus stress free with the law's small-strain
+shear modulus :math:`\mu_0`: :math:`\omega = 1` for a stress-free annulus, :math:`\omega > 0`
+stable, :math:`\omega = 0` at bifurcation. With the drag of Eq 25 a perturbation grows as
+:math:`\exp(-\omega\,\mu_0 t / q\ldots)`, so the sign of :math:`\omega` is also the
+dynamic stability of the quasi-static state.
+
+Discretisation: :math:`U` is a C1 cubic Hermite finite element in :math:`s = \ln r`,
+graded geometrically from the wound edge (elements ~ 0.5/n_max at the edge), so the
+boundary layer of width :math:`a/n` of a short wave is resolved; the margin converges at
+fourth order under refinement (``density``). The smallest eigenvalue of the banded pencil
+is found by Sylvester inertia (the count of negative pivots of :math:`K - \sigma K^0`)
+and bisection, compiled with numba.
+
+The incremental moduli come from the strain energy's one definition: its
+``principal_terms`` (the :math:`\alpha_i W_{,\alpha_i}`) are traced with SymPy,
+differentiated (:math:`\mathcal A^0_{iijj} = \alpha_i\alpha_j W_{,ij}`,
+:math:`\mathcal A^0_{ijij} = (\alpha_i W_{,i}-\alpha_j W_{,j})\alpha_i^2/(\alpha_i^2-\alpha_j^2)`,
+:math:`\mathcal A^0_{ijji} = \mathcal A^0_{ijij} - \alpha_i W_{,i}`) and compiled to NumPy
+once per law class. See docs/stability.md for the derivation, the short-wave limit and
+the verification.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import json
+import math
+import os
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import ParameterError
+from ..grid import Grid
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.figure import Figure
+
+    from ..materials import StrainEnergy
+    from ..result import Result
+
+__all__ = [
+    "LOADS",
+    "AnnulusState",
+    "half_space_margin",
+    "incremental_moduli",
+    "parse_modes",
+    "plot_stability",
+    "stability",
+    "stability_summary",
+    "state_margins",
+]
+
+Array = npt.NDArray[np.float64]
+
+#: How the edge loads act on a wrinkled edge: ``follower`` (the Cauchy normal traction of
+#: Eq 27 and T_res move with the edge; the default) or ``dead`` (nominal traction fixed).
+LOADS = ("follower", "dead")
+#: The modes analysed by default (n = 2 ... 120; n = 1 is a rigid translation).
+DEFAULT_MODES = (2, 120)
+#: The largest mode accepted.
+MAX_MODE = 2000
+_GAUSS = np.polynomial.legendre.leggauss(4)
+
+
+# ---------------------------------------------------------------- incremental moduli
+@contextlib.contextmanager
+def _tracing() -> Any:
+    """SymPy expressions get NumPy's ufunc method names while a law is traced (the
+    project's tracer, which holds its lock; nothing when it is unavailable)."""
+    try:
+        from ..lawgen import _traced
+    except ImportError:  # pragma: no cover - the tracer moved
+        yield
+        return
+    with _traced():
+        yield
+
+
+def _fields_of(law: Any) -> tuple[str, ...]:
+    from ..lawgen import law_fields
+
+    return tuple(law_fields(law))
+
+
+@lru_cache(maxsize=64)
+def _moduli_source(cls: type, fields: tuple[str, ...]) -> tuple[Callable[..., Any], bool]:
+    """The in-plane moduli of a law class as one NumPy function of (ar, at, az, *fields).
+
+    Returns ``(fn, regular)``: ``fn`` gives (P_r, P_t, A_rrrr, A_tttt, A_rrtt, D) with
+    P_i = alpha_i W_i and D = (P_r - P_t)/(alpha_r^2 - alpha_t^2), so that
+    A_rtrt = alpha_r^2 D, A_trtr = alpha_t^2 D; ``regular`` says whether SymPy removed the
+    removable singularity of D at alpha_r = alpha_t (else it is taken as its limit there).
+    """
+    import sympy as sp
+
+    proto: Any = object.__new__(cls)
+    syms = [sp.Symbol(f"_q{j}", positive=True) for j in range(len(fields))]
+    for f in getattr(cls, "__dataclass_fields__", {}):
+        object.__setattr__(proto, f, 1.0)
+    for name, s in zip(fields, syms, strict=True):
+        object.__setattr__(proto, name, s)
+    ar, at, az = (sp.Symbol(n, positive=True) for n in ("_ar", "_at", "_az"))
+    vec = [np.array([x], dtype=object) for x in (ar, at, az)]
+    try:
+        with _tracing():
+            terms = proto.principal_terms(*vec)
+    except Exception as exc:
+        raise ParameterError(f"the strain energy {cls.__name__} cannot be traced with SymPy "
+                             f"for its incremental moduli ({type(exc).__name__}: {exc}); "
+                             "write principal_terms (or W) with arithmetic and "
+                             "morphowound.lawmath", name="material", value=cls.__name__,
+                             valid="a law written as expressions") from None
+    pr, pt = (sp.sympify(np.asarray(t, dtype=object).reshape(-1)[0]) for t in terms[:2])
+    a_rrrr = ar * sp.diff(pr, ar) - pr
+    a_tttt = at * sp.diff(pt, at) - pt
+    a_rrtt = at * sp.diff(pr, at)
+    d = sp.cancel(sp.together((pr - pt) / (ar**2 - at**2)))
+    probe = {ar: sp.Rational(11, 10), at: sp.Rational(11, 10), az: sp.Rational(9, 10),
+             **{s: sp.Rational(3, 10) for s in syms}}
+    try:
+        regular = bool(sp.N(d.subs(probe)).is_finite)
+    except (TypeError, ValueError, ZeroDivisionError):  # pragma: no cover - SymPy's choice
+        regular = False
+    if not regular:
+        d = (pr - pt) / (ar**2 - at**2)
+    fn = sp.lambdify([ar, at, az, *syms], [pr, pt, a_rrrr, a_tttt, a_rrtt, d], "numpy")
+    return fn, regular
+
+
+def incremental_moduli(law: StrainEnergy, ar: Any, at: Any, az: Any) -> dict[str, Array]:
+    r"""Ogden's in-plane incremental moduli of ``law`` at elastic stretches [MPa].
+
+    Keys: ``P_r``, ``P_t`` (:math:`\alpha_i W_{,i}`), ``A_rrrr``, ``A_tttt``, ``A_rrtt``
+    (:math:`\alpha_i\alpha_j W_{,ij}`), ``A_rtrt``, ``A_trtr`` (the shear moduli; equal
+    stretches by their limit), ``A_rttr`` (:math:`\mathcal A^0_{rtrt} - P_r`). Derived from
+    the law's own ``principal_terms`` (traced once per class, then NumPy).
+    """
+    fields = _fields_of(law)
+    fn, regular = _moduli_source(type(law), fields)
+    ar_, at_, az_ = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (ar, at, az)))
+    vals = [float(getattr(law, f)) for f in fields]
+    with np.errstate(all="ignore"):
+        pr, pt, arrrr, atttt, arrtt, d = (np.broadcast_to(np.asarray(v, dtype=float),
+                                                          ar_.shape) for v in
+                                          fn(ar_, at_, az_, *vals))
+        if not regular:  # D at alpha_r = alpha_t: its limit (A_rrrr - A_rrtt + P_r)/(2 ar^2)
+            near = np.abs(ar_**2 - at_**2) < 1e-7 * (ar_**2 + at_**2)
+            lim = (arrrr - arrtt + pr) / (2 * ar_**2)
+            d = np.where(near, lim, d)
+        dom = law.domain(ar_, at_, az_)
+        if dom is not None:
+            bad = ~(np.broadcast_to(dom, ar_.shape) > 0)
+            d = np.where(bad, np.nan, d)
+    return {"P_r": pr, "P_t": pt, "A_rrrr": arrrr, "A_tttt": atttt, "A_rrtt": arrtt,
+            "A_rtrt": ar_**2 * d, "A_trtr": at_**2 * d, "A_rttr": ar_**2 * d - pr}
+
+
+def shear_modulus(law: StrainEnergy) -> float:
+    """The law's small-strain shear modulus mu_0 = A_rtrt at the identity [MPa]."""
+    return float(incremental_moduli(law, 1.0, 1.0, 1.0)["A_rtrt"])
+
+
+def _coefficients(law: StrainEnergy, ar: Array, at: Array, az: Array,
+                  t_rr: Array) -> tuple[Array, Array, Array, Array]:
+    """(C1, a1, a2, B) of the energy density at the points [MPa].
+
+    2 w = C1 U'^2 + a1 V'^2 + a2 X^2 - 2 B V' X, X = (nU + V)/r, with C1 = A_rrrr +
+    A_tttt - 2 A_rrtt + 2 p, a1 = A_rtrt, a2 = A_trtr, B = A_rttr + p and the state's
+    pressure p = P_r - T_rr.
+    """
+    m = incremental_moduli(law, ar, at, az)
+    p = m["P_r"] - t_rr
+    c1 = m["A_rrrr"] + m["A_tttt"] - 2 * m["A_rrtt"] + 2 * p
+    return c1, m["A_rtrt"], m["A_trtr"], m["A_rttr"] + p
+
+
+# ------------------------------------------------------------------- the half-space
+def half_space_margin(law: StrainEnergy, ar: Any, at: Any, az: Any, t_rr: Any = 0.0,
+                      load: str = "follower") -> Array:
+    r"""The surface-instability function of a half-space at the edge's stretches.
+
+    A homogeneously stretched incompressible half-space (surface along :math:`\theta`,
+    normal :math:`r`), its surface loaded by the normal Cauchy stress ``t_rr`` [MPa] as a
+    follower or a dead load, has a static surface wrinkle when (Dowaikh & Ogden 1990 form,
+    derived in docs/stability.md)
+
+    .. math:: (\gamma s_1^2 + c)^2 s_2 - (\gamma s_2^2 + c)^2 s_1 = 0,
+
+    with :math:`\gamma s^4 - 2\beta s^2 + \alpha = 0`, :math:`\alpha = \mathcal A^0_{\theta r
+    \theta r}`, :math:`\gamma = \mathcal A^0_{r\theta r\theta}`, :math:`2\beta = \mathcal
+    A^0_{rrrr} + \mathcal A^0_{\theta\theta\theta\theta} - 2\mathcal A^0_{rr\theta\theta} -
+    2\mathcal A^0_{r\theta\theta r}`, :math:`c = \gamma - T_{rr}` for a dead load and
+    :math:`c = \gamma` for a follower load (the load drops out). Returns that function
+    divided by :math:`\gamma^2 (s_1 - s_2)` [-]: positive while stable (4 for an unstrained
+    neo-Hookean surface), zero at the criterion. For neo-Hookean it is
+    :math:`\zeta^3 + \zeta^2 + 3\zeta - 1`, :math:`\zeta = \alpha_\theta/\alpha_r`, zero at
+    Biot's 0.2956. NaN where the equations are not elliptic.
+    """
+    if load not in LOADS:
+        raise ParameterError(f"load = {load!r} is not one of {', '.join(LOADS)}",
+                             name="load", value=load, valid=", ".join(LOADS))
+    m = incremental_moduli(law, ar, at, az)
+    alpha, gamma = m["A_trtr"], m["A_rtrt"]
+    beta = 0.5 * (m["A_rrrr"] + m["A_tttt"] - 2 * m["A_rrtt"] - 2 * m["A_rttr"])
+    c = gamma - (np.asarray(t_rr, dtype=float) if load == "dead" else 0.0)
+    with np.errstate(all="ignore"):
+        disc = np.sqrt(np.asarray(beta**2 - alpha * gamma, dtype=complex))
+        s1 = np.sqrt((beta + disc) / gamma)
+        s2 = np.sqrt((beta - disc) / gamma)
+        s1 = np.where(s1.real < 0, -s1, s1)
+        s2 = np.where(s2.real < 0, -s2, s2)
+        f = ((gamma * s1**2 + c) ** 2 * s2 - (gamma * s2**2 + c) ** 2 * s1)
+        same = np.abs(s1 - s2) < 1e-7 * np.abs(s1 + s2)
+        # (s1 - s2) divides f; at a double root f/(s1 - s2) is df/ds1 there
+        g = np.where(same, (gamma * s1**2 + c) * (3 * gamma * s1**2 - c),
+                     f / np.where(same, 1.0, s1 - s2))
+        out = np.asarray(g.real / gamma**2, dtype=float)
+        elliptic = (alpha * gamma > 0) & (np.abs(g.imag) <= 1e-8 * (np.abs(g.real) + 1e-300))
+    return np.where(elliptic, out, np.nan)
+
+
+# ----------------------------------------------------------------------- the state
+@dataclass(frozen=True)
+class AnnulusState:
+    """The axisymmetric state at one time, as the incremental problem needs it.
+
+    ``grid`` is the material grid of the nodal fields (spectral interpolation);
+    ``R0``, ``r``, ``gamma_*``, ``T_rr`` nodal values [mm, -, MPa]; ``lam`` the axial
+    stretch [-]; ``inner``/``outer`` the edge conditions: a float (the edge's radial
+    Cauchy stress [MPa], a load) or ``None`` (the edge displacement is prescribed).
+    """
+
+    grid: Grid
+    r: Array
+    gamma_r: Array
+    gamma_theta: Array
+    gamma_z: Array
+    T_rr: Array
+    lam: float
+    inner: float | None
+    outer: float | None
+
+    def at(self, rq: Array) -> tuple[Array, Array, Array, Array]:
+        """(alpha_r, alpha_theta, alpha_z, T_rr) at current radii ``rq`` [mm]."""
+        g = self.grid
+        r0n = g.R0
+        guess = np.interp(rq, self.r, r0n)
+        gg = self.gamma_r * self.gamma_theta * self.gamma_z
+        R = guess
+        for _ in range(30):  # Newton on r(R0) = rq, dr/dR0 = g R0 / (lam r) (Eq 11)
+            rr, gv = g.interpolate(np.vstack([self.r, gg]), np.clip(R, g.A0, g.B0))
+            step = (rr - rq) / (gv * R / (self.lam * rr))
+            R = np.clip(R - step, g.A0, g.B0)
+            if np.max(np.abs(step)) < 1e-14 * g.B0:
+                break
+        rr, gt, gz, trr = g.interpolate(
+            np.vstack([self.r, self.gamma_theta, self.gamma_z, self.T_rr]), R)
+        a_t = rr / (gt * R)
+        a_z = self.lam / gz
+        return 1.0 / (a_t * a_z), a_t, a_z * np.ones_like(a_t), trr
+
+
+# ------------------------------------------------------------------------- the mesh
+def _mesh(s_a: float, s_b: float, n_max: int, density: float) -> Array:
+    """Nodes in s = ln r: spacing h(t) = min(h_max, h0 + c t) at distance t from the
+    edge (geometric grading), divided by ``density``."""
+    h0 = min(0.5 / n_max, 0.02)
+    c, h_max = 0.06, 0.06
+    length = s_b - s_a
+    t_star = (h_max - h0) / c
+
+    def phi(t: Array) -> Array:
+        t = np.asarray(t, dtype=float)
+        lin = np.log1p(c * np.minimum(t, t_star) / h0) / c
+        return lin + np.maximum(t - t_star, 0.0) / h_max  # type: ignore[no-any-return]
+
+    total = float(phi(np.array(length)))
+    n_el = max(8, math.ceil(density * total))
+    # invert phi at equally spaced values
+    targets = np.linspace(0.0, total, n_el + 1)
+    phi_star = float(phi(np.array(t_star)))
+    t = np.where(targets <= phi_star, h0 * np.expm1(c * targets) / c,
+                 t_star + (targets - phi_star) * h_max)
+    t[-1] = length
+    return s_a + np.minimum(t, length)  # type: ignore[no-any-return]
+
+
+@lru_cache(maxsize=8)
+def _basis() -> tuple[Array, Array, Array, Array]:
+    """Cubic Hermite shape functions on [0, 1] at 4 Gauss points: values, first and
+    second derivatives in the local coordinate (dofs U0, U0', U1, U1' with unit h)."""
+    x, w = _GAUSS
+    t = 0.5 * (x + 1.0)
+    one = np.ones_like(t)
+    h = np.stack([1 - 3 * t**2 + 2 * t**3, t - 2 * t**2 + t**3, 3 * t**2 - 2 * t**3,
+                  -(t**2) + t**3], axis=1)
+    d1 = np.stack([-6 * t + 6 * t**2, one - 4 * t + 3 * t**2, 6 * t - 6 * t**2,
+                   -2 * t + 3 * t**2], axis=1)
+    d2 = np.stack([-6 + 12 * t, -4 + 6 * t, 6 - 12 * t, -2 + 6 * t], axis=1)
+    return t, 0.5 * w, h, np.stack([d1, d2])
+
+
+def _assemble(state: AnnulusState, law: StrainEnergy, mu0: float, load: str,
+              n_max: int, density: float) -> tuple[Array, Array, int, int, Array]:
+    """Banded matrices of Q = K0 + m K1 + m^2 K2 (and of the reference energy), m = n^2-1.
+
+    Returns ``(K, R, lo, hi, s)``: ``K`` and ``R`` of shape (3, 4, ndof) in lower band
+    storage (band[d, j] = A[j + d, j]), the slice [lo, hi) of free dofs, the mesh nodes.
+    """
+    a, b = float(state.r[0]), float(state.r[-1])
+    s = _mesh(math.log(a), math.log(b), n_max, density)
+    h = np.diff(s)
+    t, w, hv, dd = _basis()
+    sq = s[:-1, None] + h[:, None] * t[None, :]  # (ne, q)
+    rq = np.exp(sq)
+    ar, at, az, trr = state.at(rq.ravel())
+    c1, a1, a2, bb = (x.reshape(rq.shape) for x in _coefficients(law, ar, at, az, trr))
+    # derivatives in s of the shape functions: scale h^k per derivative and dof kind
+    scale = np.stack([np.ones_like(h), h, np.ones_like(h), h], axis=1)  # (ne, 4)
+    phi0 = hv[None, :, :] * scale[:, None, :]
+    phi1 = dd[0][None] * scale[:, None, :] / h[:, None, None]
+    phi2 = dd[1][None] * scale[:, None, :] / h[:, None, None] ** 2
+    phis = (phi0, phi1, phi2)  # each (ne, q, 4)
+    wq = w[None, :] * h[:, None]
+    zero = np.zeros_like(c1)
+    # H0, H1, H2 (3 x 3 in (U, DU, D2U)) of the state and of the stress-free reference
+    hs = [
+        [[zero, zero, zero], [zero, c1 + a1 + a2 - 2 * bb, a1 - bb], [zero, a1 - bb, a1]],
+        [[zero, bb - a2, bb], [bb - a2, c1, zero], [bb, zero, zero]],
+        [[a2, zero, zero], [zero, zero, zero], [zero, zero, zero]],
+    ]
+    mu = mu0 + zero
+    rs = [
+        [[zero, zero, zero], [zero, 4 * mu, zero], [zero, zero, mu]],
+        [[zero, zero, mu], [zero, 4 * mu, zero], [mu, zero, zero]],
+        [[mu, zero, zero], [zero, zero, zero], [zero, zero, zero]],
+    ]
+    ne = h.size
+    ndof = 2 * (ne + 1)
+    out = np.zeros((2, 3, 4, ndof))
+    rows = 2 * np.arange(ne)[:, None] + np.arange(4)[None, :]  # global dofs (ne, 4)
+    for which, mats in enumerate((hs, rs)):
+        for k in range(3):
+            el = np.zeros((ne, 4, 4))
+            for i in range(3):
+                for j in range(3):
+                    coef = mats[k][i][j]
+                    if coef is zero:
+                        continue
+                    el += np.einsum("eq,eqa,eqb->eab", wq * coef, phis[i], phis[j])
+            for li in range(4):
+                for lj in range(li + 1):
+                    np.add.at(out[which, k, li - lj], rows[:, lj], el[:, li, lj])
+    kmat = out[0]
+    lo, hi = 0, ndof
+    # the edges: follower area terms sigma * [(DU)^2 - 2 m U DU - m U^2], or clamped
+    for edge, sigma, d0 in (("inner", state.inner, 0), ("outer", state.outer, ndof - 2)):
+        if sigma is None:
+            if edge == "inner":
+                lo = 2
+            else:
+                hi = ndof - 2
+            continue
+        if load == "follower":
+            sign = 1.0 if edge == "inner" else -1.0
+            sg = sign * float(sigma)
+            kmat[0, 0, d0 + 1] += sg            # (DU)^2
+            kmat[1, 0, d0] += -sg               # -m U^2
+            kmat[1, 1, d0] += -sg               # -2 m U DU (the (DU, U) entry)
+    return kmat, out[1], lo, hi, s
+
+
+# --------------------------------------------------------------- the eigenproblem
+def _lowest(compiled: bool = True) -> Callable[..., Array]:
+    """The margin solver (:mod:`._solve`): compiled with numba (cached on disk), or the
+    same source run by Python (``compiled=False``)."""
+    from . import _solve
+
+    return _solve.lowest if compiled else _solve.lowest.py_func  # type: ignore[no-any-return]
+
+
+def state_margins(state: AnnulusState, law: StrainEnergy, modes: Iterable[int], *,
+                  load: str = "follower", density: float = 1.0,
+                  tol: float = 1e-10) -> Array:
+    """The margin (smallest eigenvalue of Q_n against the stress-free Q^0_n, [-]) of
+    ``state`` for each mode n of ``modes``; NaN where the law's domain is left."""
+    ns = np.asarray(list(modes), dtype=np.int64)
+    kb, rb, lo, hi, _ = _assemble(state, law, shear_modulus(law), load, int(ns.max()),
+                                  density)
+    ms = ns.astype(float) ** 2 - 1.0
+    return _lowest()(kb, rb, ms, lo, hi, tol)  # type: ignore[no-any-return]
+
+
+def _eigenmode(state: AnnulusState, law: StrainEnergy, n: int, load: str,
+               density: float, n_max: int) -> tuple[float, float, float]:
+    """(margin, U(a), V(a)) of mode n's lowest eigenvector, normalised max(|U|,|V|) = 1."""
+    import scipy.linalg as sla
+
+    kb, rb, lo, hi, _ = _assemble(state, law, shear_modulus(law), load, n_max, density)
+    m = n * n - 1.0
+
+    def full(band: Array) -> Array:
+        bb = band[0] + m * band[1] + m * m * band[2]
+        nd = bb.shape[1]
+        a = np.zeros((nd, nd))
+        for d in range(4):
+            idx = np.arange(nd - d)
+            a[idx + d, idx] = bb[d, : nd - d]
+            a[idx, idx + d] = bb[d, : nd - d]
+        return a[lo:hi, lo:hi]
+
+    w, v = sla.eigh(full(kb), full(rb), subset_by_index=[0, 0])
+    x = np.zeros(2 * (kb.shape[2] // 2))
+    x[lo:hi] = v[:, 0]
+    u, du = x[0], x[1]
+    vv = -(u + du) / n
+    size = max(abs(u), abs(vv)) or 1.0
+    sign = 1.0 if u >= 0 else -1.0
+    return float(w[0]), sign * u / size, sign * vv / size
+
+
+# ------------------------------------------------------------------ runs and modes
+def parse_modes(modes: Any) -> Array:
+    """Modes from ``"2:120"``, ``"2,4,8"``, an int (2 ... n), a range or a sequence."""
+    valid = f"integers 2 ... {MAX_MODE} (e.g. '2:120', '2,4,8' or a list)"
+    if modes is None:
+        return np.arange(DEFAULT_MODES[0], DEFAULT_MODES[1] + 1)
+    vals: list[Any]
+    if isinstance(modes, str):
+        text = modes.strip()
+        try:
+            if ":" in text:
+                lo_s, _, hi_s = text.partition(":")
+                vals = list(range(int(lo_s), int(hi_s) + 1))
+            else:
+                vals = [int(x) for x in text.split(",") if x.strip()]
+        except ValueError:
+            raise ParameterError(f"modes = {modes!r} is not a list of modes; valid: {valid}",
+                                 name="modes", value=modes, valid=valid) from None
+    elif isinstance(modes, (int, np.integer)) and not isinstance(modes, bool):
+        vals = list(range(2, int(modes) + 1))
+    else:
+        try:
+            vals = list(modes)
+        except TypeError:
+            raise ParameterError(f"modes = {modes!r} is not a list of modes; valid: {valid}",
+                                 name="modes", value=modes, valid=valid) from None
+    ok = [isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in vals]
+    if not vals or not all(ok):
+        raise ParameterError(f"modes = {modes!r} gives no modes or a mode that is not an "
+                             f"integer; valid: {valid}", name="modes", value=modes,
+                             valid=valid)
+    arr = np.unique(np.asarray(vals, dtype=np.int64))
+    if arr[0] < 2 or arr[-1] > MAX_MODE:
+        bad = int(arr[0] if arr[0] < 2 else arr[-1])
+        raise ParameterError(f"modes = {modes!r}: mode {bad} is outside {valid} (n = 1 is "
+                             "a rigid translation, n = 0 axisymmetric)", name="modes",
+                             value=modes, valid=valid)
+    return arr
+
+
+def _import_law(desc: dict[str, Any]) -> StrainEnergy:
+    path = str(desc["class"])
+    module, _, qual = path.rpartition(".")
+    try:
+        obj: Any = importlib.import_module(module)
+        for part in qual.split("."):
+            obj = getattr(obj, part)
+        return obj(**desc.get("fields", {}))  # type: ignore[no-any-return]
+    except Exception as exc:
+        raise ParameterError(f"the run's strain energy {path} cannot be rebuilt "
+                             f"({type(exc).__name__}: {exc}); pass material= (the law "
+                             "object that ran)", name="material", value=path,
+                             valid="an importable law class") from None
+
+
+def _laws_of(ds: xr.Dataset, material: StrainEnergy | None) -> Callable[[float], Any]:
+    """The strain energy that ran at each time (the run's record, or ``material``)."""
+    if material is not None:
+        return lambda t: material
+    solver = json.loads(ds.attrs.get("solver", "{}"))
+    laws = solver.get("laws", {})
+    if "material" in laws:
+        base = _import_law(laws["material"])
+        segs = [(float(s["t0"]), _import_law(s["material"]))
+                for s in laws.get("by_segment", []) if "material" in s]
+    else:  # an older run: rebuild the law from its parameters
+        from ..materials import material_from_parameters
+        from ..parameters import Parameters
+
+        params = Parameters.from_dict({**json.loads(ds.attrs["parameters"]),
+                                       **json.loads(ds.attrs["options"])})
+        base, segs = material_from_parameters(params), []
+
+    def law_at(t: float) -> Any:
+        law = base
+        for t0, seg_law in segs:
+            if t >= t0 - 1e-12:
+                law = seg_law
+        return law
+
+    return law_at
+
+
+def _grids(ds: xr.Dataset) -> list[dict[str, Any]]:
+    solver = json.loads(ds.attrs.get("solver", "{}"))
+    return list(solver.get("grids", []))
+
+
+def _state(ds: xr.Dataset, i: int, grids: list[dict[str, Any]]) -> AnnulusState:
+    r0 = np.asarray(ds["R0"].values[i], dtype=float)
+    grid = None
+    for g in grids:
+        if g["rows"][0] <= i < g["rows"][1]:
+            grid = Grid(int(g["nodes"]), float(g["A0"]), float(g["B0"]), g.get("cluster_mm"))
+            break
+    if grid is None or grid.n != r0.size or not np.allclose(grid.R0, r0, rtol=1e-9):
+        raise ParameterError(f"output {i} (t = {float(ds.time.values[i]):g} day) of the run "
+                             "has no record of its grid (solver attribute 'grids')",
+                             name="result", value=i, valid="a run written by morphowound")
+
+    def node(name: str) -> Array:
+        return np.asarray(ds[name].values[i], dtype=float)
+
+    held = not np.isfinite(float(ds["contraction_stress"].values[i]))
+    t_rr = node("T_rr")
+    inner = None if held else float(t_rr[0])
+    outer = None if held else float(t_rr[-1])
+    return AnnulusState(grid, node("r"), node("gamma_r"), node("gamma_theta"),
+                        node("gamma_z"), t_rr, float(ds["axial_stretch"].values[i]),
+                        inner, outer)
+
+
+def _as_dataset(result: Any) -> xr.Dataset:
+    import xarray as xr
+
+    from ..result import Result, read_result_dataset
+
+    if isinstance(result, Result):
+        return result.to_xarray()
+    if isinstance(result, xr.Dataset):
+        return result
+    if isinstance(result, (str, os.PathLike)):
+        return read_result_dataset(result)
+    raise ParameterError(f"result = {type(result).__name__} is not a run; give a Result, its "
+                         "Dataset or the path of a saved run (.nc)", name="result",
+                         value=type(result).__name__, valid="Result, xarray.Dataset or path")
+
+
+def _crossing(t: Array, y: Array, i: int) -> float:
+    """The root of the cubic through the outputs around [t_i, t_i+1] (y_i > 0 >= y_i+1)."""
+    from scipy.optimize import brentq
+
+    lo, hi = max(0, i - 1), min(t.size, i + 3)
+    idx = [j for j in range(lo, hi) if np.isfinite(y[j])]
+    tt, yy = t[idx], y[idx]
+    if y[i + 1] == 0.0:
+        return float(t[i + 1])
+
+    def f(x: float) -> float:
+        return float(np.polyval(np.polyfit(tt - t[i], yy, len(tt) - 1), x - t[i]))
+
+    return float(brentq(f, t[i], t[i + 1], xtol=1e-12))
+
+
+def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any = None, *,
+              load: str = "follower", density: float = 1.0,
+              material: StrainEnergy | None = None) -> xr.Dataset:
+    r"""Stability of each output of a run to edge wrinkles :math:`\cos n\theta`.
+
+    Parameters
+    ----------
+    result : Result, xarray.Dataset or path
+        A run (:func:`morphowound.simulate`), its Dataset, or a saved run (NetCDF).
+    modes : str, int or sequence of int, optional
+        The modes n (default 2 ... 120): ``"2:120"``, ``"2,4,8"``, ``120`` (2 ... 120).
+    load : {"follower", "dead"}
+        How the edge loads (Eq 27 at the wound edge, T_res outside) act on a wrinkled
+        edge; default ``follower`` (see the module text).
+    density : float
+        Mesh density of the incremental problem (1 = default; the margin converges at
+        fourth order in it).
+    material : StrainEnergy, optional
+        The law that ran, when the run's record cannot be imported (a law defined in a
+        script).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``margin(time, mode)`` [-] (the smallest eigenvalue of the incremental energy
+        against the stress-free one: > 0 stable, 1 stress free), ``critical_mode(time)``,
+        ``critical_margin(time)``, scalars ``onset_time`` [day] (NaN: stable throughout;
+        the first crossing of zero, by the root of a cubic in time through the outputs
+        around it), ``onset_mode``, the edge's stretch ratio
+        ``edge_stretch_ratio(time)``, the half-space criterion ``half_space(time)`` and
+        the edge shape of the critical eigenmode at onset ``edge_radial(theta)``,
+        ``edge_tangential(theta)`` (normalised displacements of the wound edge).
+    """
+    import xarray as xr
+
+    from ..validation import check_number
+
+    ns = parse_modes(modes)
+    if load not in LOADS:
+        raise ParameterError(f"load = {load!r} is not one of {', '.join(LOADS)}",
+                             name="load", value=load, valid=", ".join(LOADS))
+    density = check_number(density, "density", low=0.25, high=64.0)
+    ds = _as_dataset(result)
+    times = np.asarray(ds.time.values, dtype=float)
+    law_at = _laws_of(ds, material)
+    grids = _grids(ds)
+    n_max = int(ns.max())
+    margin = np.full((times.size, ns.size), np.nan)
+    ratio = np.full(times.size, np.nan)
+    half = np.full(times.size, np.nan)
+    ms = ns.astype(float) ** 2 - 1.0
+    lowest = _lowest()
+    states: list[AnnulusState] = []
+    for i, t in enumerate(times):
+        st = _state(ds, i, grids)
+        states.append(st)
+        law = law_at(float(t))
+        kb, rb, lo, hi, _ = _assemble(st, law, shear_modulus(law), load, n_max, density)
+        margin[i] = lowest(kb, rb, ms, lo, hi, 1e-10)
+        ar, at, az, trr = st.at(np.array([st.r[0]]))
+        ratio[i] = float(at[0] / ar[0])
+        if st.inner is not None:
+            half[i] = float(half_space_margin(law, ar, at, az, trr, load)[0])
+    crit_idx = np.where(np.all(np.isnan(margin), axis=1), 0,
+                        np.nanargmin(np.where(np.isnan(margin), np.inf, margin), axis=1))
+    crit_margin = margin[np.arange(times.size), crit_idx]
+    crit_mode = ns[crit_idx].astype(float)
+    crit_mode[np.isnan(crit_margin)] = np.nan
+    onset, onset_mode, onset_index = math.nan, math.nan, -1
+    note = "stable at every output"
+    if times.size and crit_margin[0] <= 0:
+        onset, onset_mode, onset_index = float(times[0]), float(crit_mode[0]), 0
+        note = "unstable at the first output"
+    else:
+        first: list[tuple[float, int]] = []
+        for k in range(ns.size):
+            y = margin[:, k]
+            neg = np.nonzero((y[1:] <= 0) & (y[:-1] > 0))[0]
+            if neg.size:
+                first.append((_crossing(times, y, int(neg[0])), k))
+        if first:
+            onset, k = min(first)
+            onset_mode = float(ns[k])
+            onset_index = int(np.searchsorted(times, onset))
+            note = "unstable from the onset time"
+    theta = np.linspace(0.0, 2 * np.pi, 721)
+    edge_r = np.full(theta.size, np.nan)
+    edge_t = np.full(theta.size, np.nan)
+    if onset_index >= 0:
+        i = min(onset_index, times.size - 1)
+        n = int(onset_mode)
+        _, u, v = _eigenmode(states[i], law_at(float(times[i])), n, load, density, n_max)
+        edge_r, edge_t = u * np.cos(n * theta), v * np.sin(n * theta)
+    out = xr.Dataset(
+        coords={"time": ("time", times, {"units": "day", "long_name": "time"}),
+                "mode": ("mode", ns, {"units": "1", "long_name": "circumferential mode n"}),
+                "theta": ("theta", theta, {"units": "rad", "long_name": "polar angle"})})
+    out["margin"] = (("time", "mode"), margin, {
+        "units": "1", "long_name": "stability margin: lowest eigenvalue of the incremental "
+        "energy against the stress-free one (> 0 stable)"})
+    out["critical_mode"] = ("time", crit_mode, {"units": "1",
+                                                 "long_name": "mode of least margin"})
+    out["critical_margin"] = ("time", crit_margin, {"units": "1",
+                                                     "long_name": "least margin over modes"})
+    out["edge_stretch_ratio"] = ("time", ratio, {
+        "units": "1", "long_name": "elastic stretch ratio alpha_theta/alpha_r at the edge"})
+    out["half_space"] = ("time", half, {
+        "units": "1", "long_name": "half-space surface-instability function at the edge's "
+        "stretches and load (> 0 stable; its zero is the short-wave limit)"})
+    out["onset_time"] = ((), onset, {"units": "day", "long_name": "first loss of stability"})
+    out["onset_mode"] = ((), onset_mode, {"units": "1", "long_name": "mode at onset"})
+    out["edge_radial"] = ("theta", edge_r, {
+        "units": "1", "long_name": "radial displacement of the wound edge in the critical "
+        "eigenmode at onset (normalised)"})
+    out["edge_tangential"] = ("theta", edge_t, {
+        "units": "1", "long_name": "circumferential displacement of the wound edge in the "
+        "critical eigenmode at onset (normalised)"})
+    a_onset = (float(np.interp(onset, times, ds["wound_radius"].values))
+               if math.isfinite(onset) else math.nan)
+    out.attrs.update(
+        title="morphowound stability analysis", load=load, density=density,
+        modes=f"{int(ns[0])}:{int(ns[-1])}" if ns.size == ns[-1] - ns[0] + 1 else
+        ",".join(str(int(x)) for x in ns),
+        note=note, wound_radius_at_onset_mm=a_onset,
+        critical_mode_at_cap=int(math.isfinite(onset_mode) and onset_mode == ns[-1]),
+        perturbations="plane, cos(n theta), lambda held, growth frozen; z modes not treated",
+        run_parameters=ds.attrs.get("parameters", "{}"),
+    )
+    return out
+
+
+def stability_summary(st: xr.Dataset) -> dict[str, Any]:
+    """The JSON object of ``morphowound stability --json``."""
+
+    def num(x: Any) -> float | None:
+        v = float(x)
+        return v if math.isfinite(v) else None
+
+    onset = num(st["onset_time"].values)
+    return {
+        "times": [float(t) for t in st.time.values],
+        "modes": [int(n) for n in st.mode.values],
+        "critical_mode": [None if not np.isfinite(v) else int(v)
+                          for v in st["critical_mode"].values],
+        "critical_margin": [num(v) for v in st["critical_margin"].values],
+        "margin": [[num(v) for v in row] for row in st["margin"].values],
+        "onset_time": onset,
+        "onset_mode": None if onset is None else int(st["onset_mode"].values),
+        "critical_mode_at_cap": bool(st.attrs.get("critical_mode_at_cap", 0)),
+        "load": st.attrs.get("load"),
+        "note": st.attrs.get("note"),
+    }
+
+
+def plot_stability(st: xr.Dataset, modes: Sequence[int] | None = None) -> Figure:
+    """Margin against time for a few modes, and the wrinkled edge at onset over the circle."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 4.2), layout="constrained")
+    ax, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.6, 1]})
+    ns = [int(n) for n in st.mode.values]
+    if modes is None:
+        picks = {ns[0], ns[-1], ns[len(ns) // 2]}
+        if np.isfinite(float(st["onset_mode"].values)):
+            picks.add(int(st["onset_mode"].values))
+        modes = sorted(picks)
+    t = st.time.values
+    for n in modes:
+        ax.plot(t, st["margin"].sel(mode=n).values, label=f"n = {n}")
+    ax.axhline(0.0, color="k", lw=0.8)
+    onset = float(st["onset_time"].values)
+    if math.isfinite(onset):
+        ax.axvline(onset, color="0.4", ls="--", lw=0.8)
+    ax.set_xlabel("time [day]")
+    ax.set_ylabel("stability margin [-]")
+    ax.set_title(f"margin ({st.attrs.get('load', '')} edge loads)")
+    ax.legend(fontsize=8)
+    th = st.theta.values
+    ax2.plot(np.cos(th), np.sin(th), color="0.6", lw=1, label="circular edge")
+    if math.isfinite(onset):
+        n = int(st["onset_mode"].values)
+        eps = 0.6 / max(n, 1) ** 0.5 * 0.25
+        rr = 1.0 + eps * st["edge_radial"].values
+        tt = th + eps * st["edge_tangential"].values
+        ax2.plot(rr * np.cos(tt), rr * np.sin(tt), color="C3", lw=1.2,
+                 label=f"mode {n} at t = {onset:.2f} day")
+        ax2.set_title("edge at onset (exaggerated)")
+    else:
+        ax2.set_title("no wrinkling at any output")
+    ax2.set_aspect("equal")
+    ax2.axis("off")
+    ax2.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, -0.15))
+    return fig
