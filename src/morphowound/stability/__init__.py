@@ -333,77 +333,122 @@ def _basis() -> tuple[Array, Array, Array, Array]:
     return t, 0.5 * w, h, np.stack([d1, d2])
 
 
-def _assemble(state: AnnulusState, law: StrainEnergy, mu0: float, load: str,
-              n_max: int, density: float) -> tuple[Array, Array, int, int, Array]:
-    """Banded matrices of Q = K0 + m K1 + m^2 K2 (and of the reference energy), m = n^2-1.
+def _groups(ns: Array) -> list[tuple[int, Array]]:
+    """Modes grouped by octave ([2, 3], [4, 7], [8, 15], ...): (top mode of the octave,
+    indices into ``ns``). Each octave has its own mesh, graded for its top mode: a mesh
+    graded for n = 120 is ill-conditioned for n = 2 (entries ~ h^-3 cancel for a mode that
+    varies on the scale of the annulus)."""
+    octave = np.floor(np.log2(ns)).astype(int)
+    return [(int(2 ** (o + 1) - 1), np.nonzero(octave == o)[0]) for o in np.unique(octave)]
 
-    Returns ``(K, R, lo, hi, s)``: ``K`` and ``R`` of shape (3, 4, ndof) in lower band
-    storage (band[d, j] = A[j + d, j]), the slice [lo, hi) of free dofs, the mesh nodes.
-    """
-    a, b = float(state.r[0]), float(state.r[-1])
-    s = _mesh(math.log(a), math.log(b), n_max, density)
+
+def _quadrature(s: Array) -> tuple[Array, Array, tuple[Array, Array, Array]]:
+    """Quadrature points (ne, q) in s, their weights, and the shape functions' values,
+    first and second s-derivatives there (each (ne, q, 4))."""
     h = np.diff(s)
     t, w, hv, dd = _basis()
-    sq = s[:-1, None] + h[:, None] * t[None, :]  # (ne, q)
-    rq = np.exp(sq)
-    ar, at, az, trr = state.at(rq.ravel())
-    c1, a1, a2, bb = (x.reshape(rq.shape) for x in _coefficients(law, ar, at, az, trr))
-    # derivatives in s of the shape functions: scale h^k per derivative and dof kind
+    sq = s[:-1, None] + h[:, None] * t[None, :]
     scale = np.stack([np.ones_like(h), h, np.ones_like(h), h], axis=1)  # (ne, 4)
     phi0 = hv[None, :, :] * scale[:, None, :]
     phi1 = dd[0][None] * scale[:, None, :] / h[:, None, None]
     phi2 = dd[1][None] * scale[:, None, :] / h[:, None, None] ** 2
-    phis = (phi0, phi1, phi2)  # each (ne, q, 4)
-    wq = w[None, :] * h[:, None]
+    return sq, w[None, :] * h[:, None], (phi0, phi1, phi2)
+
+
+def _forms(c1: Array, a1: Array, a2: Array, bb: Array) -> tuple[Array, Array]:
+    """The (3 powers of m, 3, 3) matrices in (U, DU, D2U) of the energy density n^2 2w and
+    of the reference, at the points (shape (3, 3, 3, ...)).
+
+    The reference is the energy of a stress-free neo-Hookean annulus whose shear modulus
+    is the state's own A_rtrt(r) = a1: positive definite, equal to the state's energy
+    when the state is stress free, and with the same highest-order term as the state's,
+    so that radially oscillating fields give ratios near 1 and the lowest eigenvalue is
+    a mode of the annulus, not the bottom of a continuous spectrum (min a1/mu_0 over r),
+    which a constant modulus would give (converging only at first order).
+    """
     zero = np.zeros_like(c1)
-    # H0, H1, H2 (3 x 3 in (U, DU, D2U)) of the state and of the stress-free reference
-    hs = [
+    mu = a1
+    hs = np.array([
         [[zero, zero, zero], [zero, c1 + a1 + a2 - 2 * bb, a1 - bb], [zero, a1 - bb, a1]],
         [[zero, bb - a2, bb], [bb - a2, c1, zero], [bb, zero, zero]],
         [[a2, zero, zero], [zero, zero, zero], [zero, zero, zero]],
-    ]
-    mu = mu0 + zero
-    rs = [
+    ])
+    rs = np.array([
         [[zero, zero, zero], [zero, 4 * mu, zero], [zero, zero, mu]],
         [[zero, zero, mu], [zero, 4 * mu, zero], [mu, zero, zero]],
         [[mu, zero, zero], [zero, zero, zero], [zero, zero, zero]],
-    ]
-    ne = h.size
+    ])
+    return hs, rs
+
+
+def _integrate(form: Array, phi: Array) -> Array:
+    """Element matrices sum_q phi_ia form_kij phi_jb (3, ne, 4, 4) of a form (3, 3, 3, ne, q)
+    already multiplied by the quadrature weights; phi (ne, q, 3, 4)."""
+    tmp = np.matmul(form.transpose(3, 4, 0, 1, 2), phi[:, :, None, :, :])  # e q k i b
+    return np.einsum("eqia,eqkib->keab", phi, tmp, optimize=True)  # type: ignore[no-any-return]
+
+
+def _band(el: Array, ne: int) -> Array:
+    """Element matrices (3, ne, 4, 4) assembled in lower band storage (3, 4, ndof)."""
     ndof = 2 * (ne + 1)
-    out = np.zeros((2, 3, 4, ndof))
-    rows = 2 * np.arange(ne)[:, None] + np.arange(4)[None, :]  # global dofs (ne, 4)
-    for which, mats in enumerate((hs, rs)):
-        for k in range(3):
-            el = np.zeros((ne, 4, 4))
-            for i in range(3):
-                for j in range(3):
-                    coef = mats[k][i][j]
-                    if coef is zero:
-                        continue
-                    el += np.einsum("eq,eqa,eqb->eab", wq * coef, phis[i], phis[j])
-            for li in range(4):
-                for lj in range(li + 1):
-                    np.add.at(out[which, k, li - lj], rows[:, lj], el[:, li, lj])
-    kmat = out[0]
-    lo, hi = 0, ndof
-    # the edges: follower area terms sigma * [(DU)^2 - 2 m U DU - m U^2], or clamped
-    for edge, sigma, d0 in (("inner", state.inner, 0), ("outer", state.outer, ndof - 2)):
-        if sigma is None:
-            if edge == "inner":
-                lo = 2
-            else:
-                hi = ndof - 2
-            continue
-        if load == "follower":
-            sign = 1.0 if edge == "inner" else -1.0
-            sg = sign * float(sigma)
-            kmat[0, 0, d0 + 1] += sg            # (DU)^2
-            kmat[1, 0, d0] += -sg               # -m U^2
-            kmat[1, 1, d0] += -sg               # -2 m U DU (the (DU, U) entry)
-    return kmat, out[1], lo, hi, s
+    band = np.zeros((3, 4, ndof))
+    cols = 2 * np.arange(ne)
+    for li in range(4):
+        for lj in range(li + 1):
+            np.add.at(band[:, li - lj], (slice(None), cols + lj), el[:, :, li, lj])
+    return band
 
 
-# --------------------------------------------------------------- the eigenproblem
+def _assemble(state: AnnulusState, law: StrainEnergy, mu0: float, load: str,
+              tops: Sequence[int], density: float
+              ) -> list[tuple[Array, Array, int, int, Array]]:
+    """Banded matrices of Q = K0 + m K1 + m^2 K2 and of the reference energy, m = n^2 - 1,
+    on the mesh of each top mode of ``tops``.
+
+    Returns per mesh ``(K, R, lo, hi, S)``: ``K`` and ``R`` of shape (3, 4, ndof) in lower
+    band storage (band[d, j] = A[j + d, j]), Jacobi-scaled by ``S`` (dofs x = S y); the
+    slice [lo, hi) of free dofs.
+    """
+    a, b = float(state.r[0]), float(state.r[-1])
+    meshes = [_quadrature(_mesh(math.log(a), math.log(b), top, density)) for top in tops]
+    points = np.concatenate([q[0].ravel() for q in meshes])
+    ar, at, az, trr = state.at(np.exp(points))
+    coefs = _coefficients(law, ar, at, az, trr)
+    out = []
+    start = 0
+    for top, (sq, wq, phis) in zip(tops, meshes, strict=True):
+        size = sq.size
+        c1, a1, a2, bb = (c[start:start + size].reshape(sq.shape) for c in coefs)
+        start += size
+        phi = np.stack(phis, axis=2)  # (ne, q, 3, 4)
+        hs, rs = _forms(c1, a1, a2, bb)
+        ne = sq.shape[0]
+        kmat = _band(_integrate(hs * wq, phi), ne)
+        rmat = _band(_integrate(rs * wq, phi), ne)
+        ndof = kmat.shape[2]
+        lo, hi = 0, ndof
+        # the edges: follower area terms sigma [(DU)^2 - 2 m U DU - m U^2], or clamped
+        for edge, sigma, d0 in (("inner", state.inner, 0), ("outer", state.outer, ndof - 2)):
+            if sigma is None:
+                lo, hi = (2, hi) if edge == "inner" else (lo, ndof - 2)
+            elif load == "follower":
+                sg = (1.0 if edge == "inner" else -1.0) * float(sigma)
+                kmat[0, 0, d0 + 1] += sg  # (DU)^2
+                kmat[1, 0, d0] -= sg      # -m U^2
+                kmat[1, 1, d0] -= sg      # -2 m U DU (the (DU, U) entry)
+        # Jacobi scaling by the reference's diagonal at the octave's top mode (the
+        # eigenvalues do not change; the conditioning improves)
+        m_top = float(top) ** 2 - 1.0
+        diag = rmat[0, 0] + m_top * rmat[1, 0] + m_top**2 * rmat[2, 0]
+        scale = 1.0 / np.sqrt(diag)
+        for d in range(4):
+            fac = scale[d:] * scale[: ndof - d]
+            kmat[:, d, : ndof - d] *= fac
+            rmat[:, d, : ndof - d] *= fac
+        out.append((kmat, rmat, lo, hi, scale))
+    return out
+
+
 def _lowest(compiled: bool = True) -> Callable[..., Array]:
     """The margin solver (:mod:`._solve`): compiled with numba (cached on disk), or the
     same source run by Python (``compiled=False``)."""
@@ -412,24 +457,33 @@ def _lowest(compiled: bool = True) -> Callable[..., Array]:
     return _solve.lowest if compiled else _solve.lowest.py_func  # type: ignore[no-any-return]
 
 
+def _margins(state: AnnulusState, law: StrainEnergy, ns: Array, load: str,
+             density: float, tol: float = 1e-10) -> Array:
+    groups = _groups(ns)
+    mats = _assemble(state, law, shear_modulus(law), load, [g[0] for g in groups], density)
+    out = np.empty(ns.size)
+    lowest = _lowest()
+    for (_, idx), (kb, rb, lo, hi, _) in zip(groups, mats, strict=True):
+        out[idx] = lowest(kb, rb, ns[idx].astype(float) ** 2 - 1.0, lo, hi, tol)
+    return out
+
+
 def state_margins(state: AnnulusState, law: StrainEnergy, modes: Iterable[int], *,
                   load: str = "follower", density: float = 1.0,
                   tol: float = 1e-10) -> Array:
     """The margin (smallest eigenvalue of Q_n against the stress-free Q^0_n, [-]) of
     ``state`` for each mode n of ``modes``; NaN where the law's domain is left."""
-    ns = np.asarray(list(modes), dtype=np.int64)
-    kb, rb, lo, hi, _ = _assemble(state, law, shear_modulus(law), load, int(ns.max()),
-                                  density)
-    ms = ns.astype(float) ** 2 - 1.0
-    return _lowest()(kb, rb, ms, lo, hi, tol)  # type: ignore[no-any-return]
+    return _margins(state, law, parse_modes(list(modes)), load, density, tol)
 
 
 def _eigenmode(state: AnnulusState, law: StrainEnergy, n: int, load: str,
-               density: float, n_max: int) -> tuple[float, float, float]:
+               density: float) -> tuple[float, float, float]:
     """(margin, U(a), V(a)) of mode n's lowest eigenvector, normalised max(|U|,|V|) = 1."""
     import scipy.linalg as sla
 
-    kb, rb, lo, hi, _ = _assemble(state, law, shear_modulus(law), load, n_max, density)
+    top = _groups(np.array([n]))[0][0]
+    kb, rb, lo, hi, scale = _assemble(state, law, shear_modulus(law), load, [top],
+                                      density)[0]
     m = n * n - 1.0
 
     def full(band: Array) -> Array:
@@ -443,9 +497,9 @@ def _eigenmode(state: AnnulusState, law: StrainEnergy, n: int, load: str,
         return a[lo:hi, lo:hi]
 
     w, v = sla.eigh(full(kb), full(rb), subset_by_index=[0, 0])
-    x = np.zeros(2 * (kb.shape[2] // 2))
+    x = np.zeros(kb.shape[2])
     x[lo:hi] = v[:, 0]
-    u, du = x[0], x[1]
+    u, du = x[0] * scale[0], x[1] * scale[1]  # undo the scaling: x = S y
     vv = -(u + du) / n
     size = max(abs(u), abs(vv)) or 1.0
     sign = 1.0 if u >= 0 else -1.0
@@ -642,19 +696,15 @@ def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any =
     times = np.asarray(ds.time.values, dtype=float)
     law_at = _laws_of(ds, material)
     grids = _grids(ds)
-    n_max = int(ns.max())
     margin = np.full((times.size, ns.size), np.nan)
     ratio = np.full(times.size, np.nan)
     half = np.full(times.size, np.nan)
-    ms = ns.astype(float) ** 2 - 1.0
-    lowest = _lowest()
     states: list[AnnulusState] = []
     for i, t in enumerate(times):
         st = _state(ds, i, grids)
         states.append(st)
         law = law_at(float(t))
-        kb, rb, lo, hi, _ = _assemble(st, law, shear_modulus(law), load, n_max, density)
-        margin[i] = lowest(kb, rb, ms, lo, hi, 1e-10)
+        margin[i] = _margins(st, law, ns, load, density)
         ar, at, az, trr = st.at(np.array([st.r[0]]))
         ratio[i] = float(at[0] / ar[0])
         if st.inner is not None:
@@ -687,7 +737,7 @@ def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any =
     if onset_index >= 0:
         i = min(onset_index, times.size - 1)
         n = int(onset_mode)
-        _, u, v = _eigenmode(states[i], law_at(float(times[i])), n, load, density, n_max)
+        _, u, v = _eigenmode(states[i], law_at(float(times[i])), n, load, density)
         edge_r, edge_t = u * np.cos(n * theta), v * np.sin(n * theta)
     out = xr.Dataset(
         coords={"time": ("time", times, {"units": "day", "long_name": "time"}),
