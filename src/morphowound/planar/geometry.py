@@ -41,6 +41,8 @@ __all__ = ["Circle", "Ellipse", "PlanarMesh", "Slash", "WoundShape", "build_mesh
 
 Array = npt.NDArray[np.float64]
 _SAMPLES = 4096  # points per quadrant for the arc-length map of a curved edge
+_CLUSTER = 0.05  # ring clustering epsilon / equivalent radius (docs/planar.md: the study)
+_RING_FACTOR = 0.5  # rings per angular step of the ln(d + eps) coordinate
 
 
 class WoundShape(ABC):
@@ -279,22 +281,34 @@ class PlanarMesh:
     """A quadratic triangular mesh of the dermis in S0 with its boundaries.
 
     ``mesh`` is a :class:`skfem.MeshTri2`; ``boundaries`` name facet index arrays
-    ``wound``, ``outer`` and, on a quadrant, ``sym_y0`` (on y = 0) and ``sym_x0`` (on
-    x = 0). ``quarter`` tells whether the mesh is the quadrant x, y >= 0.
+    ``wound``, ``outer`` and, on a sector, ``sym_start`` (on y = 0) and ``sym_end`` (on
+    the ray at angle 2 pi / sectors). ``sectors`` is 1 for the whole disc, 4 for the
+    quadrant x, y >= 0, more for a thin wedge of a circle (an axisymmetric check).
     ``wound_shape`` is the wound in S0 [mm], ``B0`` the outer radius [mm].
     """
 
     mesh: object
-    quarter: bool
+    sectors: int
     wound_shape: WoundShape
     B0: float
     n_angular: int
     n_radial: int
 
     @property
+    def quarter(self) -> bool:
+        """Whether the mesh is a sector with symmetry conditions (not the whole disc)."""
+        return self.sectors > 1
+
+    @property
+    def end_direction(self) -> Array:
+        """Unit vector along the second straight edge of a sector."""
+        phi = 2.0 * math.pi / self.sectors
+        return np.array([math.cos(phi), math.sin(phi)])
+
+    @property
     def multiplicity(self) -> int:
         """How many copies of the mesh make the full disc."""
-        return 4 if self.quarter else 1
+        return self.sectors
 
     @property
     def elements(self) -> int:
@@ -303,7 +317,8 @@ class PlanarMesh:
 
 
 def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool = True,
-               stretch: float = 1.0) -> PlanarMesh:
+               stretch: float = 1.0, wedge: int | None = None,
+               cluster: float | None = None, rings: int | None = None) -> PlanarMesh:
     """The graded quadratic mesh around ``shape`` (S1 [mm]) in S0.
 
     Parameters
@@ -319,6 +334,10 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         The quadrant x, y >= 0 (default) or the full disc (the quadrant mirrored).
     stretch : float
         In-plane stretch s of S1 relative to S0: the wound in S0 is ``shape`` / s.
+    wedge : int, optional
+        For a circle only: the wedge of angle 2 pi / ``wedge`` (>= 8) with symmetry
+        conditions on both straight edges, which admits no edge wrinkle of mode below
+        ``wedge`` / 2: the axisymmetric problem on a planar mesh.
     """
     from skfem import MeshTri1, MeshTri2
 
@@ -328,21 +347,43 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     w0 = shape.scaled(1.0 / stretch)
     quarter_perimeter = float(np.sum(np.hypot(*np.diff(w0.points(
         w0.quadrant_angles(2048)), axis=1)))) * stretch
-    nq = max(2, math.ceil(quarter_perimeter / mesh_size))
+    nq = 2 * max(1, math.ceil(0.5 * quarter_perimeter / mesh_size))  # even
+    sectors = 4 if quarter else 1
+    if wedge is not None:
+        if not isinstance(shape, Circle) or int(wedge) != wedge or wedge < 8:
+            raise ParameterError(f"wedge = {wedge!r}: a wedge is for a circle, with an "
+                                 "integer number of sectors >= 8", name="wedge", value=wedge,
+                                 valid="an integer >= 8 (circle only)")
+        sectors = int(wedge)
+        nq = 2 * max(1, math.ceil(0.5 * 4 * quarter_perimeter / sectors / mesh_size))
     rho = w0.equivalent_radius
     if not B0 > 2.0 * max(w0.half_extents):
         raise ParameterError(f"the wound {shape.spec()} does not fit inside half the domain",
                              name="wound", value=shape.spec(), valid=f"< {0.5 * B0 * stretch:g} mm")
-    nr = max(2, math.ceil(4 * nq * math.log(B0 / rho) / (2.0 * math.pi)))
+    # rings: element edge near the wound edge ~ mesh_size radially as along the edge
+    # (the radius grows geometrically, so the aspect ratio stays near 1 on a circle)
+    n_turn = max(4 * quarter_perimeter / mesh_size, 4.0 * nq if sectors <= 4 else 0.0)
+    eps_ = _CLUSTER * rho if cluster is None else cluster
+    # rings uniform in ln(d + eps) with steps of half the angular step 2 pi / n_turn:
+    # far from the edge elements of aspect ratio <= 2, near it eps-fine rings
+    nr = max(2, math.ceil(_RING_FACTOR * n_turn * math.log((B0 - rho + eps_) / eps_)
+                          / (2.0 * math.pi))) if rings is None else int(rings)
     if nq * nr * 8 > 400_000:
         raise ParameterError(f"mesh_size = {mesh_size:g} mm gives {8 * nq * nr} triangles "
                              "(more than 400000)", name="mesh_size", value=mesh_size,
                              valid=f">= {mesh_size * math.sqrt(nq * nr * 8 / 400_000):.3g} mm")
     ts = w0.quadrant_angles(nq)  # the shape's parameter of each angular node
-    frac = np.linspace(0.0, 0.25, nq + 1)  # the fraction of a turn of each angular node
+    if sectors > 4:
+        ts = np.linspace(0.0, 2.0 * math.pi / sectors, nq + 1)
+    turn = 1.0 / max(sectors, 4)  # the fraction of a turn of the mesh's sector
+
+    eps = _CLUSTER * rho if cluster is None else cluster
+    s0, s1 = math.log(eps), math.log(B0 - rho + eps)
 
     def xmap(xi: Array, th: Array, fr: Array) -> Array:
-        g = rho * ((B0 / rho) ** xi - 1.0) / (B0 - rho)
+        # rings uniform in ln(d + eps), d the distance from the edge on a circle: the
+        # boundary layer of the stress and growth at the wound edge is resolved
+        g = (np.exp(s0 + (s1 - s0) * xi) - eps) / (B0 - rho)
         inner = w0.points(th)
         outer = B0 * np.stack([np.cos(2 * math.pi * fr), np.sin(2 * math.pi * fr)])
         return (1.0 - g) * inner + g * outer  # type: ignore[no-any-return]
@@ -350,13 +391,16 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     xi = np.linspace(0.0, 1.0, nr + 1)
     I, J = np.meshgrid(np.arange(nr + 1), np.arange(nq + 1), indexing="ij")
     idx = I * (nq + 1) + J
-    # two triangles per cell, the diagonal alternating so that the quadrant mesh is
-    # itself symmetric about the line of its middle angle only in the number of cells
+    # two triangles per cell, the diagonals of the second half of the quadrant mirrored
+    # from the first: on a circle the quadrant mesh is symmetric about 45 degrees too, so
+    # the full mesh has the symmetry of the square (D4) and seeds no cos(n theta) mode
+    # of the edge with n not a multiple of 4 (mode 2 is the first to lose stability,
+    # docs/planar.md)
     tri = []
     for i in range(nr):
         for j in range(nq):
             a, b, c, d = idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]
-            tri += [(a, b, c), (a, c, d)]
+            tri += [(a, b, c), (a, c, d)] if 2 * j < nq else [(a, b, d), (b, c, d)]
     t = np.array(tri, dtype=np.int64).T
     # parameter coordinates of each node: (xi, quadrant parameter index j)
     pxi = xi[I.ravel()]
@@ -364,9 +408,9 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
 
     def param_to_x(px: Array, pjj: Array) -> Array:
         th = np.interp(pjj, np.arange(nq + 1), ts)  # exact on a circle and a slash
-        return xmap(px, th, 0.25 * pjj / nq)
+        return xmap(px, th, turn * pjj / nq)
 
-    if quarter:
+    if sectors > 1:
         P = param_to_x(pxi, pj)
         tt, pxi_t, pj_t = t, pxi, pj
     else:
@@ -388,13 +432,13 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         pxi_t = xi[full_i.ravel()]
         pj_t = full_j.ravel().astype(float)
         P = _full_points(param_to_x, pxi_t, pj_t, nq)
-    m1 = MeshTri1(P, tt)
+    m1 = MeshTri1(np.ascontiguousarray(P), np.ascontiguousarray(tt))
     m2 = MeshTri2.from_mesh(m1)
     # mid-edge nodes on the map: the midpoint in parameter space of each facet
     f = m2.facets
     a_xi, b_xi = pxi_t[f[0]], pxi_t[f[1]]
     a_j, b_j = pj_t[f[0]], pj_t[f[1]]
-    if not quarter:
+    if sectors == 1:
         n_ang = 4 * nq
         wrap = np.abs(a_j - b_j) > n_ang / 2
         b_j = np.where(wrap & (b_j < a_j), b_j + n_ang, b_j)
@@ -406,22 +450,22 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     doflocs[:, m1.p.shape[1]:] = mid
     from dataclasses import replace
 
-    m2 = replace(m2, doflocs=doflocs)
+    m2 = replace(m2, doflocs=np.ascontiguousarray(doflocs))
     # boundaries from the parameter coordinates of the facet ends
     bf = m2.boundary_facets()
     fx0, fx1 = pxi_t[f[0, bf]], pxi_t[f[1, bf]]
     fj0, fj1 = pj_t[f[0, bf]], pj_t[f[1, bf]]
     bnd = {"wound": bf[(fx0 == 0.0) & (fx1 == 0.0)], "outer": bf[(fx0 == 1.0) & (fx1 == 1.0)]}
-    if quarter:
-        bnd["sym_y0"] = bf[(fj0 == 0) & (fj1 == 0)]
-        bnd["sym_x0"] = bf[(fj0 == nq) & (fj1 == nq)]
+    if sectors > 1:
+        bnd["sym_start"] = bf[(fj0 == 0) & (fj1 == 0)]
+        bnd["sym_end"] = bf[(fj0 == nq) & (fj1 == nq)]
     m2 = replace(m2, _boundaries=bnd)
     detj = _min_jacobian(m2)
     if not detj > 0.0:
         raise ParameterError(f"the mesh of {shape.spec()} at mesh_size = {mesh_size:g} mm "
                              "folds over; choose a smaller mesh size", name="mesh_size",
                              value=mesh_size, valid="smaller")
-    return PlanarMesh(m2, quarter, w0, B0, 4 * nq, nr)
+    return PlanarMesh(m2, sectors, w0, B0, max(sectors, 4) * nq, nr)
 
 
 def _full_points(param_to_x, pxi: Array, pj: Array, nq: int) -> Array:  # type: ignore[no-untyped-def]

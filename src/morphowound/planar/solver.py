@@ -120,9 +120,9 @@ class PlanarFE:
         self.np_ = pb.N
         self.ndof = self.nu + self.np_ + 1
         self.il = self.ndof - 1  # index of lambda
-        self.phi = np.stack([b[0].value for b in ub.basis])  # (6, E, Q)
+        self.phi = np.stack([np.asarray(b[0]) for b in ub.basis])  # (6, E, Q)
         self.dphi = np.stack([b[0].grad for b in ub.basis])  # (6, 2, E, Q)
-        self.psi = np.stack([b[0].value for b in pb.basis])  # (3, E, Q)
+        self.psi = np.stack([np.asarray(b[0]) for b in pb.basis])  # (3, E, Q)
         self.dx = ub.dx  # (E, Q)
         ed = ub.element_dofs  # (6, E)
         self.ed = ed
@@ -134,7 +134,7 @@ class PlanarFE:
         self.udofs = np.stack([2 * ed, 2 * ed + 1], axis=1).reshape(12, -1)  # (a, i) -> 2a+i
         self.pdofs = pb.element_dofs + self.nu  # (3, E)
         self.Xn = ub.doflocs  # (2, nn) nodal positions in S0
-        Xq = ub.global_coordinates().value  # (2, E, Q)
+        Xq = np.asarray(ub.global_coordinates())  # (2, E, Q)
         self.Xq = Xq
         _p, nrm = pmesh.wound_shape.nearest(Xq)
         self.eR = nrm  # (2, E, Q) the local "radial" growth direction
@@ -143,22 +143,32 @@ class PlanarFE:
         for name in ("wound", "outer"):
             fb = FacetBasis(mesh, ElementTriP2(), facets=mesh.boundaries[name], intorder=intorder)
             self.facets[name] = {
-                "phi": np.stack([b[0].value for b in fb.basis]),
+                "phi": np.stack([np.asarray(b[0]) for b in fb.basis]),
                 "dphi": np.stack([b[0].grad for b in fb.basis]),
-                "dx": fb.dx, "N": fb.normals.value,
+                "dx": fb.dx, "N": np.asarray(fb.normals),
                 "udofs": np.stack([2 * fb.element_dofs, 2 * fb.element_dofs + 1],
                                   axis=1).reshape(12, -1),
             }
         wd = ub.get_dofs(facets=mesh.boundaries["wound"])
         self.wound_nodes = np.unique(np.concatenate([wd.nodal["u"], wd.facet["u"]]))
-        fixed = []
+        # symmetry conditions: a node on a straight edge of a sector moves along it,
+        # u = s d; the reduced unknowns are the free dofs and the s of those nodes
+        tmat = sps.identity(self.ndof, format="lil")
+        drop: list[int] = []
         if pmesh.quarter:
-            d0 = ub.get_dofs(facets=mesh.boundaries["sym_y0"])
-            fixed.append(2 * np.concatenate([d0.nodal["u"], d0.facet["u"]]) + 1)  # u_y = 0
-            d1 = ub.get_dofs(facets=mesh.boundaries["sym_x0"])
-            fixed.append(2 * np.concatenate([d1.nodal["u"], d1.facet["u"]]))  # u_x = 0
-        self.fixed = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=int)
+            for name, d in (("sym_start", np.array([1.0, 0.0])),
+                            ("sym_end", pmesh.end_direction)):
+                dd = ub.get_dofs(facets=mesh.boundaries[name])
+                for node in np.concatenate([dd.nodal["u"], dd.facet["u"]]):
+                    if abs(d[1]) < 1e-15 or abs(d[0]) < 1e-15:
+                        drop.append(int(2 * node + (1 if abs(d[1]) < 1e-15 else 0)))
+                    else:  # the x dof carries s: u = s d
+                        tmat[2 * node, 2 * node] = d[0]
+                        tmat[2 * node + 1, 2 * node] = d[1]
+                        drop.append(int(2 * node + 1))
+        self.fixed = np.unique(np.array(drop, dtype=int))
         self.free = np.setdiff1d(np.arange(self.ndof), self.fixed)
+        self.T = tmat.tocsr()[:, self.free]  # full increment = T @ reduced increment
         self.stats = StepStats()
         self._pattern()
 
@@ -403,7 +413,7 @@ class PlanarFE:
 
     # ------------------------------------------------------------------ one step
     def solve_step(self, guess: State, t: float, vel_hist: Array, lng_hist: Array, c0: float,
-                   loads: Loads, *, tol: float = 1e-10, maxit: int = 25) -> tuple[State, int]:
+                   loads: Loads, *, tol: float = 1e-8, maxit: int = 25) -> tuple[State, int]:
         """Newton (with line search) and the growth fixed point for one time step.
 
         The BDF formulas: v = c0 x + vel_hist (nodal), d ln gamma/dt = c0 ln gamma + lng_hist.
@@ -423,9 +433,9 @@ class PlanarFE:
             R, K = self.assemble(U, P, lam, lng, (c0, vel_hist), self.f * a * H, loads,
                                  sig_dA=self.f * H / (2.0 * math.pi * a))
             assert K is not None
-            r0 = float(np.linalg.norm(R[free]))
-            dz = np.zeros(self.ndof)
-            dz[free] = spla.spsolve(K[free][:, free].tocsc(), -R[free])
+            r0 = float(np.linalg.norm(self.T.T @ R))
+            Tm = self.T
+            dz = Tm @ _bordered_solve((Tm.T @ K @ Tm).tocsr(), -(Tm.T @ R))
             if not np.all(np.isfinite(dz)):
                 raise SolverError(f"the linear solve failed at t = {t:g} day")
             step = 1.0
@@ -435,7 +445,7 @@ class PlanarFE:
                 at = math.sqrt(max(self.wound_area(Ut), 0.0) / math.pi)
                 Rt, _k = self.assemble(Ut, Pt, lt, lng, (c0, vel_hist), self.f * at * H, loads,
                                        tangent=False)
-                rt = float(np.linalg.norm(Rt[free]))
+                rt = float(np.linalg.norm(self.T.T @ Rt))
                 if np.isfinite(rt) and (rt <= r0 or step < 0.05 or r0 < 1e-12):
                     break
                 step *= 0.5
@@ -461,6 +471,21 @@ class PlanarFE:
         P = np.full(self.np_, float(tzz))  # T_zz = tau_zz - p = 0
         lng = np.zeros((3, self.nn))
         return State(0.0, U, P, lam, lng)
+
+
+def _bordered_solve(K: sps.csr_matrix, rhs: Array) -> Array:
+    """Solve K x = rhs where the last unknown (lambda) couples to all others: LU of the
+    sparse block without it (the dense row and column would ruin its ordering), then the
+    scalar Schur complement."""
+    K0 = K[:-1, :-1].tocsc()
+    b = K[:-1, -1].toarray().ravel()
+    c = K[-1, :-1].toarray().ravel()
+    d = float(K[-1, -1])
+    lu = spla.splu(K0, permc_spec="COLAMD")
+    y = lu.solve(rhs[:-1])
+    z = lu.solve(b)
+    dl = (rhs[-1] - c @ y) / (d - c @ z)
+    return np.concatenate([y - z * dl, [dl]])
 
 
 def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, float]:
@@ -519,8 +544,9 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             guess = _predict(hist, t + h, order2)
             try:
                 new, _it = fe.solve_step(guess, t + h, vel_hist, lng_hist, c0, loads)
-            except SolverError:
-                if h < 1e-8:
+            except SolverError as exc:
+                if h < 1e-6 or "closed" in str(exc):
+                    exc.states = out_states  # type: ignore[attr-defined]
                     raise
                 dt = 0.25 * h
                 fe.stats.rejected += 1

@@ -1,0 +1,307 @@
+r"""``simulate_planar``: the morphoelastic wound model on a planar mesh (non-circular wounds).
+
+The run follows the axisymmetric model's start (paper Secs 2.3 and 2.9): the intact skin
+S1 is the stress-free disc S0 stretched by s = B/B0 with isotropic tension T_res
+(Eq 16, :func:`morphowound.reference_state.solve_reference_state`, calibrated on the
+circular punch of radius A recoiling to a_R); at t = 0 the wound (any shape of
+:mod:`morphowound.planar.geometry`) is cut and the edge becomes traction free; the tissue
+recoils against the drag q (Eq 25); contraction f a H(t) (Eqs 27-28) acts on the wound
+edge from t_c, a being the radius of the circle of the current wound area; growth by the
+growth law of the parameters (Eq 24) acts from the growth onset, in the frame of the
+normal and tangent of the nearest point of the wound edge in S0 (on a circle: the radial
+and circumferential directions). The axial condition (Eq 29j and its alternatives) and
+the load windows of a :class:`~morphowound.protocols.Protocol` apply as in the
+axisymmetric model. Not supported (refused with a ParameterError): the halt and
+remodelling step, cuts, parameter changes, the ``recoiled`` start, and q = 0.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .._io import atomic_write
+from ..errors import ParameterError, SolverError
+from ..growth import GrowthLaw, growth_from_parameters
+from ..materials import StrainEnergy, material_from_parameters
+from ..parameters import Parameters
+from ..protocols import AxialCondition, Protocol, compile_protocol
+from ..reference_state import ReferenceState, solve_reference_state
+from ..result import Status
+from .geometry import PlanarMesh, WoundShape, build_mesh, parse_wound
+from .mechanics import Constitutive
+from .solver import Loads, PlanarFE, State, march
+
+__all__ = ["DEFAULT_MESH_SIZE", "PlanarResult", "simulate_planar"]
+
+Array = npt.NDArray[np.float64]
+
+#: Element edge length along the wound edge [mm] (S1) of the verified default mesh.
+DEFAULT_MESH_SIZE = 0.5
+#: Local error tolerance of the time stepping at the wound edge [mm per step].
+DEFAULT_TOL = 1e-4
+
+
+@dataclass
+class PlanarResult:
+    """A planar run: series at the output ``times`` [day] and the final fields.
+
+    ``area`` [mm^2] and ``equivalent_radius`` sqrt(area/pi) [mm] of the wound,
+    ``semi_axes`` (n, 2): half-extents of the wound along x and y [mm],
+    ``axial_stretch`` lambda [-], ``thickness`` lambda L0 [mm], ``outlines``: the wound
+    edge (2, k) [mm] at each output; ``states`` the FE states (for fields and files);
+    ``status``/``message``; ``elements`` (of the whole disc), ``seconds``, ``stats``.
+    """
+
+    times: Array
+    area: Array
+    equivalent_radius: Array
+    semi_axes: Array
+    axial_stretch: Array
+    thickness: Array
+    outlines: list[Array]
+    status: Status
+    message: str
+    wound: WoundShape
+    elements: int
+    seconds: float
+    stats: dict[str, Any]
+    params: Parameters
+    reference: ReferenceState
+    fe: PlanarFE | None = field(default=None, repr=False)
+    states: list[State] = field(default_factory=list, repr=False)
+
+    def as_json(self) -> dict[str, Any]:
+        """The JSON object of ``morphowound planar --json``."""
+        return {
+            "wound": self.wound.spec(),
+            "times": [float(t) for t in self.times],
+            "area": [float(v) for v in self.area],
+            "equivalent_radius": [float(v) for v in self.equivalent_radius],
+            "semi_axes": [[float(x), float(y)] for x, y in self.semi_axes],
+            "axial_stretch": [float(v) for v in self.axial_stretch],
+            "status": self.status.value, "message": self.message,
+            "elements": self.elements, "seconds": round(self.seconds, 3),
+            "newton_iterations": int(self.stats.get("newton_iterations", 0)),
+            "steps": int(self.stats.get("steps", 0)),
+        }
+
+    def fields(self, i: int = -1) -> dict[str, Array]:
+        """Element means of the fields at output ``i`` (default the last): Cauchy stress
+        components T11, T12, T22, T_zz, T_rr, T_tt [MPa] and gamma_r, gamma_theta,
+        gamma_z [-] (in the local frame)."""
+        assert self.fe is not None
+        st = self.states[i]
+        T = self.fe.cauchy(st)
+        w = self.fe.dx / self.fe.dx.sum(axis=1, keepdims=True)
+        out = {k: np.sum(T[k] * w, axis=1) for k in ("T11", "T12", "T22", "T_zz", "T_rr",
+                                                     "T_tt")}
+        g = np.exp(self.fe.at_points(st.lng))
+        for k, name in enumerate(("gamma_r", "gamma_theta", "gamma_z")):
+            out[name] = np.sum(g[k] * w, axis=1)
+        return out
+
+    def nodes(self, i: int = -1) -> tuple[Array, Array]:
+        """(reference positions (2, n) in S0, current positions (2, n)) [mm] of the mesh
+        vertices at output ``i``."""
+        assert self.fe is not None
+        mesh: Any = self.fe.pm.mesh
+        nv = mesh.p.shape[1]
+        U = self.states[i].U
+        X = mesh.p
+        return X, X + np.stack([U[0:2 * nv:2], U[1:2 * nv:2]])
+
+    def to_xarray(self) -> Any:
+        """The run as an xarray Dataset: series on ``time``, the deformed mesh of every
+        output UGRID-style (``node_x``/``node_y`` on (time, node), ``face_nodes`` on
+        (face, 3) vertices) and the element fields of the last output on ``face``."""
+        import xarray as xr
+
+        assert self.fe is not None
+        mesh: Any = self.fe.pm.mesh
+        xs = np.stack([self.nodes(i)[1] for i in range(len(self.states))])
+        flds = self.fields()
+        ds = xr.Dataset(
+            {"area": ("time", self.area, {"units": "mm2", "long_name": "wound area"}),
+             "equivalent_radius": ("time", self.equivalent_radius,
+                                   {"units": "mm", "long_name": "sqrt(area / pi)"}),
+             "semi_axis_x": ("time", self.semi_axes[:, 0], {"units": "mm"}),
+             "semi_axis_y": ("time", self.semi_axes[:, 1], {"units": "mm"}),
+             "axial_stretch": ("time", self.axial_stretch, {"units": "1"}),
+             "thickness": ("time", self.thickness, {"units": "mm"}),
+             "node_x": (("time", "node"), xs[:, 0], {"units": "mm"}),
+             "node_y": (("time", "node"), xs[:, 1], {"units": "mm"}),
+             "node_X0": ("node", mesh.p[0], {"units": "mm", "long_name": "S0 position x"}),
+             "node_Y0": ("node", mesh.p[1], {"units": "mm", "long_name": "S0 position y"}),
+             "face_nodes": (("face", "vertex"), mesh.t.T.astype(np.int64),
+                            {"cf_role": "face_node_connectivity", "start_index": 0}),
+             **{k: ("face", v, {"units": "MPa" if k.startswith("T") else "1"})
+                for k, v in flds.items()},
+             "mesh": ((), 0, {"cf_role": "mesh_topology", "topology_dimension": 2,
+                              "node_coordinates": "node_X0 node_Y0",
+                              "face_node_connectivity": "face_nodes"})},
+            coords={"time": ("time", self.times, {"units": "day"})},
+            attrs={"format": "morphowound.planar/1", "wound": self.wound.spec(),
+                   "status": self.status.value, "message": self.message,
+                   "elements": self.elements, "quarter": int(self.fe.pm.quarter),
+                   "parameters": json.dumps(self.params.to_dict()),
+                   "T_res": self.reference.T_res})
+        return ds
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write :meth:`to_xarray` to ``path`` (NetCDF4, atomically)."""
+        ds = self.to_xarray()
+        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+    def to_vtk(self, folder: str | Path) -> list[Path]:
+        """One VTU file per output (deformed mesh, element fields of that output) in
+        ``folder``, for ParaView; written atomically."""
+        import meshio
+
+        assert self.fe is not None
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        mesh: Any = self.fe.pm.mesh
+        paths = []
+        for i, t in enumerate(self.times):
+            _X, x = self.nodes(i)
+            pts = np.column_stack([x[0], x[1], np.zeros(x.shape[1])])
+            cells = [("triangle", mesh.t.T.astype(np.int64))]
+            data = {k: [v] for k, v in self.fields(i).items()}
+            m = meshio.Mesh(pts, cells, cell_data=data)
+            p = out / f"planar_{i:04d}_t{t:08.3f}.vtu"
+            atomic_write(p, lambda tmp, m=m: meshio.write(tmp, m, file_format="vtu"))
+            paths.append(p)
+        return paths
+
+
+def _segments(params: Parameters, protocol: Protocol | None, until: float
+              ) -> list[tuple[float, float, Loads]]:
+    if protocol is not None:
+        for s in protocol.steps:
+            if not isinstance(s, AxialCondition):
+                raise ParameterError(
+                    f"the planar model does not support the protocol step {s.describe()!r}: "
+                    "only load windows (AxialCondition); halts, cuts and parameter changes "
+                    "run in the axisymmetric model", name="protocol", value=s.describe(),
+                    valid="AxialCondition steps")
+    out = []
+    for sg in compile_protocol(params, protocol, until):
+        out.append((sg.t0, sg.t1, Loads(sg.contraction[0], sg.contraction[1], sg.growth,
+                                        sg.axial, sg.load)))
+    return out
+
+
+def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
+                    protocol: Protocol | None = None, *, until: float = 25.0,
+                    times: Any = None, mesh_size: float = DEFAULT_MESH_SIZE,
+                    quarter: bool = True, tol: float = DEFAULT_TOL,
+                    material: StrainEnergy | None = None, growth: GrowthLaw | None = None,
+                    throw: bool = False, mesh: PlanarMesh | None = None,
+                    wedge: int | None = None) -> PlanarResult:
+    """Heal a wound of any supported shape on a planar finite-element mesh.
+
+    Parameters
+    ----------
+    params : Parameters
+        From :func:`morphowound.parameters`; the residual tension, S0 and lambda_1 come
+        from its circular calibration (A, a_R, B, L; Eqs 16-20).
+    wound : str or WoundShape
+        ``circle:R``, ``ellipse:A,B`` (semi-axes along x, y) or ``slash:L,W`` [mm] in the
+        intact skin S1.
+    protocol : Protocol, optional
+        Load windows (:class:`~morphowound.protocols.AxialCondition`) only.
+    until : float
+        End time [day] (> 0).
+    times : sequence of float, optional
+        Output times [day] (default every day up to ``until``, and 0.5).
+    mesh_size : float
+        Element edge along the wound edge [mm] (default 0.5, the verified default).
+    quarter : bool
+        Solve on the quadrant with symmetry conditions (default; the shapes are
+        symmetric about x and y), or on the whole disc.
+    tol : float
+        Local error tolerance of the time stepping at the wound edge [mm per step].
+    material, growth : optional
+        Replace the laws chosen by the parameters.
+    throw : bool
+        Raise :class:`~morphowound.errors.SolverError` on a failure instead of returning
+        the partial result with status ``failed``.
+    mesh : PlanarMesh, optional
+        A prepared mesh (e.g. rotated, for tests) instead of building one.
+    wedge : int, optional
+        A circle only: solve on the wedge of angle 2 pi / ``wedge`` with symmetry
+        conditions on both edges (no edge wrinkle below mode ``wedge``/2 can form: the
+        axisymmetric problem on the planar discretisation, docs/planar.md).
+    """
+    t_wall = time.perf_counter()
+    if params.start != "intact":
+        raise ParameterError(f"start = {params.start!r} is not supported by the planar model",
+                             name="start", value=params.start, valid="intact")
+    if not params.q > 0.0:
+        raise ParameterError(f"q = {params.q:g} MPa day/mm^2: the planar model needs a drag "
+                             "q > 0 (it also fixes the rigid motions)", name="q",
+                             value=params.q, valid="(0, inf) MPa day/mm^2")
+    if not (isinstance(until, (int, float)) and math.isfinite(until) and until > 0):
+        raise ParameterError(f"until = {until!r} day must be a number > 0", name="until",
+                             value=until, valid="(0, inf) day")
+    if not (math.isfinite(tol) and tol > 0):
+        raise ParameterError(f"tol = {tol!r} mm must be > 0", name="tol", value=tol,
+                             valid="(0, inf) mm")
+    ref = solve_reference_state(params)
+    shape = parse_wound(wound, outer_radius=params.B)
+    if times is None:
+        outs = np.unique(np.concatenate([[0.0, 0.5], np.arange(1.0, until + 1e-9, 1.0),
+                                         [until]]))
+    else:
+        outs = np.unique(np.asarray(times, dtype=float))
+        if outs.size == 0 or not np.all(np.isfinite(outs)) or outs[0] < 0 or outs[-1] > until:
+            raise ParameterError(f"times = {list(np.asarray(times))!r} must lie in "
+                                 f"[0, until = {until:g}] day", name="times",
+                                 value=list(np.asarray(times)), valid=f"[0, {until:g}] day")
+    segs = _segments(params, protocol, until)
+    law = material if material is not None else material_from_parameters(params)
+    glaw = growth if growth is not None else growth_from_parameters(params, ref.T_res)
+    pm = mesh if mesh is not None else build_mesh(shape, ref.B0, mesh_size, quarter=quarter,
+                                                  stretch=ref.stretch, wedge=wedge)
+    fe = PlanarFE(pm, Constitutive(law), glaw, q=params.q, f=params.f, T_res=ref.T_res,
+                  eta=params.eta, lambda_1=ref.lambda_1)
+    start = fe.intact_state(ref.stretch)
+    status, message = Status.SUCCESS, "healed to the end time"
+    try:
+        states, info = march(fe, start, segs, outs, tol=tol)
+    except SolverError as exc:
+        if throw:
+            raise
+        status = Status.CLOSED if "closed" in str(exc) else Status.FAILED
+        message = str(exc)
+        states = list(getattr(exc, "states", []))
+        info = {"steps": 0}
+    ts = np.array([s.t for s in states])
+    area = np.array([fe.wound_area(s.U) for s in states])
+    outl = [fe.wound_points(s.U) for s in states]
+    semi = np.array([_half_extents(o, pm.sectors) for o in outl]).reshape(-1, 2)
+    lam = np.array([s.lam for s in states])
+    info.pop("step_sizes", None)
+    return PlanarResult(
+        times=ts, area=area, equivalent_radius=np.sqrt(np.maximum(area, 0) / math.pi),
+        semi_axes=semi, axial_stretch=lam, thickness=lam * ref.L0, outlines=outl,
+        status=status, message=message, wound=shape, elements=pm.elements,
+        seconds=time.perf_counter() - t_wall, stats=info, params=params, reference=ref,
+        fe=fe, states=states)
+
+
+def _half_extents(points: Array, sectors: int) -> tuple[float, float]:
+    if sectors > 4:  # a wedge of a circle: the edge radius
+        r = float(np.max(np.hypot(points[0], points[1])))
+        return r, r
+    if sectors == 4:
+        return float(np.max(points[0])), float(np.max(points[1]))
+    return (0.5 * float(np.ptp(points[0])), 0.5 * float(np.ptp(points[1])))
