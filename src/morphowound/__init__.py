@@ -18,6 +18,7 @@ from .parameters import (
     parameters,
     save_parameters,
 )
+from .planar import simulate_planar
 from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
@@ -45,6 +46,7 @@ __all__ = [
     "save_parameters",
     "simulate",
     "simulate_many",
+    "simulate_planar",
     "solve_reference_state",
     "stability",
     "sweep",

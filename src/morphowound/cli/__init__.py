@@ -14,13 +14,14 @@ option decorators of :mod:`.options`:
 * :mod:`.inference` - ``fit``, ``design``, ``identifiability``;
 * :mod:`.explore` - ``explore``, ``report``;
 * :mod:`.cite` - ``cite``;
-* :mod:`.stability` - ``stability``.
+* :mod:`.stability` - ``stability``;
+* :mod:`.planar` - ``planar``.
 """
 
 from __future__ import annotations
 
 # importing the command modules registers their commands on main
-from . import cite, explore, figures, inference, run, stability, sweeps  # noqa: F401
+from . import cite, explore, figures, inference, planar, run, stability, sweeps  # noqa: F401
 from .app import main
 
 __all__ = ["main"]
