@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import click
@@ -76,7 +77,7 @@ def stability_command(run: str, modes: str, load: str, density: float, as_json: 
     check_output(plot, "--plot", IMAGE_FORMATS)
     check_output(out, "--out", ("nc",))
     st = stability(run, modes, load=load, density=density)
-    jobs = []
+    jobs: list[tuple[str, Callable[[], object]]] = []
     if plot:
         fig = plot_stability(st)
         jobs.append((plot, lambda: save_figure(fig, plot)))

@@ -69,23 +69,33 @@ def lowest(kb: Array, rb: Array, ms: Array, lo: int, hi: int, tol: float) -> Arr
         if not finite:
             out[im] = np.nan
             continue
-        # bracket: count(lo_s) = 0, count(hi_s) >= 1
-        hi_s = 1.0
-        c_hi, _ = _factor(kk, rr, hi_s, dv, lw)
-        it = 0
-        while c_hi == 0 and it < 80:
-            hi_s *= 2.0
-            c_hi, _ = _factor(kk, rr, hi_s, dv, lw)
-            it += 1
-        lo_s = 0.0
-        c_lo, _ = _factor(kk, rr, lo_s, dv, lw)
-        it = 0
-        while c_lo > 0 and it < 80:
-            lo_s = -1.0 if lo_s == 0.0 else 2.0 * lo_s
-            c_lo, _ = _factor(kk, rr, lo_s, dv, lw)
-            it += 1
-        # isolate the lowest eigenvalue (one below hi_s) and narrow the bracket 64-fold
+        # bracket: count(lo_s) = 0, count(hi_s) >= 1; first near the previous mode's value
+        found = False
         extra = 3
+        if im > 0 and np.isfinite(out[im - 1]):
+            w = out[im - 1]
+            d = 0.02 * max(abs(w), 0.05)
+            c_lo, _ = _factor(kk, rr, w - d, dv, lw)
+            if c_lo == 0:
+                c_hi, _ = _factor(kk, rr, w + d, dv, lw)
+                if c_hi >= 1:
+                    lo_s, hi_s, found, extra = w - d, w + d, True, 0
+        if not found:
+            hi_s = 1.0
+            c_hi, _ = _factor(kk, rr, hi_s, dv, lw)
+            it = 0
+            while c_hi == 0 and it < 80:
+                hi_s *= 2.0
+                c_hi, _ = _factor(kk, rr, hi_s, dv, lw)
+                it += 1
+            lo_s = 0.0
+            c_lo, _ = _factor(kk, rr, lo_s, dv, lw)
+            it = 0
+            while c_lo > 0 and it < 80:
+                lo_s = -1.0 if lo_s == 0.0 else 2.0 * lo_s
+                c_lo, _ = _factor(kk, rr, lo_s, dv, lw)
+                it += 1
+        # isolate the lowest eigenvalue (one below hi_s) and narrow the bracket 8-fold
         while (c_hi > 1 or extra > 0) and hi_s - lo_s > tol * max(1.0, abs(lo_s)):
             if c_hi == 1:
                 extra -= 1
