@@ -158,8 +158,11 @@ def _moduli_source(cls: type, fields: tuple[str, ...]) -> tuple[Callable[..., An
             return namespace["moduli"], bool(namespace["REGULAR"])
         from .._io import atomic_write
 
+        def write(tmp: str) -> None:
+            Path(tmp).write_text(text)
+
         path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+        atomic_write(path, write)
     spec = importlib.util.spec_from_file_location(f"morphowound_stability_{key}", path)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)

@@ -74,12 +74,12 @@ def lowest(kb: Array, rb: Array, ms: Array, lo: int, hi: int, tol: float) -> Arr
         extra = 3
         if im > 0 and np.isfinite(out[im - 1]):
             w = out[im - 1]
-            d = 0.02 * max(abs(w), 0.05)
-            c_lo, _ = _factor(kk, rr, w - d, dv, lw)
+            half = 0.02 * max(abs(w), 0.05)
+            c_lo, _ = _factor(kk, rr, w - half, dv, lw)
             if c_lo == 0:
-                c_hi, _ = _factor(kk, rr, w + d, dv, lw)
+                c_hi, _ = _factor(kk, rr, w + half, dv, lw)
                 if c_hi >= 1:
-                    lo_s, hi_s, found, extra = w - d, w + d, True, 0
+                    lo_s, hi_s, found, extra = w - half, w + half, True, 0
         if not found:
             hi_s = 1.0
             c_hi, _ = _factor(kk, rr, hi_s, dv, lw)
