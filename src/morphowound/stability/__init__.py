@@ -17,25 +17,28 @@ z-dependent modes are not treated). Incompressibility of the increment,
 where :math:`\Delta_2 A` is the second-order change of the area enclosed by an edge and
 :math:`\sigma_a = T_{rr}(a)`, :math:`\sigma_b = T_{rr}(b)` are the edge loads. The loads
 are *follower* loads by default: Eq 27 prescribes the Cauchy radial stress on the current
-wound edge (the paper calls it a radial pressure, Fig 1; T_res is "a pressure applied by
-the external skin", Sec 2.1), i.e. a normal traction per current length, which follows the
-wrinkled edge. ``load="dead"`` keeps the nominal traction fixed instead (no area terms). An
-edge whose displacement is prescribed (a halt, Eq 31) is clamped, :math:`U = U' = 0`.
+wound edge, and the paper describes both edge loads as radial pressures (Fig 1, Sec 2.1):
+a normal traction per current length, which follows the wrinkled edge.
+``load="dead"`` keeps the nominal traction fixed instead (no area terms). An edge whose
+displacement is prescribed (a halt, Eq 31) is clamped, :math:`U = U' = 0`.
 
 The state is stable to mode n when :math:`Q_n` is positive definite. The **margin** is the
-smallest eigenvalue :math:`\omega` of :math:`Q_n[U] = \omega\,Q^0_n[U]`, where
-:math:`Q^0_n` is the energy of the same annulus stress free with the law's small-strain
-shear modulus :math:`\mu_0`: :math:`\omega = 1` for a stress-free annulus, :math:`\omega > 0`
-stable, :math:`\omega = 0` at bifurcation. With the drag of Eq 25 a perturbation grows as
-:math:`\exp(-\omega\,\mu_0 t / q\ldots)`, so the sign of :math:`\omega` is also the
-dynamic stability of the quasi-static state.
+smallest eigenvalue :math:`\omega` of :math:`Q_n[U] = \omega\,R_n[U]`, where the reference
+:math:`R_n` is the energy of the same annulus, stress free and neo-Hookean with the state's
+own shear modulus :math:`\mathcal A^0_{r\theta r\theta}(r)`: :math:`\omega = 1` for a
+stress-free annulus, :math:`\omega > 0` stable, :math:`\omega = 0` at bifurcation (the zero
+does not depend on the reference; its local modulus keeps radially oscillating fields near
+:math:`\omega = 1`, so the lowest eigenvalue is a mode, not the bottom of a continuous
+spectrum). With the drag of Eq 25 a perturbation obeys :math:`q\,\dot u = -K u` with a
+positive-definite drag, so the sign of :math:`\omega` also decides whether it decays.
 
 Discretisation: :math:`U` is a C1 cubic Hermite finite element in :math:`s = \ln r`,
-graded geometrically from the wound edge (elements ~ 0.5/n_max at the edge), so the
-boundary layer of width :math:`a/n` of a short wave is resolved; the margin converges at
-fourth order under refinement (``density``). The smallest eigenvalue of the banded pencil
-is found by Sylvester inertia (the count of negative pivots of :math:`K - \sigma K^0`)
-and bisection, compiled with numba.
+graded geometrically from the wound edge (elements ~ 0.5/n at the edge, one mesh per
+octave of modes), so the boundary layer of width :math:`a/n` of a short wave is resolved;
+the margin converges at fourth order under refinement (``density``). The smallest
+eigenvalue of the banded pencil is bracketed by Sylvester inertia (the count of negative
+pivots of :math:`K - \sigma R`), refined by inverse iteration and certified by inertia
+(:mod:`._solve`, compiled with numba).
 
 The incremental moduli come from the strain energy's one definition: its
 ``principal_terms`` (the :math:`\alpha_i W_{,\alpha_i}`) are traced with SymPy,
