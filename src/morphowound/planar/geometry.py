@@ -363,7 +363,11 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     # rings: element edge near the wound edge ~ mesh_size radially as along the edge
     # (the radius grows geometrically, so the aspect ratio stays near 1 on a circle)
     n_turn = max(4 * quarter_perimeter / mesh_size, 4.0 * nq if sectors <= 4 else 0.0)
-    eps_ = _CLUSTER * rho if cluster is None else cluster
+    # the clustering epsilon [mm, S0]: a twentieth of the radius, but not below 0.4 of
+    # the spacing along the edge (thinner curved elements defeat the inverse
+    # isoparametric map of the edge integrals)
+    h_edge = 2.0 * math.pi * rho / n_turn
+    eps_ = max(_CLUSTER * rho, 0.4 * h_edge) if cluster is None else cluster
     # rings uniform in ln(d + eps) with steps of half the angular step 2 pi / n_turn:
     # far from the edge elements of aspect ratio <= 2, near it eps-fine rings
     nr = max(2, math.ceil(_RING_FACTOR * n_turn * math.log((B0 - rho + eps_) / eps_)
@@ -377,7 +381,7 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         ts = np.linspace(0.0, 2.0 * math.pi / sectors, nq + 1)
     turn = 1.0 / max(sectors, 4)  # the fraction of a turn of the mesh's sector
 
-    eps = _CLUSTER * rho if cluster is None else cluster
+    eps = eps_
     s0, s1 = math.log(eps), math.log(B0 - rho + eps)
 
     def xmap(xi: Array, th: Array, fr: Array) -> Array:

@@ -104,7 +104,7 @@ class PlanarFE:
     def __init__(self, pmesh: PlanarMesh, constitutive: Constitutive, growth: GrowthLaw,
                  *, q: float, f: float, T_res: float, eta: float, lambda_1: float,
                  intorder: int = 4) -> None:
-        from skfem import CellBasis, ElementTriP1, ElementTriP2, FacetBasis
+        from skfem import CellBasis, ElementTriP1, ElementTriP2
 
         self.pm = pmesh
         mesh: Any = pmesh.mesh
@@ -141,14 +141,10 @@ class PlanarFE:
         self.eT = np.stack([-nrm[1], nrm[0]])
         self.facets = {}
         for name in ("wound", "outer"):
-            fb = FacetBasis(mesh, ElementTriP2(), facets=mesh.boundaries[name], intorder=intorder)
-            self.facets[name] = {
-                "phi": np.stack([np.asarray(b[0]) for b in fb.basis]),
-                "dphi": np.stack([b[0].grad for b in fb.basis]),
-                "dx": fb.dx, "N": np.asarray(fb.normals),
-                "udofs": np.stack([2 * fb.element_dofs, 2 * fb.element_dofs + 1],
-                                  axis=1).reshape(12, -1),
-            }
+            fd = _facet_data(mesh, mesh.boundaries[name], intorder)
+            fd["udofs"] = np.stack([2 * fd["edofs"], 2 * fd["edofs"] + 1],
+                                   axis=1).reshape(12, -1)
+            self.facets[name] = fd
         wd = ub.get_dofs(facets=mesh.boundaries["wound"])
         self.wound_nodes = np.unique(np.concatenate([wd.nodal["u"], wd.facet["u"]]))
         # symmetry conditions: a node on a straight edge of a sector moves along it,
@@ -471,6 +467,47 @@ class PlanarFE:
         P = np.full(self.np_, float(tzz))  # T_zz = tau_zz - p = 0
         lng = np.zeros((3, self.nn))
         return State(0.0, U, P, lam, lng)
+
+
+def _facet_data(mesh: Any, facets: Array, intorder: int) -> dict[str, Any]:
+    """P2 basis on boundary facets, evaluated on the adjacent elements' reference edges
+    directly (Gauss points on the known local edge: no inverse isoparametric map).
+
+    Returns ``phi`` (6, F, Q), ``dphi`` (6, 2, F, Q), ``dx`` (F, Q) the reference edge
+    length element times the weights [mm], ``N`` (2, F, Q) the outward unit normal in S0,
+    ``edofs`` (6, F) the element dofs, in the order of ``facets``."""
+    from skfem import CellBasis, ElementTriP2
+
+    gp, gw = np.polynomial.legendre.leggauss(max(2, (intorder + 2) // 2))
+    tq, wq = 0.5 * (gp + 1.0), 0.5 * gw
+    refv = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    tind = mesh.f2t[0, facets]
+    fv = mesh.facets[:, facets]
+    nf = facets.size
+    out = {"phi": np.zeros((6, nf, tq.size)), "dphi": np.zeros((6, 2, nf, tq.size)),
+           "dx": np.zeros((nf, tq.size)), "N": np.zeros((2, nf, tq.size)),
+           "edofs": np.zeros((6, nf), dtype=np.int64)}
+    # the local vertices (i, j) of each facet in its element
+    loc = np.array([[int(np.flatnonzero(mesh.t[:, e] == v)[0]) for v in fv[:, k]]
+                    for k, e in enumerate(tind)])
+    for i, j in {(int(a), int(b)) for a, b in loc}:
+        sel = np.flatnonzero((loc[:, 0] == i) & (loc[:, 1] == j))
+        Y = refv[i][:, None] + np.outer(refv[j] - refv[i], tq)
+        basis = CellBasis(mesh, ElementTriP2(), elements=tind[sel], quadrature=(Y, wq))
+        out["phi"][:, sel] = np.stack([np.asarray(b[0]) for b in basis.basis])
+        out["dphi"][:, :, sel] = np.stack([b[0].grad for b in basis.basis])
+        DF = basis.mapping.DF(Y, tind=tind[sel])  # (2, 2, F_sel, Q)
+        tang = np.einsum("ijeq,j->ieq", DF, refv[j] - refv[i])
+        length = np.hypot(tang[0], tang[1])
+        nrm = np.stack([tang[1], -tang[0]]) / length
+        # outward: away from the element's centre
+        xq = basis.mapping.F(Y, tind=tind[sel])
+        xc = basis.mapping.F(np.array([[1 / 3], [1 / 3]]), tind=tind[sel])
+        sign = np.sign(np.sum(nrm * (xq - xc), axis=0))
+        out["N"][:, sel] = nrm * sign
+        out["dx"][sel] = length * wq
+        out["edofs"][:, sel] = basis.element_dofs
+    return out
 
 
 def _bordered_solve(K: sps.csr_matrix, rhs: Array) -> Array:

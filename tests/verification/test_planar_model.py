@@ -1,0 +1,172 @@
+"""Verification of the planar finite-element model (docs/planar.md).
+
+Independent references: the axisymmetric model (:func:`morphowound.simulate`, a different
+discretisation: Chebyshev collocation in R0 with Radau IIA in time) for a circle; the
+small-strain solution of an elliptical hole under far-field tension (Inglis); symmetry.
+
+Tolerances come from the convergence study of docs/planar.md (wedge of a circle, tol the
+local error tolerance of the time steps): the error in a(t) is dominated by the time
+steps at tol = 1e-4 mm (2.7e-4 mm at day 0.5, 4.4e-4 mm at day 0.05, falling as
+tol^(2/3): 7e-5 mm at tol = 1e-5), and by the mesh below tol = 1e-6 (at most 9e-5 mm at
+h = 1, 2.3e-5 mm at h = 0.5 over days 0-25).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import morphowound as mw
+from morphowound.planar.geometry import Ellipse, WoundShape, build_mesh
+from morphowound.planar.model import simulate_planar
+
+
+@pytest.fixture(scope="module")
+def axisymmetric() -> mw.Result:
+    return mw.simulate(mw.parameters(), until=25.0, times=[0.05, 0.5, 2.0, 3.0, 5.0, 8.0, 11.0,
+                                                          14.0, 18.0, 25.0])
+
+
+def _at(res: mw.Result, t: float, name: str = "wound_radius") -> float:
+    i = int(np.argmin(np.abs(res.times - t)))
+    assert abs(res.times[i] - t) < 1e-9
+    return float(getattr(res, name)[i])
+
+
+def test_wedge_circle_reproduces_recoil_and_early_contraction(axisymmetric) -> None:
+    """The coarse wedge (h = 1 mm, 384 elements in the disc, tol 1e-4 mm) follows the
+    axisymmetric a(t) through the recoil and the start of contraction within 1e-3 mm
+    (observed 2.7e-4 mm at day 0.5, the time-step error of tol = 1e-4)."""
+    res = simulate_planar(mw.parameters(), "circle:4", until=3.0, times=[0.05, 0.5, 2.0, 3.0],
+                          mesh_size=1.0, wedge=64, throw=True)
+    for t, a in zip(res.times, res.equivalent_radius, strict=True):
+        assert a == pytest.approx(_at(axisymmetric, t), abs=1e-3)
+    # lambda too: the axial condition (Eq 29j) through the area integral of P_zz
+    for t, lam in zip(res.times, res.axial_stretch, strict=True):
+        assert lam == pytest.approx(_at(axisymmetric, t, "axial_stretch"), abs=1e-4)
+
+
+def test_weak_equations_and_edge_traction() -> None:
+    """At a converged step the residual of every equation is at the solver's tolerance;
+    the edge's normal stress (nodal projection) approaches f a H, and det F approaches
+    det G, as the mesh is refined (weakly imposed: discretisation error)."""
+    errs = []
+    for h in (1.0, 0.5):
+        res = simulate_planar(mw.parameters(), "circle:4", until=4.0, times=[4.0],
+                              mesh_size=h, wedge=64, throw=True)
+        fe, st = res.fe, res.states[-1]
+        assert fe is not None
+        T = fe.cauchy(st)
+        nodal = fe.project(np.stack([T["T_rr"], T["T_tt"]]))
+        a = res.equivalent_radius[-1]
+        fc = mw.parameters().f * a * (4.0 - 2.0) / (14.0 - 2.0)
+        errs.append((float(np.max(np.abs(nodal[0, fe.wound_nodes] - fc))),
+                     float(np.max(np.abs(T["J"] / T["g"] - 1.0)))))
+    assert errs[1][0] < errs[0][0] and errs[1][0] < 2e-3  # MPa, against f a H ~ 0.05 MPa
+    assert errs[1][1] < errs[0][1] and errs[1][1] < 1e-3
+
+
+class _Rotated(WoundShape):
+    """A shape turned by 90 degrees (for the growth frame of a rotated mesh)."""
+
+    def __init__(self, inner: WoundShape) -> None:
+        self.inner = inner
+
+    def nearest(self, X):  # type: ignore[no-untyped-def]
+        q, n = self.inner.nearest(np.stack([X[1], -X[0]]))
+        return np.stack([-q[1], q[0]]), np.stack([-n[1], n[0]])
+
+    def quadrant_angles(self, n):  # type: ignore[no-untyped-def]
+        raise NotImplementedError
+
+    def points(self, theta):  # type: ignore[no-untyped-def]
+        raise NotImplementedError
+
+    area = property(lambda self: self.inner.area)
+    half_extents = property(lambda self: self.inner.half_extents[::-1])
+
+    def scaled(self, factor):  # type: ignore[no-untyped-def]
+        raise NotImplementedError
+
+    def spec(self) -> str:
+        return "rotated " + self.inner.spec()
+
+
+def test_rotated_ellipse_swaps_its_semi_axes_and_quadrant_equals_disc() -> None:
+    """The disc mesh of an ellipse 4 x 2 turned by 90 degrees gives the semi-axes swapped,
+    and the quadrant with symmetry conditions gives the disc's answer, both to the
+    solver's tolerance (Newton steps < 1e-8 mm)."""
+    from dataclasses import replace
+
+    p = mw.parameters()
+    ref = mw.solve_reference_state(p)
+    kw = {"until": 2.5, "times": [0.5, 2.5], "mesh_size": 1.5, "throw": True}
+    full = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, quarter=False, stretch=ref.stretch)
+    m = full.mesh
+    rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
+    rotated = replace(full, mesh=rot, wound_shape=_Rotated(full.wound_shape))
+    a = simulate_planar(p, "ellipse:4,2", mesh=full, **kw)
+    b = simulate_planar(p, "ellipse:4,2", mesh=rotated, **kw)
+    q = simulate_planar(p, "ellipse:4,2", quarter=True, **kw)
+    np.testing.assert_allclose(b.semi_axes, a.semi_axes[:, ::-1], atol=1e-7)
+    np.testing.assert_allclose(b.area, a.area, rtol=1e-8)
+    np.testing.assert_allclose(q.semi_axes, a.semi_axes, atol=1e-7)
+    # the disc's answer is symmetric itself: its edge is symmetric about both axes
+    pts = a.outlines[-1]
+    assert np.max(pts[0]) == pytest.approx(-np.min(pts[0]), abs=1e-7)
+    assert np.max(pts[1]) == pytest.approx(-np.min(pts[1]), abs=1e-7)
+
+
+def test_elliptical_hole_opening_matches_inglis() -> None:
+    """A traction-free elliptical hole (semi-axes 1 and 0.5 mm) in a neo-Hookean disc of
+    radius 19.4 mm under a small normal tension S at the rim, plane strain (lambda held
+    at 1), no growth: the semi-axes grow by S b / (2 mu) and S a / (2 mu) (Inglis 1913
+    in plane strain, incompressible: 2 S b / E' with E' = 4 mu), times the finite-disc
+    factor B^2 / (B^2 - a b) of the circle's Lame solution. Relative agreement within
+    2e-2 (the finite disc beyond that factor ~(a/B)^2 and the S/mu = 1e-3 nonlinearity)."""
+    from morphowound.growth import MechanosensitiveGrowth
+    from morphowound.materials import NeoHookean
+    from morphowound.planar.mechanics import Constitutive
+    from morphowound.planar.solver import Loads, PlanarFE, State
+
+    mu, S, B0, ea, eb = 0.2, 2e-4, 19.4, 1.0, 0.5
+    pm = build_mesh(Ellipse(ea, eb), B0, 0.1)
+    fe = PlanarFE(pm, Constitutive(NeoHookean(mu=mu)),
+                  MechanosensitiveGrowth(k=0.0, m=0.0, n=0.0, T_res=0.0),
+                  q=1e-6, f=0.0, T_res=S, eta=0.0, lambda_1=1.0)
+    start = State(0.0, np.zeros(fe.nu), np.full(fe.np_, mu), 1.0, np.zeros((3, fe.nn)))
+    X = np.stack([fe.Xn[0], fe.Xn[1]], axis=1).ravel()
+    dt = 1e6  # quasi-static: the drag q/dt is negligible
+    st, _it = fe.solve_step(start, dt, -(X + start.U) / dt, np.zeros((3, fe.nn)), 1.0 / dt,
+                            Loads(axial="stretch", lam_hold=1.0), tol=1e-12)
+    pts = fe.wound_points(st.U)
+    da, db = float(np.max(pts[0])) - ea, float(np.max(pts[1])) - eb
+    factor = B0**2 / (B0**2 - ea * eb)
+    assert da == pytest.approx(S * eb / (2 * mu) * factor, rel=2e-2)
+    assert db == pytest.approx(S * ea / (2 * mu) * factor, rel=2e-2)
+    assert math.isclose(st.lam, 1.0)
+
+
+@pytest.mark.slow
+def test_wedge_mesh_convergence_against_axisymmetric(axisymmetric) -> None:
+    """The convergence study of docs/planar.md: on the wedge, tol = 1e-6 mm, the error in
+    a(t) at days 0.5, 2, 14, 25 is at most 1e-4 mm at h = 1 and 5e-5 mm at h = 0.5
+    (observed 9.2e-5 and 2.3e-5)."""
+    for h, bound in ((1.0, 1e-4), (0.5, 5e-5)):
+        res = simulate_planar(mw.parameters(), "circle:4", times=[0.5, 2.0, 14.0, 25.0],
+                              mesh_size=h, wedge=64, tol=1e-6, throw=True)
+        err = [abs(a - _at(axisymmetric, t)) for t, a in
+               zip(res.times, res.equivalent_radius, strict=True)]
+        assert max(err) < bound, (h, err)
+
+
+@pytest.mark.slow
+def test_default_wedge_run_meets_the_target(axisymmetric) -> None:
+    """The defaults (h = 0.5 mm, tol 1e-4 mm): a(t) within 2e-3 mm at every output of
+    the 25 days (observed 4.4e-4 mm at most, at day 0.05)."""
+    res = simulate_planar(mw.parameters(), "circle:4", times=list(axisymmetric.times),
+                          wedge=64, throw=True)
+    for t, a in zip(res.times, res.equivalent_radius, strict=True):
+        assert a == pytest.approx(_at(axisymmetric, t), abs=2e-3)
