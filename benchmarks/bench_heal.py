@@ -41,7 +41,9 @@ TIMES = np.linspace(0.0, 25.0, 101)
 SETS = {"default": {}, "equal_rates": "bowden2016_equal_rates", "closing": {"k": 0.8, "f": 0.3}}
 
 # The measurement, identical for both codes (only APIs both have: simulate, _setup,
-# Segment, Grid, kernels._call). Prints one JSON line.
+# Segment, Grid and the kernel's allocating right-hand side: kernels._call before the
+# kernel was split into radau + annulus, kernels.module().call on the model tuple after).
+# Prints one JSON line.
 SNIPPET = r"""
 import json, statistics, sys, time
 import numpy as np
@@ -69,7 +71,9 @@ out["a"] = {name: mw.simulate(mw.parameters(**v) if isinstance(v, dict) else mw.
 # one right-hand side state with growth (contraction on), three in a batch as in a
 # Newton iteration, at 20 and 32 nodes; from Python, through the allocating _call
 setup = _setup(p, None, None, "compiled", "radau", 1e-6, 1e-8, 25.0, None)
-seg = Segment(2.0, 14.0, contraction=(-1 / 6, 1 / 12), growth=True).vector()
+segment = Segment(2.0, 14.0, contraction=(-1 / 6, 1 / 12), growth=True)
+seg = segment.vector()
+split = hasattr(K, "module")
 rng = np.random.default_rng(1)
 out["us_per_state"] = {}
 for n in (20, 32):
@@ -78,12 +82,17 @@ for n in (20, 32):
                         np.array([[3.0, 0.94], [2.5, 0.95], [1.8, 0.93]])], axis=1)
     tt = np.array([8.0, 8.5, 9.0])
     c = np.zeros(5, dtype=np.int64)
-    K._call(tt, Y, setup.P, seg, grid.Q, grid.weights, grid.R0, c)
+    if split:
+        call, model = K.module().call, setup.model(segment, grid)
+        rhs = lambda: call(tt, Y, model, c)  # noqa: E731
+    else:
+        rhs = lambda: K._call(tt, Y, setup.P, seg, grid.Q, grid.weights, grid.R0, c)  # noqa: E731
+    rhs()
     per = []
     for _ in range(100):
         t = time.perf_counter()
         for _ in range(100):
-            K._call(tt, Y, setup.P, seg, grid.Q, grid.weights, grid.R0, c)
+            rhs()
         per.append((time.perf_counter() - t) / 300)
     out["us_per_state"][str(n)] = 1e6 * statistics.median(per)
 print(json.dumps(out))

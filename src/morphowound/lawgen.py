@@ -16,12 +16,14 @@ From them it derives what the solver needs:
   with :math:`\kappa = \partial(\sum_i d\ln\gamma_i/dt)/\partial T_{rr}` derived
   symbolically;
 
-and emits them twice from the same expressions: as numba source (the compiled kernel) and
-as NumPy source (the interpreted backend). The kernel is :mod:`morphowound.kernels` with
-its law slot filled: a generated module, written once to a cache folder and imported, so
-that numba's on-disk cache keeps its machine code for the next process. The law's numeric
-fields are not compiled in: they are slots of the kernel's constant vector, so sweeping,
-fitting or changing them needs no new compile.
+and emits them twice from the same expressions: as numba source (C callbacks, the compiled
+hooks) and as NumPy source (the interpreted backend), in one generated module written once
+to a cache folder and imported, so that numba's on-disk cache keeps its machine code for
+the next process. The integrator (:mod:`morphowound.kernels`) is compiled once for every
+law and calls the hooks by address (:mod:`morphowound.lawcalls`): a new law compiles its
+three hooks (about a second), never the integrator. The law's numeric fields are not
+compiled in: they are slots of the kernel's constant vector, so sweeping, fitting or
+changing them needs no new compile.
 
 A law whose methods cannot be traced (a branch on a value, a NumPy function SymPy has no
 counterpart of) runs on the interpreted backend with its own methods, and
@@ -51,11 +53,12 @@ import numpy as np
 
 __all__ = ["CACHE_ENV", "KernelLaws", "LawTraceError", "LawWarning", "cache_folder",
            "check_law", "invariant_derivatives", "kernel_laws", "law_fields", "law_parameter",
-           "law_values", "parameter_names"]
+           "law_values", "parameter_names", "write_once"]
 
 #: Environment variable naming the folder of generated kernels (default: the user's cache).
 CACHE_ENV = "MORPHOWOUND_CACHE_DIR"
-_BEGIN, _END = "# <law hooks>", "# </law hooks>"
+#: Version of the hooks' calling convention (lawcalls.py): part of every generated name.
+HOOK_ABI = "cfunc-2"
 _LOCK = threading.Lock()
 # tracing patches SymPy's Expr class for its duration (_traced): one trace at a time
 _TRACE_LOCK = threading.RLock()
@@ -155,27 +158,27 @@ def law_values(material: Any, growth: Any) -> np.ndarray:
 
 @dataclass(frozen=True)
 class KernelLaws:
-    """A pair of laws made into kernel hooks: the generated kernel and its metadata.
+    """A pair of laws made into hooks of the kernel: the generated module and its metadata.
 
-    ``key`` names the generated kernel; ``fields`` lists ``(owner, name)`` of each law slot
+    ``key`` names the generated module; ``fields`` lists ``(owner, name)`` of each law slot
     in order (owner ``"material"`` or ``"growth"``); ``affine`` says whether the growth rates
     are affine in the stress (then one linear solve per evaluation couples growth and drag
-    exactly; otherwise Newton iterations do). ``hooks`` is the generated source of the law
-    hooks (None when the kernel was found in the cache folder, already written).
+    exactly; otherwise Newton iterations do). ``source`` is the generated module's source
+    (None when it was found in the cache folder, already written).
     """
 
     key: str
     fields: tuple[tuple[str, str], ...]
     affine: bool
-    hooks: str | None = None
+    source: str | None = None
 
     @property
     def path(self) -> Path:
-        """The generated kernel module's file."""
-        return cache_folder() / f"kernel_{self.key}.py"
+        """The generated module's file."""
+        return cache_folder() / f"hooks_{self.key}.py"
 
     def module(self) -> ModuleType:
-        """The compiled kernel (generated on first use; numba caches it on disk)."""
+        """The compiled hooks (compiled on first import; numba caches them on disk)."""
         with _LOCK:
             mod = _MODULES.get(self.key)
             if mod is None:
@@ -183,16 +186,24 @@ class KernelLaws:
                 _MODULES[self.key] = mod
             return mod
 
-    def interpreted(self) -> dict[str, Any]:
-        """The kernel's functions bound to NumPy primitives and the laws' NumPy hooks."""
-        return self.module().namespace(interpreted=True)  # type: ignore[no-any-return]
+    def addresses(self) -> tuple[int, int, int, int]:
+        """The compiled hooks' addresses: stress differences, growth linearisation, growth
+        log-rates and the strain energy's domain margin, 0 for a law without a bound
+        (:mod:`morphowound.lawcalls`; valid while this process runs)."""
+        mod = self.module()
+        return (int(mod.stress_differences.address), int(mod.growth_linearisation.address),
+                int(mod.growth_log_rates.address),
+                int(mod.law_domain.address) if mod.BOUNDED else 0)
 
+    def compiled_now(self) -> bool:
+        """Whether importing the hooks compiled them (False: loaded from numba's cache)."""
+        mod = self.module()
+        return any(getattr(mod, h).cache_hits == 0 for h in (
+            "stress_differences", "growth_linearisation", "growth_log_rates", "law_domain"))
 
-@lru_cache(maxsize=1)
-def _template() -> str:
-    from . import kernels
-
-    return Path(kernels.__file__).read_text(encoding="utf-8")
+    def numpy_hooks(self) -> dict[str, Any]:
+        """The same three hooks as NumPy functions (the interpreted backend), by name."""
+        return dict(self.module().LAW_HOOKS_NUMPY)
 
 
 @lru_cache(maxsize=256)
@@ -244,19 +255,18 @@ def kernel_laws(material: Any, growth: Any) -> KernelLaws:
         found = _BY_KEY.get(local)
     if found is not None:
         return found
-    template = _template()
     ident = hashlib.sha256("\0".join(
-        (template, _class_source(mtype), str(local[1]), _class_source(gtype),
+        (HOOK_ABI, _class_source(mtype), str(local[1]), _class_source(gtype),
          str(local[3]))).encode()).hexdigest()[:24]
     index = cache_folder() / f"laws_{ident}.json"
     with _TRACE_LOCK:
         laws = _from_index(index)
         if laws is None:
-            hooks, fields, affine = _generate(material, growth)
-            key = hashlib.sha256((template + hooks).encode()).hexdigest()[:20]
-            laws = KernelLaws(key, fields, affine, hooks)
-            _write(laws.path, _kernel_source(laws))
-            _write(index, json.dumps({"key": key, "fields": [list(f) for f in fields],
+            source, fields, affine = _generate(material, growth)
+            key = hashlib.sha256((HOOK_ABI + source).encode()).hexdigest()[:20]
+            laws = KernelLaws(key, fields, affine, source)
+            write_once(laws.path, source)
+            write_once(index, json.dumps({"key": key, "fields": [list(f) for f in fields],
                                       "affine": affine}))
     with _LOCK:
         _BY_KEY[local] = laws
@@ -273,7 +283,7 @@ def _from_index(index: Path) -> KernelLaws | None:
     return laws if laws.path.exists() else None
 
 
-def _write(path: Path, text: str) -> None:
+def write_once(path: Path, text: str) -> None:
     """Write ``path`` atomically, once: an existing file is kept (numba's cache is keyed
     on the source file's time stamp, so a rewrite would discard the machine code)."""
     if path.exists():
@@ -412,7 +422,7 @@ def _body(exprs: list[Any], targets: list[str], printer: Any, indent: str) -> li
 
 
 def _loads(symbols: list[Any], offset: int, indent: str) -> list[str]:
-    return [f"{indent}{s} = p[P_LAW + {offset + j}]" for j, s in enumerate(symbols)]
+    return [f"{indent}{s} = p[{offset + j}]" for j, s in enumerate(symbols)]
 
 
 def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], ...], bool]:
@@ -442,33 +452,58 @@ def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], .
     ng = len(msyms)
     gamma_rows = {"_gr": "i", "_gt": "nn + i", "_gz": "2 * nn + i"}
     gamma_slices = {"_gr": ":nn", "_gt": "nn:2 * nn", "_gz": "2 * nn:3 * nn"}
-    out = [_BEGIN, "# generated by morphowound.lawgen from the law objects: do not edit",
-           f"GROWTH_AFFINE = {bool(affine)}",
-           f"N_LAW = {len(msyms) + len(gsyms)}", "N_P = P_LAW + N_LAW", "", "",
-           '@njit(cache=True, nogil=True, error_model="numpy")',
-           "def stress_differences(ar, at, az, p, d_t, d_z):  # type: ignore[no-untyped-def]",
+    nl = len(msyms) + len(gsyms)
+    out = ['"""The law hooks of one strain energy and one growth law: generated by',
+           'morphowound.lawgen from the law objects (do not edit). The compiled hooks are C',
+           'callbacks of void(int64 n, double *...) (morphowound.lawcalls); p holds the laws\'',
+           'constants (the kernel\'s P[P_LAW:])."""', "",
+           "import math", "", "import numpy", "from numba import carray, cfunc, types", "",
+           f"GROWTH_AFFINE = {bool(affine)}", f"BOUNDED = {bool(bounded)}", f"N_LAW = {nl}",
+           "_V = types.CPointer(types.float64)",
+           "SIG5 = types.void(types.int64, _V, _V, _V, _V, _V)",
+           "SIG6 = types.void(types.int64, _V, _V, _V, _V, _V, _V)",
+           "SIG7 = types.void(types.int64, _V, _V, _V, _V, _V, _V, _V)", "", "",
+           '@cfunc(SIG6, cache=True, nopython=True, error_model="numpy")',
+           "def stress_differences(n, ar_, at_, az_, p_, dt_, dz_):  "
+           "# type: ignore[no-untyped-def]",
            '    """(T_tt - T_rr, T_zz - T_rr) [MPa] (Eq 9), generated."""',
+           "    ar, at, az = carray(ar_, n), carray(at_, n), carray(az_, n)",
+           "    d_t, d_z = carray(dt_, n), carray(dz_, n)",
+           f"    p = carray(p_, {nl})",
            *_loads(msyms, 0, "    "),
-           "    for i in range(ar.size):",
+           "    for i in range(n):",
            "        _ar = ar[i]", "        _at = at[i]", "        _az = az[i]",
            *_body([d_t, d_z, dom], ["d_t[i]", "d_z[i]", "_dom"], py, "        "),
            *(["        if not _dom > 0.0:  # outside the law's domain: no stress",
               "            d_t[i] = math.nan", "            d_z[i] = math.nan"]
              if bounded else []), "", "",
-           '@njit(cache=True, nogil=True, error_model="numpy")',
-           "def growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  "
+           '@cfunc(SIG5, cache=True, nopython=True, error_model="numpy")',
+           "def law_domain(n, ar_, at_, az_, p_, out_):  # type: ignore[no-untyped-def]",
+           '    """The strain energy\'s domain margin (> 0 inside; 1 without bound), generated."""',
+           "    ar, at, az = carray(ar_, n), carray(at_, n), carray(az_, n)",
+           f"    out, p = carray(out_, n), carray(p_, {nl})",
+           *_loads(msyms, 0, "    "),
+           "    for i in range(n):",
+           "        _ar = ar[i]", "        _at = at[i]", "        _az = az[i]",
+           *_body([dom], ["out[i]"], py, "        "), "", "",
+           '@cfunc(SIG7, cache=True, nopython=True, error_model="numpy")',
+           "def growth_linearisation(nn, trr_, dt_, dz_, y_, p_, kap_, s0_):  "
            "# type: ignore[no-untyped-def]",
            '    """(kappa, s0): d(ln det G)/dt = kappa T_rr + s0 about t_rr, generated."""',
-           "    nn = t_rr.size",
+           "    t_rr, d_t, d_z = carray(trr_, nn), carray(dt_, nn), carray(dz_, nn)",
+           "    kappa, s0 = carray(kap_, nn), carray(s0_, nn)",
+           f"    y, p = carray(y_, 3 * nn), carray(p_, {nl})",
            *_loads(gsyms, ng, "    "),
            "    for i in range(nn):",
            "        _trr = t_rr[i]", "        _dt = d_t[i]", "        _dz = d_z[i]",
            *[f"        {g} = math.exp(y[{gamma_rows[g]}])" for g in used_gamma],
            *_body([kappa, s0], ["kappa[i]", "s0[i]"], py, "        "), "", "",
-           '@njit(cache=True, nogil=True, error_model="numpy")',
-           "def growth_log_rates(t_rr, d_t, d_z, y, p, rate):  # type: ignore[no-untyped-def]",
+           '@cfunc(SIG6, cache=True, nopython=True, error_model="numpy")',
+           "def growth_log_rates(nn, trr_, dt_, dz_, y_, p_, rate_):  "
+           "# type: ignore[no-untyped-def]",
            '    """d(ln gamma_i)/dt [1/day] into rate[:3N] (r, theta, z blocks), generated."""',
-           "    nn = t_rr.size",
+           "    t_rr, d_t, d_z = carray(trr_, nn), carray(dt_, nn), carray(dz_, nn)",
+           f"    y, p, rate = carray(y_, 3 * nn), carray(p_, {nl}), carray(rate_, 3 * nn)",
            *_loads(gsyms, ng, "    "),
            "    for i in range(nn):",
            "        _trr = t_rr[i]", "        _dt = d_t[i]", "        _dz = d_z[i]",
@@ -482,6 +517,10 @@ def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], .
            *(["    outside = ~(numpy.broadcast_to(_dom, d_t.shape) > 0.0)",
               "    d_t[outside] = numpy.nan", "    d_z[outside] = numpy.nan"]
              if bounded else []), "", "",
+           "def _np_law_domain(ar, at, az, p, out):  # type: ignore[no-untyped-def]",
+           *_loads(msyms, 0, "    "),
+           "    _ar, _at, _az = ar, at, az",
+           *_body([dom], ["out[:]"], npy, "    "), "", "",
            "def _np_growth_linearisation(t_rr, d_t, d_z, y, p, kappa, s0):  "
            "# type: ignore[no-untyped-def]",
            "    nn = t_rr.size",
@@ -498,19 +537,11 @@ def _generate(material: Any, growth: Any) -> tuple[str, tuple[tuple[str, str], .
            "", "",
            "LAW_HOOKS_NUMPY = {'stress_differences': _np_stress_differences,",
            "                   'growth_linearisation': _np_growth_linearisation,",
-           "                   'growth_log_rates': _np_growth_log_rates}",
-           _END]
+           "                   'growth_log_rates': _np_growth_log_rates,",
+           "                   'law_domain': _np_law_domain}"]
     fields = tuple(("material", n) for n in law_fields(material)) + tuple(
         ("growth", n) for n in law_fields(growth))
     return "\n".join(out) + "\n", fields, bool(affine)
-
-
-def _kernel_source(laws: KernelLaws) -> str:
-    template = _template()
-    start, end = template.index(_BEGIN), template.index(_END) + len(_END)
-    assert laws.hooks is not None
-    return (template[:start] + "import numpy  # the NumPy law hooks' printer names it\n"
-            + laws.hooks + template[end:])
 
 
 @lru_cache(maxsize=64)
@@ -538,7 +569,7 @@ def invariant_derivatives(cls: type) -> tuple[Any, tuple[str, ...]]:
         lines = ["import numpy", "", "", f"def derivatives({args}):  # generated: dW/dI1, dW/dI2",
                  *_body([sp.diff(w, i1), sp.diff(w, i2)], ["w1", "w2"], npy, "    "),
                  "    one = numpy.ones(numpy.shape(_I1))", "    return w1 * one, w2 * one", ""]
-        _write(path, "\n".join(lines))
+        write_once(path, "\n".join(lines))
     name = f"morphowound_invariants_{ident}"
     spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
@@ -548,8 +579,9 @@ def invariant_derivatives(cls: type) -> tuple[Any, tuple[str, ...]]:
 
 
 def _load(laws: KernelLaws) -> ModuleType:
-    """Import the kernel module from the cache folder."""
-    name = f"morphowound_kernel_{laws.key}"
+    """Import the generated hooks from the cache folder (their cfuncs compile, or load from
+    numba's cache, as the module runs)."""
+    name = f"morphowound_hooks_{laws.key}"
     spec = importlib.util.spec_from_file_location(name, laws.path)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)

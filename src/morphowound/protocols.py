@@ -413,8 +413,8 @@ class Segment:
     values: tuple[tuple[str, float], ...] = ()
 
     def vector(self) -> npt.NDArray[np.float64]:
-        """The segment as the kernel's ``seg`` vector (:mod:`morphowound.kernels`)."""
-        from . import kernels as K
+        """The segment as the kernel's ``seg`` vector (:mod:`morphowound.annulus`)."""
+        from . import annulus as K
 
         v = np.zeros(K.N_SEG)
         v[K.S_INNER] = K.INNER_FIXED if self.inner == "fixed" else K.INNER_TRACTION

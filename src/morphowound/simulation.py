@@ -80,6 +80,7 @@ class _Setup:
     progress: ProgressCallback | None
     material: StrainEnergy
     law: GrowthLaw
+    hooks: Array  # the laws' compiled hooks and affinity (annulus.H_*): model[5]
     user_material: bool = False  # the laws were passed to simulate, not chosen by params
     user_law: bool = False
     compiling_since: float | None = None  # perf_counter() when its kernel's compile began
@@ -107,6 +108,11 @@ class _Setup:
             law = growth_from_parameters(self.params.with_values(**values),
                                          self.reference.T_res)
         return material, law
+
+    def model(self, seg: Segment, grid: Grid, P: Array | None = None) -> tuple[Any, ...]:
+        """The annulus model's data on ``seg`` (``annulus``: P, seg, Q, wts, R0, hooks)."""
+        return (self.constants(seg) if P is None else P, seg.vector(), grid.Q, grid.weights,
+                grid.R0, self.hooks)
 
     def constants(self, seg: Segment) -> Array:
         """The kernel's constants on ``seg`` (see :meth:`laws`)."""
@@ -146,7 +152,12 @@ def _kernels() -> Any:
     return kernels
 
 
-COMPILE_SECONDS = 35  # a kernel's cold compile on this project's 2-core machine (34 s measured)
+def _K() -> Any:
+    """The compiled kernel module (its constants: ``P_*``, ``ST_*``, ``M_*``, ...)."""
+    return _kernels().module()
+
+
+COMPILE_SECONDS = 35  # the kernel's cold compile on this project's 2-core machine
 _announced: set[str] = set()  # the kernels (by module name) announced in this process
 
 
@@ -161,7 +172,7 @@ def _kernels_cached(K: Any) -> bool:
                for key in index)
 
 
-def _announce_compilation(K: Any, laws: str) -> float | None:
+def _announce_compilation(K: Any) -> float | None:
     """Say once per kernel, on stderr, that its first run compiles it; the time it started
     (for :func:`_announce_compiled`), or None when nothing is compiled."""
     if K.__name__ in _announced:
@@ -173,8 +184,8 @@ def _announce_compilation(K: Any, laws: str) -> float | None:
         return None
     if cached:
         return None
-    print(f"morphowound: compiling the numerical kernels of {laws} for this machine, about "
-          f"{COMPILE_SECONDS} s (once: numba caches them on disk)", file=sys.stderr,
+    print(f"morphowound: compiling the numerical kernel for this machine, about "
+          f"{COMPILE_SECONDS} s (once for every law: numba caches it on disk)", file=sys.stderr,
           flush=True)
     return _time.perf_counter()
 
@@ -189,7 +200,7 @@ def _constants(params: Parameters, ref: ReferenceState, material: StrainEnergy,
                law: GrowthLaw) -> Array:
     """The kernel's constant vector: the model's slots (``kernels.P_*``), then the laws'
     numeric fields in the order of :attr:`lawgen.KernelLaws.fields`."""
-    K = _kernels()
+    K = _K()
     values = law_values(material, law)
     P = np.zeros((1, K.P_LAW + values.size))
     row = P[0]
@@ -208,15 +219,17 @@ def describe_law(law: Any) -> dict[str, Any]:
             "fields": {f: float(getattr(law, f)) for f in law_fields(law)}}
 
 
-def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
-                      backend: str) -> tuple[dict[str, Any], str, float | None]:
-    """The kernel of the two laws on ``backend``, the backend that runs it and, when its
-    first run compiles it, the time that started.
+def _kernel_namespace(material: StrainEnergy, law: GrowthLaw, backend: str
+                      ) -> tuple[dict[str, Any], str, float | None, Array]:
+    """The kernel on ``backend`` with the two laws: its functions, the backend that runs
+    it, the time its first compile began (None when it was cached) and the laws' hook
+    vector (``model[5]``).
 
     Every law that can be traced into expressions runs compiled (``auto`` and
     ``compiled``); one that cannot runs interpreted with its own methods, and
     ``compiled`` is refused with the reason.
     """
+    kernels = _kernels()
     try:
         laws = kernel_laws(material, law)
     except LawTraceError as exc:
@@ -226,12 +239,21 @@ def _kernel_namespace(material: StrainEnergy, law: GrowthLaw,
         if backend == "auto":
             warnings.warn(f"the laws run on the interpreted backend (slower): {exc}",
                           LawWarning, stacklevel=4)
-        return _kernels().namespace(True, material, law), "interpreted", None
+        return (kernels.namespace(True, material=material, growth=law), "interpreted", None,
+                kernels.hook_vector(affine=bool(law.affine)))
+    names = f"{type(material).__name__} and {type(law).__name__}"
+    started = _time.perf_counter()
+    hooks = kernels.hook_vector(laws)  # imports (on first use: compiles) the laws' hooks
+    took = _time.perf_counter() - started
+    if laws.compiled_now() and names not in _announced:
+        _announced.add(names)
+        print(f"morphowound: compiled the laws {names} in {took:.1f} s (once: numba caches "
+              "them on disk)", file=sys.stderr, flush=True)
     if backend == "interpreted":
-        return laws.interpreted(), "interpreted", None
-    K = laws.module()
-    since = _announce_compilation(K, f"{type(material).__name__} and {type(law).__name__}")
-    return K.namespace(), "compiled", since
+        return kernels.namespace(True, laws=laws), "interpreted", None, hooks
+    K = kernels.module()
+    since = _announce_compilation(K)
+    return kernels.namespace(), "compiled", since, hooks
 
 
 def _check_intact_in_domain(material: StrainEnergy, ref: ReferenceState) -> None:
@@ -256,10 +278,10 @@ def _setup(params: Parameters, material: StrainEnergy | None, growth: GrowthLaw 
     chosen_material = material or material_from_parameters(params)
     _check_intact_in_domain(chosen_material, ref)
     law = growth if growth is not None else growth_from_parameters(params, ref.T_res)
-    ns, chosen, since = _kernel_namespace(chosen_material, law, backend)
+    ns, chosen, since, hooks = _kernel_namespace(chosen_material, law, backend)
     P = _constants(params, ref, chosen_material, law)
     return _Setup(params, ref, ns, P, chosen, method, rtol, atol, until, progress,
-                  chosen_material, law, material is not None, growth is not None,
+                  chosen_material, law, hooks, material is not None, growth is not None,
                   compiling_since=since)
 
 
@@ -386,12 +408,12 @@ def simulate(
         if math.isnan(steady_time):
             steady_time = run.steady_time
         y = run.y_end
-        if run.status == _kernels().ST_CLOSED:
+        if run.status == _K().ST_CLOSED:
             status = Status.CLOSED
             message = (f"the wound closed (a < {CLOSED_FRACTION * ref.A0:.3g} mm) at "
                        f"t = {run.t_end:.6g} day")
             break
-        if run.status == _kernels().ST_STEADY:
+        if run.status == _K().ST_STEADY:
             message = f"steady state reached at t = {run.t_end:.6g} day (the run stops there)"
             break
         if run.status < 0:
@@ -575,12 +597,15 @@ def _without_steady_state(seg: Segment) -> Segment:
 
 
 def _failure_message(run: _SegmentRun, material: StrainEnergy) -> str:
-    K = _kernels()
+    K = _K()
     n = run.grid.n
     u = run.y_end[: 3 * n]
     if run.status == K.ST_UNPHYSICAL:
         return _domain_message(run)
     edge = _law_domain_edge(run, material)
+    if run.status == K.ST_LAW_DOMAIN and not edge:  # (the event's margin is LAW_EDGE)
+        edge = (f"the elastic state reached the edge of the {type(material).__name__} law's "
+                f"domain (margin {K.LAW_EDGE:g})")
     if edge:
         return f"the run failed at t = {run.t_end:.6g} day: {edge}"
     why = {K.ST_NONFINITE: "the right-hand side is not finite or Newton did not converge",
@@ -620,7 +645,7 @@ def _law_domain_edge(run: _SegmentRun, material: StrainEnergy) -> str:
 
 def _domain_message(run: _SegmentRun) -> str:
     """Which stretch left the physical domain (kernels.STRETCH_LIMIT), where and when."""
-    K = _kernels()
+    K = _K()
     n, y, limit = run.grid.n, run.y_end, K.STRETCH_LIMIT
     lam = y[3 * n + 1]
     state = f"a = {y[3 * n]:.6g} mm, lambda = {lam:.6g}"
@@ -671,7 +696,7 @@ def _unphysical_output(result: Result) -> str | None:
 
 def _initial_state(setup: _Setup, grid: Grid, first: Segment) -> Array:
     """S1 (intact, then the cut recoils) or the recoiled equilibrium S2 (option ``start``)."""
-    K = _kernels()
+    K = _K()
     ref = setup.reference
     n = grid.n
     y = np.zeros(3 * n + 2)
@@ -682,9 +707,9 @@ def _initial_state(setup: _Setup, grid: Grid, first: Segment) -> Array:
     y[3 * n], y[3 * n + 1] = ref.a_R, ref.lambda_2
     P = setup.P.copy()
     P[0, K.P_Q] = 0.0
-    seg = Segment(0.0, 0.0, axial=first.axial, load=first.load).vector()
-    if not setup.ns["project_algebraic"](0.0, y, P, seg, grid.Q, grid.weights, grid.R0,
-                                         np.zeros(2), np.zeros(5, dtype=np.int64)):
+    seg = Segment(0.0, 0.0, axial=first.axial, load=first.load)
+    if not setup.ns["project_algebraic"](0.0, y, setup.model(seg, grid, P), np.zeros(2),
+                                         np.zeros(K.N_COUNTERS, dtype=np.int64)):
         raise SolverError("no recoiled equilibrium (start = 'recoiled') found near "
                           f"a_R = {ref.a_R:g} mm, lambda_2 = {ref.lambda_2:g}")
     return y
@@ -696,8 +721,7 @@ def _evaluate(setup: _Setup, seg: Segment, grid: Grid, ts: Array, Y: Array
     out = np.empty_like(Y)
     flds = np.empty((len(Y), 4, grid.n))
     setup.ns["evaluate"](np.ascontiguousarray(ts, dtype=float), np.ascontiguousarray(Y),
-                         setup.constants(seg), seg.vector(), grid.Q, grid.weights, grid.R0,
-                         out, flds)
+                         setup.model(seg, grid), out, flds)
     return out, flds
 
 
@@ -709,10 +733,11 @@ def _run_resolved(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Arr
         run = _integrate(setup, seg, grid, y0, t_out, include_start)
         run.tail = _tail(setup, run)
         resolved = run.tail <= tail_tolerance(setup.rtol) and run.status >= 0
-        # a state beyond the physical domain on a resolved grid is final (a finer grid
-        # would say the same); on an unresolved one it may be an artefact of the grid
-        # (a coarse edge layer overshoots), so the grid is refined as for any failure
-        left_resolved = (run.status == _kernels().ST_UNPHYSICAL
+        # a state beyond the physical domain (or at the edge of the strain energy's) on a
+        # resolved grid is final (a finer grid would say the same); on an unresolved one it
+        # may be an artefact of the grid (a coarse edge layer overshoots), so the grid is
+        # refined as for any failure
+        left_resolved = (run.status in (_K().ST_UNPHYSICAL, _K().ST_LAW_DOMAIN)
                          and run.tail <= tail_tolerance(setup.rtol))
         late = _time.perf_counter() > setup.deadline
         if late and not (resolved or left_resolved or resolution == "fixed"
@@ -797,28 +822,28 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
     ``include_start``) with their fields."""
     if setup.method == "bdf":
         return _integrate_bdf(setup, seg, grid, y0, t_out, include_start)
-    K = _kernels()
+    K = _K()
     after = (t_out >= seg.t0) if include_start else (t_out > seg.t0)
     sel = np.ascontiguousarray(t_out[after & (t_out <= seg.t1)])
     n = y0.size
     outs = np.empty((sel.size, n))
     fields = np.empty((sel.size, 4, grid.n))
     mem = np.zeros(K.N_MEM)
-    mem[K.M_STEADY_T] = np.nan
+    mem[K.M_MONITOR_T] = np.nan
     mem[K.M_H] = min(1e-3, seg.t1 - seg.t0)
     Jf, Zp, f = np.zeros((n, 2)), np.zeros((3, n)), np.zeros(n)
-    counters = np.zeros(5, dtype=np.int64)
-    segv, mass = seg.vector(), seg.mass(setup.params.q)
+    counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
+    mass = seg.mass(setup.params.q)
     chunk = setup.until / PROGRESS_CHUNKS
     t, y, iw = float(seg.t0), y0.astype(float).copy(), 0
     radau = setup.ns["radau"]
-    P = setup.constants(seg)
+    model = setup.model(seg, grid)
     status = K.ST_CHUNK
     tol = _tolerances(setup, n, seg)
     # (non-finite values fail a step; on the interpreted backend NumPy would also warn)
     with np.errstate(all="ignore"):
         if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
-                t, y, P, segv, grid.Q, grid.weights, grid.R0, mass, counters):
+                t, y, model, mass, counters):
             status = K.ST_INCONSISTENT  # no consistent (a, lambda) for q = 0
     if status == K.ST_CHUNK and seg.t1 - seg.t0 <= MIN_SPAN:
         # a sliver of a segment (e.g. until = 1e-300): the state cannot change measurably
@@ -839,9 +864,9 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
         budget = min(MAX_STEPS, done + step) if math.isfinite(setup.deadline) or chunked \
             else MAX_STEPS
         with np.errstate(all="ignore"):
-            t, y, status, iw = radau(t, float(seg.t1), t_stop, y, P, segv, grid.Q,
-                                     grid.weights, grid.R0, mass, setup.rtol, tol, sel, iw,
-                                     outs, fields, mem, Jf, Zp, f, counters, budget)
+            t, y, status, iw = radau(model, y, (t, float(seg.t1), t_stop),
+                                     (mass, setup.rtol, tol, budget),
+                                     (mem, Jf, Zp, f, counters), (sel, outs, fields, iw))
         if status == K.ST_MAXSTEPS and budget < MAX_STEPS:
             status = K.ST_CHUNK
         if status == K.ST_CHUNK and _time.perf_counter() > setup.deadline:
@@ -854,7 +879,7 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
                           strict=True):
         setup.stats[key] += int(value)
     return _SegmentRun(grid, seg, sel[:iw].copy(), outs[:iw].copy(), float(t), y.copy(),
-                       int(status), float(mem[K.M_STEADY_T]), fields=fields[:iw].copy())
+                       int(status), float(mem[K.M_MONITOR_T]), fields=fields[:iw].copy())
 
 
 def _tolerances(setup: _Setup, n: int, seg: Segment) -> Array:
@@ -883,27 +908,25 @@ def _integrate_bdf(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Ar
     """The segment with SciPy's BDF on the same right-hand side (an independent check)."""
     from scipy.integrate import solve_ivp  # imported here: the CLI starts without SciPy
 
-    K = _kernels()
+    K = _K()
     n = y0.size
-    segv = seg.vector()
     after = (t_out >= seg.t0) if include_start else (t_out > seg.t0)
     sel = t_out[after & (t_out <= seg.t1)]
-    counters = np.zeros(5, dtype=np.int64)
+    counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
     reached = [seg.t0]
-    P = setup.constants(seg)
+    model = setup.model(seg, grid)
+    P = model[0]
 
     def fun(t: float, y: Array) -> Array:
         if setup.progress is not None and t > reached[0]:
             reached[0] = t
             setup.progress(float(t), setup.until)
-        return setup.ns["_call"](np.array([t]), y[None].copy(), P, segv, grid.Q,
-                                 grid.weights, grid.R0, counters)[0]
+        return setup.ns["call"](np.array([t]), y[None].copy(), model, counters)[0]
 
     def jac(t: float, y: Array) -> Array:
         jm = np.zeros((n, n))
         Jf = np.zeros((n, 2))
-        setup.ns["fast_jacobian"](t, y.copy(), P, segv, grid.Q, grid.weights, grid.R0,
-                                  Jf, counters)
+        setup.ns["fast_jacobian"](t, y.copy(), model, Jf, counters)
         jm[:, -2:] = Jf
         return jm
 
@@ -999,7 +1022,7 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
                   steady_time: float, history: list[dict[str, Any]], segments: list[Segment],
                   protocol: Protocol | None) -> Result:
     """Every output variable, evaluated from the states at the output times."""
-    K = _kernels()
+    K = _K()
     blocks = [(r.grid, r.segment, r.times, r.states, r.fields) for r in runs if r.times.size]
     if initial is not None:
         g0, s0, y0 = initial

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import morphowound as mw
+from morphowound import kernels
 from morphowound.errors import ParameterError
 from morphowound.growth import (
     BasalGrowth,
@@ -116,57 +117,60 @@ def test_growth_rates_against_eq24_written_by_hand(law):
 
 
 def _hooks(law_m, law_g):
-    K = kernel_laws(law_m, law_g).module()
+    """The kernel's hook calls, compiled (by address) and interpreted, the constants P and
+    the hook vector of the two laws."""
+    laws = kernel_laws(law_m, law_g)
+    K = kernels.module()
     P = np.concatenate([np.zeros(K.P_LAW),
                         [float(getattr(law_m, f)) for f in mw.lawgen.law_fields(law_m)],
                         [float(getattr(law_g, f)) for f in mw.lawgen.law_fields(law_g)]])
-    return K, K.namespace(True), P
+    return K, kernels.namespace(True, laws=laws), P, kernels.hook_vector(laws)
 
 
 @pytest.mark.parametrize("law_g", GROWTH, ids=lambda g: type(g).__name__)
 def test_generated_linearisation_is_the_derivative_of_the_rates(law_g):
     """kappa = d(sum of log rates)/dT_rr at fixed D_t, D_z: compiled hook against a central
     difference (h = 1e-6 MPa) of the compiled rates hook; s0 = sum - kappa T_rr."""
-    K, _, P = _hooks(NeoHookean(0.2), law_g)
+    K, _, P, H = _hooks(NeoHookean(0.2), law_g)
     n = 25
     t_rr, d_t, d_z = RNG.normal(0, 0.05, (3, n))
     y = RNG.normal(0, 0.1, 3 * n + 2)
     kappa, s0, r0, rp, rm = (np.zeros(n), np.zeros(n), np.zeros(3 * n + 2),
                              np.zeros(3 * n + 2), np.zeros(3 * n + 2))
-    K.growth_linearisation(t_rr, d_t, d_z, y, P, kappa, s0)
-    K.growth_log_rates(t_rr, d_t, d_z, y, P, r0)
-    K.growth_log_rates(t_rr + 1e-6, d_t, d_z, y, P, rp)
-    K.growth_log_rates(t_rr - 1e-6, d_t, d_z, y, P, rm)
+    K.growth_linearisation(t_rr, d_t, d_z, y, P, kappa, s0, H)
+    K.growth_log_rates(t_rr, d_t, d_z, y, P, r0, H)
+    K.growth_log_rates(t_rr + 1e-6, d_t, d_z, y, P, rp, H)
+    K.growth_log_rates(t_rr - 1e-6, d_t, d_z, y, P, rm, H)
 
     def total(r):
         return r[:n] + r[n:2 * n] + r[2 * n:3 * n]
 
     assert np.allclose(kappa, (total(rp) - total(rm)) / 2e-6, rtol=1e-7, atol=1e-9)
     assert np.allclose(s0, total(r0) - kappa * t_rr, rtol=1e-12, atol=1e-15)
-    assert K.GROWTH_AFFINE is (not isinstance(law_g, SaturatingGrowth))
+    assert H[K.H_AFFINE] == (not isinstance(law_g, SaturatingGrowth))
 
 
 @pytest.mark.parametrize("law_m", [c[0] for c in CLOSED.values()], ids=list(CLOSED))
 def test_compiled_and_numpy_hooks_agree(law_m):
     for law_g in GROWTH:
-        K, ns, P = _hooks(law_m, law_g)
+        K, ns, P, H = _hooks(law_m, law_g)
         n = 17
         ar, at = RNG.uniform(0.8, 1.25, (2, n))
         az = 1 / (ar * at)
         a, b = (np.zeros(n), np.zeros(n)), (np.zeros(n), np.zeros(n))
-        K.stress_differences(ar, at, az, P, *a)
-        ns["stress_differences"](ar, at, az, P, *b)
+        K.stress_differences(ar, at, az, P, *a, H)
+        ns["stress_differences"](ar, at, az, P, *b, H)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-15)
         t_rr, d_t, d_z = RNG.normal(0, 0.05, (3, n))
         y = RNG.normal(0, 0.1, 3 * n + 2)
         for hook, size in (("growth_log_rates", 3 * n + 2),):
             u, v = np.zeros(size), np.zeros(size)
-            getattr(K, hook)(t_rr, d_t, d_z, y, P, u)
-            ns[hook](t_rr, d_t, d_z, y, P, v)
+            getattr(K, hook)(t_rr, d_t, d_z, y, P, u, H)
+            ns[hook](t_rr, d_t, d_z, y, P, v, H)
             assert np.allclose(u, v, rtol=1e-12, atol=1e-15)
         u, v = (np.zeros(n), np.zeros(n)), (np.zeros(n), np.zeros(n))
-        K.growth_linearisation(t_rr, d_t, d_z, y, P, *u)
-        ns["growth_linearisation"](t_rr, d_t, d_z, y, P, *v)
+        K.growth_linearisation(t_rr, d_t, d_z, y, P, *u, H)
+        ns["growth_linearisation"](t_rr, d_t, d_z, y, P, *v, H)
         assert np.allclose(u, v, rtol=1e-12, atol=1e-15)
 
 

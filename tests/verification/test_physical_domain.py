@@ -1,7 +1,7 @@
 """The physical domain of a state as a terminal event (issue 10, docs/validity.md).
 
 A run ends as ``failed`` when a growth stretch, the axial stretch or the hoop stretch of
-the edge leaves [1/1000, 1000] (kernels.STRETCH_LIMIT). The event time is located on the
+the edge leaves [1/1000, 1000] (annulus.STRETCH_LIMIT). The event time is located on the
 integrator's dense output; it is checked here against SciPy's BDF, whose event location
 (a root finder on its own interpolant) shares nothing with the Radau kernel.
 """
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import morphowound as mw
-from morphowound import kernels
+from morphowound import annulus
 from morphowound.protocols import AxialCondition, Protocol
 from morphowound.simulation import _unphysical_output
 
@@ -35,7 +35,7 @@ def test_the_thickness_bound_ends_the_run_where_an_independent_integrator_puts_i
         assert "t = 19.461" in res.message
         # the outputs stop before the event, inside the domain
         assert res.times[-1] < res.end_time < 20.0
-        assert np.all(res.axial_stretch < kernels.STRETCH_LIMIT)
+        assert np.all(res.axial_stretch < annulus.STRETCH_LIMIT)
     # observed: 6.1e-8 day apart (BDF's own error at rtol 1e-9; Radau at 1e-9 and 1e-10
     # agree to 7e-11): 1e-6 day leaves a factor of 16
     assert radau.end_time == pytest.approx(bdf.end_time, abs=1e-6)
@@ -61,7 +61,7 @@ def test_a_compressive_load_that_thins_the_dermis_ends_at_the_lower_bound():
                       Protocol((AxialCondition("load", -1e5, 5.0, 20.0),)), throw=False)
     assert res.status is mw.Status.FAILED
     assert "thinned to 1/1000 of its thickness L0" in res.message
-    assert np.all(res.axial_stretch > 1 / kernels.STRETCH_LIMIT)
+    assert np.all(res.axial_stretch > 1 / annulus.STRETCH_LIMIT)
 
 
 @pytest.mark.parametrize(("component", "value", "inside"), [
@@ -72,7 +72,7 @@ def test_the_domain_of_one_component(component: int, value: float, inside: bool)
     y = np.zeros(3 * 4 + 2)
     y[-2], y[-1] = 4.0, 1.0  # a = A0 = 4 mm, lambda = 1
     y[component] = value
-    assert (kernels.outside_domain(y, 4.0) == -1) is inside
+    assert (annulus.outside_domain(y, 4.0) == -1) is inside
 
 
 def test_every_output_of_a_result_is_checked_for_a_physical_state():

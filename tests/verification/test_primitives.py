@@ -1,10 +1,9 @@
 """The kernels' array primitives: compiled loops against their NumPy counterparts.
 
-The interpreted backend binds ``kernels.INTERPRETED_PRIMITIVES`` (and the NumPy forms
-generated with the compiled law hooks) in place of the compiled loops; both must compute
+The interpreted backend binds ``radau.INTERPRETED`` and ``annulus.INTERPRETED`` (and the
+NumPy forms generated with the compiled law hooks) in place of the compiled loops; both must compute
 the same thing, to round-off, for any input. test_backends.py then checks whole runs step
-by step. The kernel here is generated for the Mooney-Rivlin energy and Eq 24 (every law
-slot used).
+by step. The hooks here are generated for the Gent energy (a law with a domain) and Eq 24.
 """
 
 from __future__ import annotations
@@ -12,12 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from morphowound import kernels as TEMPLATE
+from morphowound import annulus, kernels, radau
 from morphowound.growth import MechanosensitiveGrowth
 from morphowound.lawgen import kernel_laws
-from morphowound.materials import MooneyRivlin
+from morphowound.materials import Gent
 
-K = kernel_laws(MooneyRivlin(0.2, 0.03), MechanosensitiveGrowth(0.2, 0.1, 0.1, 0.04)).module()
+LAWS = kernel_laws(Gent(0.2, 3.0), MechanosensitiveGrowth(0.2, 0.1, 0.1, 0.04))
+K = kernels.module()
+H = kernels.hook_vector(LAWS)
 
 N = 23  # odd, not a multiple of the vector width
 
@@ -25,7 +26,7 @@ N = 23  # odd, not a multiple of the vector width
 def _args(name: str, rng: np.random.Generator) -> tuple:
     n = 3 * N + 2
     r = rng.standard_normal
-    P = np.abs(r(K.N_P)) + 0.1
+    P = np.abs(r(K.P_LAW + len(LAWS.fields))) + 0.1
     Jf = r((n, 2))
     lu = r(16)
     return {
@@ -52,20 +53,23 @@ def _args(name: str, rng: np.random.Generator) -> tuple:
         "_error_rhs": lambda: (r(n), r((3, n)), r(n), 0.4, 1.0, 0.0, np.zeros(n),
                                np.zeros(n), np.zeros(n)),
         "stress_differences": lambda: (np.abs(r(N)) + 0.5, np.abs(r(N)) + 0.5,
-                                       np.abs(r(N)) + 0.5, P, np.zeros(N), np.zeros(N)),
-        "growth_linearisation": lambda: (r(N), r(N), r(N), r(n), P, np.zeros(N), np.zeros(N)),
-        "growth_log_rates": lambda: (r(N), r(N), r(N), r(n), P, np.zeros(n)),
+                                       np.abs(r(N)) + 0.5, P, np.zeros(N), np.zeros(N), H),
+        "growth_linearisation": lambda: (r(N), r(N), r(N), r(n), P, np.zeros(N), np.zeros(N),
+                                         H),
+        "growth_log_rates": lambda: (r(N), r(N), r(N), r(n), P, np.zeros(n), H),
+        "law_domain": lambda: (np.abs(r(N)) + 0.5, np.abs(r(N)) + 0.5, np.abs(r(N)) + 0.5, P,
+                               np.zeros(N), H),
     }[name]()
 
 
 SCRATCH = {("coupling_matrix", 5), ("solve_rows", 0)}  # work arrays (solve_rows: A's LU)
-NAMES = [*TEMPLATE.INTERPRETED_PRIMITIVES, "stress_differences", "growth_linearisation",
-         "growth_log_rates"]
+NAMES = [*radau.INTERPRETED, *annulus.INTERPRETED, "stress_differences",
+         "growth_linearisation", "growth_log_rates", "law_domain"]
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_numpy_counterpart_computes_what_the_compiled_loop_computes(name):
-    interpreted = K.namespace(True)
+    interpreted = kernels.namespace(True, laws=LAWS)
     assert interpreted[name] is not getattr(K, name)
     for seed in range(3):
         a = _args(name, np.random.default_rng(seed))

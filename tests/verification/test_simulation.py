@@ -158,26 +158,27 @@ def test_quasi_static_limit_of_vanishing_drag():
 
 def test_batch_rates_equal_single_rates():
     """A leading sample axis (states and parameter rows) gives the rates of one at a time."""
+    from morphowound import kernels
     from morphowound.lawgen import kernel_laws
     from morphowound.protocols import Segment
     from morphowound.simulation import _setup
 
     setup = _setup(mw.parameters(), None, None, "compiled", "radau", 1e-6, 1e-8, 25.0, None)
     laws = kernel_laws(setup.material, setup.law)
-    K = laws.module()
+    K = kernels.module()
     grid = mw.grid.Grid(32, setup.reference.A0, setup.reference.B0, 0.003)
     n = grid.n
     rng = np.random.default_rng(1)
     ys = np.concatenate([0.05 * rng.standard_normal((3, 3 * n)),
                          np.array([[3.0, 0.94], [2.5, 0.95], [1.8, 0.93]])], axis=1)
     ts = np.array([8.0, 8.5, 9.0])
-    seg = Segment(2.0, 14.0, contraction=(-1 / 6, 1 / 12), growth=True).vector()
+    seg = Segment(2.0, 14.0, contraction=(-1 / 6, 1 / 12), growth=True)
     P3 = np.repeat(setup.P, 3, axis=0)
     P3[1, K.P_LAW + laws.fields.index(("growth", "k"))] = 0.3  # another growth rate in one
 
     def rates(P, Y, T):
         out = np.empty_like(Y)
-        K.evaluate(T, Y, P, seg, grid.Q, grid.weights, grid.R0, out, np.empty((len(Y), 4, n)))
+        K.evaluate(T, Y, setup.model(seg, grid, P), out, np.empty((len(Y), 4, n)))
         return out
 
     batch = rates(P3, ys, ts)
