@@ -411,6 +411,11 @@ def test_short_wave_limit_along_a_healing_run(run_f04: mw.Result) -> None:
     assert abs(limit - t_half) < 3 * err + 0.05, (crossings, limit, t_half)
     ratio = st["edge_stretch_ratio"].values
     assert float(np.interp(t_half, t, ratio)) == pytest.approx(BIOT, abs=2e-3)
+    # dead loads: the loaded-surface criterion is never met on this run, and the short
+    # waves stay stable with it
+    dead = mw.stability(run_f04, [160], load="dead")
+    assert np.all(dead["half_space"].values[1:] > 0)
+    assert np.all(dead["margin"].values > 0)
 
 
 def test_recoiled_state_is_stable(run_f04: mw.Result) -> None:
