@@ -43,7 +43,7 @@ def test_shape_areas_and_nearest_points() -> None:
     # the segment from the nearest point to X is along the normal
     d = X - q
     np.testing.assert_allclose(d[0] * n[1] - d[1] * n[0], 0.0, atol=1e-10)
-    c, nc = Circle(2.0).nearest(X)
+    _c, nc = Circle(2.0).nearest(X)
     np.testing.assert_allclose(nc, X / np.hypot(*X))
 
 
@@ -109,7 +109,7 @@ def test_complex_step_tangent_matches_differences(rng) -> None:
     lam, p = 0.95, 0.1 + 0.05 * rng.random(5)
     Gi = np.eye(2)[:, :, None] * (1 + 0.1 * rng.random((1, 1, 5)))
     gz, g = 1.05, 1.0 / np.linalg.det(Gi.transpose(2, 0, 1)) * 1.05
-    P, Pzz, J, dP, dPzz, dJ = c.tangent(F, lam, p, Gi, gz, g)
+    _P, _Pzz, _J, dP, dPzz, dJ = c.tangent(F, lam, p, Gi, gz, g)
     h = 1e-5  # central differences: truncation ~ h^2 (1e-10), round-off ~ 1e-16 / h
 
     def shifted(k: int, e: float) -> tuple:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import re
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,7 +87,7 @@ class WoundShape(ABC):
         return math.sqrt(self.area / math.pi)
 
 
-def _arc_length_angles(points: callable, n: int) -> Array:  # type: ignore[valid-type]
+def _arc_length_angles(points: Callable[[Array], Array], n: int) -> Array:
     """Parameters in [0, pi/2] of n + 1 points equally spaced in arc length along
     ``points(theta)`` (a dense sample, then linear inversion of the cumulative length)."""
     th = np.linspace(0.0, 0.5 * math.pi, _SAMPLES + 1)
@@ -342,7 +343,8 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     from skfem import MeshTri1, MeshTri2
 
     if not (math.isfinite(mesh_size) and mesh_size > 0.0):
-        raise ParameterError(f"mesh_size = {mesh_size!r} mm must be a number > 0",
+        raise ParameterError(f"mesh_size = {mesh_size!r} mm is not valid: it must be in "
+                             "(0, inf) mm",
                              name="mesh_size", value=mesh_size, valid="(0, inf) mm")
     w0 = shape.scaled(1.0 / stretch)
     quarter_perimeter = float(np.sum(np.hypot(*np.diff(w0.points(
@@ -357,7 +359,7 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         sectors = int(wedge)
         nq = 2 * max(1, math.ceil(0.5 * 4 * quarter_perimeter / sectors / mesh_size))
     rho = w0.equivalent_radius
-    if not B0 > 2.0 * max(w0.half_extents):
+    if 2.0 * max(w0.half_extents) >= B0:
         raise ParameterError(f"the wound {shape.spec()} does not fit inside half the domain",
                              name="wound", value=shape.spec(), valid=f"< {0.5 * B0 * stretch:g} mm")
     # rings: element edge near the wound edge ~ mesh_size radially as along the edge
@@ -393,8 +395,8 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         return (1.0 - g) * inner + g * outer  # type: ignore[no-any-return]
 
     xi = np.linspace(0.0, 1.0, nr + 1)
-    I, J = np.meshgrid(np.arange(nr + 1), np.arange(nq + 1), indexing="ij")
-    idx = I * (nq + 1) + J
+    Ii, J = np.meshgrid(np.arange(nr + 1), np.arange(nq + 1), indexing="ij")
+    idx = Ii * (nq + 1) + J
     # two triangles per cell, the diagonals of the second half of the quadrant mirrored
     # from the first: on a circle the quadrant mesh is symmetric about 45 degrees too, so
     # the full mesh has the symmetry of the square (D4) and seeds no cos(n theta) mode
@@ -407,7 +409,7 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
             tri += [(a, b, c), (a, c, d)] if 2 * j < nq else [(a, b, d), (b, c, d)]
     t = np.array(tri, dtype=np.int64).T
     # parameter coordinates of each node: (xi, quadrant parameter index j)
-    pxi = xi[I.ravel()]
+    pxi = xi[Ii.ravel()]
     pj = J.ravel().astype(float)
 
     def param_to_x(px: Array, pjj: Array) -> Array:
@@ -426,7 +428,7 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         tris = []
         for k, mp in enumerate(maps):
             jj = np.mod(mp(J), n_ang)
-            g = gid[I, jj].ravel()
+            g = gid[Ii, jj].ravel()
             tk = g[t]
             if k in (1, 3):
                 tk = tk[[0, 2, 1]]

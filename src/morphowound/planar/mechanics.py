@@ -100,7 +100,7 @@ class Constitutive:
         tzz = c1 * Bzz - c2 * Bzz * Bzz
         return t11, t12, t22, tzz
 
-    def piola(self, F: Array, lam: Array, p: Array, Gi: Array, gz: Array, g: Array
+    def piola(self, F: Array, lam: Any, p: Array, Gi: Array, gz: Array, g: Array
               ) -> tuple[Array, Array, Array]:
         """First Piola stress and J.
 
@@ -121,7 +121,7 @@ class Constitutive:
                       np.stack([s12 * i11 + s22 * i21, s12 * i12 + s22 * i22])])
         return P, szz / lam, J
 
-    def tangent(self, F: Array, lam: Array, p: Array, Gi: Array, gz: Array, g: Array
+    def tangent(self, F: Array, lam: Any, p: Array, Gi: Array, gz: Array, g: Array
                 ) -> tuple[Array, Array, Array, Array, Array, Array]:
         """P, P_zz, J and their derivatives by the complex step.
 

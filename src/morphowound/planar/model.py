@@ -17,6 +17,7 @@ remodelling step, cuts, parameter changes, the ``recoiled`` start, and q = 0.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
@@ -177,9 +178,15 @@ class PlanarResult:
             data = {k: [v] for k, v in self.fields(i).items()}
             m = meshio.Mesh(pts, cells, cell_data=data)
             p = out / f"planar_{i:04d}_t{t:08.3f}.vtu"
-            atomic_write(p, lambda tmp, m=m: meshio.write(tmp, m, file_format="vtu"))
+            atomic_write(p, functools.partial(_write_vtu, m))
             paths.append(p)
         return paths
+
+
+def _write_vtu(mesh: Any, path: str) -> None:
+    import meshio
+
+    meshio.write(path, mesh, file_format="vtu")
 
 
 def _segments(params: Parameters, protocol: Protocol | None, until: float

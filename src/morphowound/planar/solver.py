@@ -51,8 +51,6 @@ from .mechanics import Constitutive
 __all__ = ["PlanarFE", "State"]
 
 Array = npt.NDArray[np.float64]
-import os
-_DEBUG = bool(os.environ.get("MW_PLANAR_DEBUG"))
 
 
 @dataclass
@@ -191,7 +189,7 @@ class PlanarFE:
         self._cols = np.concatenate([self._cols, *fcols, [self.il]])
 
     # ------------------------------------------------------------------ fields
-    def grad(self, U: Array, dphi: Array, udofs: Array) -> Array:
+    def grad(self, U: Array, dphi: Array, udofs: Any) -> Array:
         """F (2, 2, E, Q) from nodal displacements."""
         ue = U[udofs].reshape(6, 2, -1)  # (a, i, E)
         F = np.einsum("aie,ajeq->ijeq", ue, dphi)
@@ -416,7 +414,6 @@ class PlanarFE:
         """
         U, P, lam, lng = guess.U.copy(), guess.P.copy(), guess.lam, guess.lng.copy()
         H = loads.h0 + loads.h1 * t
-        free = self.free
         for it in range(1, maxit + 1):
             self._lng_now = lng
             lng_new = self.growth_update(U, P, lam, lng_hist, c0, loads.growth)
@@ -447,8 +444,6 @@ class PlanarFE:
                 step *= 0.5
             U, P, lam = Ut, Pt, lt
             du = float(np.max(np.abs(dz[:self.nu]))) * step
-            if _DEBUG:
-                print("  newton", t, it, r0, du, dg, step)
             if du < tol and abs(dz[self.il]) * step < tol and dg < tol:
                 self.stats.newton.append(it)
                 lng = self.growth_update(U, P, lam, lng_hist, c0, loads.growth) \
@@ -499,12 +494,13 @@ def _facet_data(mesh: Any, facets: Array, intorder: int) -> dict[str, Any]:
         DF = basis.mapping.DF(Y, tind=tind[sel])  # (2, 2, F_sel, Q)
         tang = np.einsum("ijeq,j->ieq", DF, refv[j] - refv[i])
         length = np.hypot(tang[0], tang[1])
-        nrm = np.stack([tang[1], -tang[0]]) / length
-        # outward: away from the element's centre
-        xq = basis.mapping.F(Y, tind=tind[sel])
-        xc = basis.mapping.F(np.array([[1 / 3], [1 / 3]]), tind=tind[sel])
-        sign = np.sign(np.sum(nrm * (xq - xc), axis=0))
-        out["N"][:, sel] = nrm * sign
+        # the outward normal is a covector: the reference edge's outward normal through
+        # DF^{-T} (right for either orientation of the element)
+        n_ref = {(0, 1): (0.0, -1.0), (1, 2): (1.0, 1.0), (0, 2): (-1.0, 0.0)}[
+            (min(i, j), max(i, j))]
+        invDF = basis.mapping.invDF(Y, tind=tind[sel])
+        nrm = np.einsum("jieq,j->ieq", invDF, np.array(n_ref))
+        out["N"][:, sel] = nrm / np.hypot(nrm[0], nrm[1])
         out["dx"][sel] = length * wq
         out["edofs"][:, sel] = basis.element_dofs
     return out
@@ -603,9 +599,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             t = t + h
             new.t = t
             hist = [*hist[-2:], new]
-            fac = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1))))
-            if restart:
-                fac = min(fac, 2.0)
+            fac = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * (tol / err) ** (1 / (order + 1))))
             dt = min(dt_max, h * fac)
             restart = False
             while oi < len(outs) and abs(outs[oi] - t) < 1e-9:

@@ -1,0 +1,59 @@
+"""``morphowound planar``: shapes, JSON, files, and refusals."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from morphowound.cli import main
+
+
+@pytest.fixture
+def runner() -> CliRunner:
+    return CliRunner()
+
+
+def test_planar_json_and_files(runner, tmp_path) -> None:
+    nc, vtk, png = tmp_path / "run.nc", tmp_path / "vtk", tmp_path / "edge.png"
+    out = runner.invoke(main, ["planar", "--wound", "ellipse:4,2", "--mesh-size", "1.5",
+                               "--until", "1", "--times", "0,0.5,1", "--json", "--out", str(nc),
+                               "--vtk", str(vtk), "--plot", str(png)])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.output)
+    for key in ("times", "area", "equivalent_radius", "semi_axes", "status", "elements",
+                "seconds"):
+        assert key in data
+    assert data["status"] == "success"
+    assert data["times"] == [0.0, 0.5, 1.0]
+    # at t = 0 the intact skin: the ellipse as cut (S1), area pi a b
+    assert data["area"][0] == pytest.approx(math.pi * 8.0, rel=1e-4)
+    assert data["semi_axes"][0] == pytest.approx([4.0, 2.0], rel=1e-6)
+    # the recoil opens the wound
+    assert data["semi_axes"][-1][0] > 4.0 and data["semi_axes"][-1][1] > 2.0
+    assert data["equivalent_radius"][1] == pytest.approx(math.sqrt(data["area"][1] / math.pi))
+    assert nc.stat().st_size > 0 and png.stat().st_size > 0
+    assert len(list(vtk.glob("*.vtu"))) == 3
+    import xarray as xr
+
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        assert ds.attrs["wound"] == "ellipse:4,2"
+        assert ds["face_nodes"].attrs["cf_role"] == "face_node_connectivity"
+        assert float(ds["area"][0]) == pytest.approx(data["area"][0])
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (["--wound", "square:3"], ["wound", "circle:R"]),
+    (["--wound", "slash:1,2"], ["slash", "at least its width"]),
+    (["--wound", "ellipse:15,2"], ["half the domain radius"]),
+    (["--mesh-size", "-1"], ["mesh_size", "(0, inf)"]),
+    (["--set", "q=0"], ["q", "drag"]),
+    (["--load", "10@5:20", "--until", "4"], ["would not act", "until"]),
+])
+def test_planar_bad_input_exits_2(runner, args, words) -> None:
+    out = runner.invoke(main, ["planar", *args])
+    assert out.exit_code == 2, out.output
+    for w in words:
+        assert w in out.output
