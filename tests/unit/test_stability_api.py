@@ -86,3 +86,16 @@ def test_another_law_and_a_halted_run():  # type: ignore[no-untyped-def]
     assert np.all(held > 0)  # clamped edges: stiffer than the loaded annulus
     other = mw.stability(res, [2, 6, 30], material=MooneyRivlin(0.2, 0.0))
     assert not np.allclose(other["margin"].values, st["margin"].values)
+
+
+def test_a_cut_and_a_load_window():  # type: ignore[no-untyped-def]
+    """A rewounding cut (the grid's inner edge moves; the new edge is traction free) and a
+    load window (Sec 3.6) are analysed like any run."""
+    cut = mw.simulate(mw.parameters(), mw.Protocol([mw.Cut(radius=1.0, time=10.0)]),
+                      until=11.0, times=[9.0, 10.5, 11.0])
+    st = mw.stability(cut, [2, 8, 40])
+    assert np.all(np.isfinite(st["margin"].values))
+    assert np.all(st["margin"].sel(time=slice(10.5, 11.0)).values > 0.5)  # stress released
+    load = mw.simulate(mw.parameters(), mw.Protocol([mw.AxialCondition(
+        kind="load", value=10.0, start=2.0, end=8.0)]), until=8.0, times=[4.0, 6.0, 8.0])
+    assert np.all(np.isfinite(mw.stability(load, [2, 8, 40])["margin"].values))
