@@ -76,9 +76,10 @@ def edge_stretches(state: AnnulusState) -> tuple[float, float, float]:
 
 
 def shooting_determinant(A0: float, a: float, b: float, sigma_a: float, n: int,
-                         kappa: float) -> float:
+                         kappa: float, gr: float = 1.0, gt: float = 1.0) -> float:
     """det of the outer traction conditions for the two solutions that meet the inner
-    ones, for the ungrown neo-Hookean annulus (R0^2 = A0^2 + r^2 - a^2, lambda = 1).
+    ones, for the neo-Hookean annulus of homogeneous growth (gr, gt; lambda = 1):
+    R0^2 = A0^2 + (r^2 - a^2)/(gr gt), alpha_theta = r/(gt R0).
 
     Unknowns (U, V, S, Q) with u_r = U cos, u_theta = V sin, P'_rr = S cos,
     P'_theta r = Q sin; P' = A0:L + p L^T - p' I in polar components and
@@ -87,7 +88,7 @@ def shooting_determinant(A0: float, a: float, b: float, sigma_a: float, n: int,
     """
     def rhs(r: float, y: np.ndarray) -> list[float]:
         u, v, s, q, trr = y
-        at = r / math.sqrt(A0**2 + r**2 - a**2)
+        at = r / (gt * math.sqrt(A0**2 + (r**2 - a**2) / (gr * gt)))
         ar = 1.0 / at
         p = MU * ar**2 - trr
         arrrr, atttt, a1, a2, bp = MU * ar**2, MU * at**2, MU * ar**2, MU * at**2, p
@@ -220,12 +221,15 @@ def test_follower_loads_ignore_a_uniform_pressure() -> None:
                            state_margins(base, NEO, modes, load="dead"), atol=1e-3)
 
 
-@pytest.mark.parametrize(("sigma_a", "load", "n"), [(0.0, "follower", 2), (0.2, "follower", 6),
-                                                    (0.2, "dead", 3)])
-def test_margin_zero_is_the_shooting_bifurcation(sigma_a: float, load: str, n: int) -> None:
-    """The ungrown annulus (A0 = 4, B0 = 12) with its hole squeezed to radius a: the wound
-    radius where mode n bifurcates, from the finite elements (root of the margin) and from
-    shooting the strong form (a sign change of its determinant within 1e-5 mm of it).
+@pytest.mark.parametrize(("sigma_a", "load", "n", "gr"), [
+    (0.0, "follower", 2, 1.0), (0.2, "follower", 6, 1.0), (0.2, "dead", 3, 1.0),
+    (0.0, "follower", 4, 1.6)])
+def test_margin_zero_is_the_shooting_bifurcation(sigma_a: float, load: str, n: int,
+                                                 gr: float) -> None:
+    """The annulus (A0 = 4, B0 = 12), ungrown or with homogeneous radial growth gr, with its
+    hole squeezed to radius a: the wound radius where mode n bifurcates, from the finite
+    elements (root of the margin) and from shooting the strong form (a sign change of its
+    determinant within 1e-5 mm of it).
 
     1e-5 mm: the FE margin's error at the default density is < 1e-6 here (convergence
     study) and d(margin)/da ~ 0.7 per mm, so the FE root is good to ~1e-6 mm; the
@@ -234,7 +238,7 @@ def test_margin_zero_is_the_shooting_bifurcation(sigma_a: float, load: str, n: i
     A0, B0 = 4.0, 12.0
 
     def fe(a: float) -> float:
-        return float(state_margins(grown_state(A0, B0, a, 1.0, 1.0, sigma_a), NEO, [n],
+        return float(state_margins(grown_state(A0, B0, a, gr, 1.0, sigma_a), NEO, [n],
                                    load=load)[0])
 
     grid = np.linspace(1.0, 3.9, 12)
@@ -244,8 +248,8 @@ def test_margin_zero_is_the_shooting_bifurcation(sigma_a: float, load: str, n: i
     kappa = 1.0 if load == "follower" else 0.0
     dets = []
     for a in (a_fe - 1e-5, a_fe + 1e-5):
-        st = grown_state(A0, B0, a, 1.0, 1.0, sigma_a)
-        dets.append(shooting_determinant(A0, a, float(st.r[-1]), sigma_a, n, kappa))
+        st = grown_state(A0, B0, a, gr, 1.0, sigma_a)
+        dets.append(shooting_determinant(A0, a, float(st.r[-1]), sigma_a, n, kappa, gr))
     assert dets[0] * dets[1] < 0, (a_fe, dets)
 
 
