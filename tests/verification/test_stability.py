@@ -233,7 +233,8 @@ def test_margin_zero_is_the_shooting_bifurcation(sigma_a: float, load: str, n: i
 
     1e-5 mm: the FE margin's error at the default density is < 1e-6 here (convergence
     study) and d(margin)/da ~ 0.7 per mm, so the FE root is good to ~1e-6 mm; the
-    shooting integrates at rtol 1e-11. Measured agreement: ~3e-7 mm.
+    shooting integrates at rtol 1e-11. Measured agreement: 1.4e-7 to 9.8e-7 mm, and
+    1e-9 to 6e-9 mm at density 4 (the FE's own error, falling at fourth order).
     """
     A0, B0 = 4.0, 12.0
 
