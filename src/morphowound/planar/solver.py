@@ -25,7 +25,8 @@ Time: BDF2 with variable steps (BDF1 on the first step of each segment), for the
 drag velocity and the growth law alike; the step is controlled by the difference of
 the solution at the wound edge and its polynomial predictor (a local error estimate).
 Each step is solved by Newton on (u, p, lambda) with the consistent tangent at fixed
-growth and a backtracking line search, the growth update at the quadrature points
+growth (factorised once and kept while the steps shrink tenfold per iteration, refactorised
+otherwise) and a backtracking line search, the growth update at the quadrature points
 (ln gamma_{n+1} from the BDF formula with the stresses of the iterate) being applied
 between Newton iterations until both have converged (a staggered fixed point, which
 converges because dt k T << 1).
@@ -82,6 +83,7 @@ class StepStats:
     newton: list[int] = field(default_factory=list)
     rejected: int = 0
     assemblies: int = 0
+    factorizations: int = 0
 
 
 class PlanarFE:
@@ -414,6 +416,9 @@ class PlanarFE:
         """
         U, P, lam, lng = guess.U.copy(), guess.P.copy(), guess.lam, guess.lng.copy()
         H = loads.h0 + loads.h1 * t
+        Tm = self.T
+        solve: Any = None  # the factorised Jacobian, kept while Newton converges fast
+        du_prev = math.inf
         for it in range(1, maxit + 1):
             self._lng_now = lng
             lng_new = self.growth_update(U, P, lam, lng_hist, c0, loads.growth)
@@ -423,12 +428,15 @@ class PlanarFE:
             if not area > 0.0:
                 raise SolverError(f"the wound closed at t = {t:g} day")
             a = math.sqrt(area / math.pi)
+            fresh = solve is None
             R, K = self.assemble(U, P, lam, lng, (c0, vel_hist), self.f * a * H, loads,
-                                 sig_dA=self.f * H / (2.0 * math.pi * a))
-            assert K is not None
-            r0 = float(np.linalg.norm(self.T.T @ R))
-            Tm = self.T
-            dz = Tm @ _bordered_solve((Tm.T @ K @ Tm).tocsr(), -(Tm.T @ R))
+                                 tangent=fresh, sig_dA=self.f * H / (2.0 * math.pi * a))
+            if fresh:
+                assert K is not None
+                solve = _bordered_factor((Tm.T @ K @ Tm).tocsr())
+                self.stats.factorizations += 1
+            r0 = float(np.linalg.norm(Tm.T @ R))
+            dz = Tm @ solve(-(Tm.T @ R))
             if not np.all(np.isfinite(dz)):
                 raise SolverError(f"the linear solve failed at t = {t:g} day")
             step = 1.0
@@ -438,7 +446,7 @@ class PlanarFE:
                 at = math.sqrt(max(self.wound_area(Ut), 0.0) / math.pi)
                 Rt, _k = self.assemble(Ut, Pt, lt, lng, (c0, vel_hist), self.f * at * H, loads,
                                        tangent=False)
-                rt = float(np.linalg.norm(self.T.T @ Rt))
+                rt = float(np.linalg.norm(Tm.T @ Rt))
                 if np.isfinite(rt) and (rt <= r0 or step < 0.05 or r0 < 1e-12):
                     break
                 step *= 0.5
@@ -449,6 +457,9 @@ class PlanarFE:
                 lng = self.growth_update(U, P, lam, lng_hist, c0, loads.growth) \
                     if loads.growth else lng
                 return State(t, U, P, lam, lng), it
+            if du > 0.1 * du_prev or step < 1.0:
+                solve = None  # slow (linear) convergence: a new Jacobian next time
+            du_prev = du
         raise SolverError(f"Newton did not converge at t = {t:g} day in {maxit} iterations "
                           f"(last displacement step {du:.3g} mm)")
 
@@ -506,19 +517,24 @@ def _facet_data(mesh: Any, facets: Array, intorder: int) -> dict[str, Any]:
     return out
 
 
-def _bordered_solve(K: sps.csr_matrix, rhs: Array) -> Array:
-    """Solve K x = rhs where the last unknown (lambda) couples to all others: LU of the
-    sparse block without it (the dense row and column would ruin its ordering), then the
-    scalar Schur complement."""
+def _bordered_factor(K: sps.csr_matrix) -> Any:
+    """A solver of K x = rhs where the last unknown (lambda) couples to all others: LU of
+    the sparse block without it (the dense row and column would ruin its ordering), then
+    the scalar Schur complement."""
     K0 = K[:-1, :-1].tocsc()
     b = K[:-1, -1].toarray().ravel()
     c = K[-1, :-1].toarray().ravel()
     d = float(K[-1, -1])
     lu = spla.splu(K0, permc_spec="COLAMD")
-    y = lu.solve(rhs[:-1])
     z = lu.solve(b)
-    dl = (rhs[-1] - c @ y) / (d - c @ z)
-    return np.concatenate([y - z * dl, [dl]])
+    schur = d - c @ z
+
+    def solve(rhs: Array) -> Array:
+        y = lu.solve(rhs[:-1])
+        dl = (rhs[-1] - c @ y) / schur
+        return np.concatenate([y - z * dl, [dl]])
+
+    return solve
 
 
 def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, float]:
@@ -610,7 +626,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             xs.append((t, h))
     info = {"steps": steps, "rejected": fe.stats.rejected,
             "newton_iterations": int(np.sum(fe.stats.newton)),
-            "assemblies": fe.stats.assemblies,
+            "assemblies": fe.stats.assemblies, "factorizations": fe.stats.factorizations,
             "seconds": time.perf_counter() - t_start, "step_sizes": xs}
     return out_states, info
 
