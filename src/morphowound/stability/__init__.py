@@ -332,10 +332,8 @@ class AnnulusState:
     def at(self, rq: Array) -> tuple[Array, Array, Array, Array]:
         """(alpha_r, alpha_theta, alpha_z, T_rr) at current radii ``rq`` [mm]."""
         g = self.grid
-        # a start from the interpolant sampled finely in the grid's own coordinate
-        xi = np.linspace(-1.0, 1.0, 801)
-        x0, x1, eps = g._x  # type: ignore[attr-defined]
-        r0s = np.clip(g.A0 - eps + np.exp(x0 + 0.5 * (xi + 1.0) * (x1 - x0)), g.A0, g.B0)
+        # a start from the interpolant sampled finely between the nodes (clustered as they)
+        r0s = np.interp(np.linspace(0.0, g.n - 1.0, 40 * g.n), np.arange(g.n), g.R0)
         rs = g.interpolate(self.r, r0s)
         R = np.interp(rq, rs, r0s)
         gg = self.gamma_r * self.gamma_theta * self.gamma_z
