@@ -354,7 +354,7 @@ class AnnulusState:
 def _mesh(s_a: float, s_b: float, n_max: int, density: float) -> Array:
     """Nodes in s = ln r: spacing h(t) = min(h_max, h0 + c t) at distance t from the
     edge (geometric grading), divided by ``density``."""
-    h0 = min(0.5 / n_max, 0.02)
+    h0 = _edge_element(n_max)
     c, h_max = 0.06, 0.06
     length = s_b - s_a
     t_star = (h_max - h0) / c
@@ -396,8 +396,19 @@ def _groups(ns: IntArray) -> list[tuple[int, IntArray]]:
     graded for n = 120 is ill-conditioned for n = 2 (entries ~ h^-3 cancel for a mode that
     varies on the scale of the annulus)."""
     octave = np.floor(np.log2(ns)).astype(int)
-    return [(int(2 ** (o + 1) - 1), np.nonzero(octave == o)[0].astype(np.int64))
-            for o in np.unique(octave)]
+    groups: list[tuple[int, IntArray]] = []
+    for o in np.unique(octave):
+        top, idx = int(2 ** (o + 1) - 1), np.nonzero(octave == o)[0].astype(np.int64)
+        if groups and _edge_element(groups[-1][0]) == _edge_element(top):  # the same mesh
+            groups[-1] = (top, np.concatenate([groups[-1][1], idx]))
+        else:
+            groups.append((top, idx))
+    return groups
+
+
+def _edge_element(top: int) -> float:
+    """The mesh's first element in s = ln r for modes up to ``top`` (density 1)."""
+    return min(0.5 / top, 0.02)
 
 
 def _quadrature(s: Array) -> tuple[Array, Array, tuple[Array, Array, Array]]:
@@ -452,9 +463,8 @@ def _band(el: Array, ne: int) -> Array:
     band = np.zeros((3, 4, ndof))
     cols = 2 * np.arange(ne)
     for li in range(4):
-        for lj in range(li + 1):
-            for k in range(3):
-                np.add.at(band[k, li - lj], cols + lj, el[k, :, li, lj])
+        for lj in range(li + 1):  # within one (li, lj) the target columns are distinct
+            band[:, li - lj, cols + lj] += el[:, :, li, lj]
     return band
 
 
