@@ -47,6 +47,9 @@ from .options import (
                                         "refused by the planar model).")
 @click.option("--full", is_flag=True,
               help="Solve on the whole disc instead of one quadrant with symmetry conditions.")
+@click.option("--wedge", type=int, default=None, metavar="N",
+              help="A circle only: solve on the wedge of 1/N of the disc (N >= 8) with symmetry "
+                   "conditions on both edges, which keeps the wound circular (docs/planar.md).")
 @click.option("--tol", type=float, default=None,
               help="Local error tolerance of the time steps at the wound edge [mm] "
                    "(default 1e-4).")
@@ -60,7 +63,7 @@ from .options import (
 @guard
 def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: float | None,
            until: float, times: str | None, loads: Sequence[str], protocol_file: str | None,
-           full: bool, tol: float | None, as_json: bool, out: str | None,
+           full: bool, wedge: int | None, tol: float | None, as_json: bool, out: str | None,
            vtk_dir: str | None, plot: str | None) -> None:
     """Heal a wound of any of three shapes on the planar finite-element model
     (generalized plane strain, mixed P2/P1 elements; docs/planar.md).
@@ -80,7 +83,7 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
     res = simulate_planar(p, wound, protocol if protocol.steps else None, until=until,
                           mesh_size=DEFAULT_MESH_SIZE if mesh_size is None else mesh_size,
                           quarter=not full, tol=DEFAULT_TOL if tol is None else tol,
-                          **kwargs)
+                          wedge=wedge, **kwargs)
     if res.status is Status.FAILED and not res.states:
         click.echo(f"run failed: {res.message}; no output file written", err=True)
         sys.exit(1)
