@@ -7,9 +7,11 @@ shipped law and a law defined here as the docs show are timed on the same protoc
 of ``--repeat`` interleaved rounds after a warm-up run) and printed as a ratio to the
 baseline.
 
-Part 2, in fresh processes with an empty kernel cache (``MORPHOWOUND_CACHE_DIR``): the
-first run of a law (tracing and the kernel's compile), then the first run of a second
-process with the cache kept (what a user pays the next time).
+Part 2, in fresh processes: the first run of a law never seen before (a class with a new
+source: tracing and the compile of its hooks; the kernel itself is cached), then the same
+law's first run in a second process (what a user pays the next time), and with ``--cold``
+the first run with an empty cache folder (``MORPHOWOUND_CACHE_DIR``: the kernel's compile,
+once per machine for every law).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import uuid
 from dataclasses import dataclass
 
 import morphowound as mw
@@ -49,10 +52,37 @@ CASES = {
     "user law (Exponential, b = 1)": ({}, Exponential(0.2, 1.0)),
 }
 
-FIRST_RUN = """
+NEW_LAW = """
+import time
+from dataclasses import dataclass
+import morphowound as mw
+from morphowound.lawgen import law_parameter
+from morphowound.lawmath import exp
+from morphowound.materials import InvariantEnergy
+
+mw.simulate(mw.parameters(), times=[3.0], until=3.0)  # the kernel (cached) and its start-up
+
+
+@dataclass(frozen=True)
+class Fresh(InvariantEnergy):
+    \"\"\"A law never compiled before: {token}\"\"\"
+
+    mu: float = law_parameter(0.2, unit="MPa", low=0.0, low_open=True)
+    b: float = law_parameter(1.0, unit="1", low=0.0, low_open=True)
+
+    def W(self, I1, I2):
+        return self.mu / (2 * self.b) * (exp(self.b * (I1 - 3)) - 1)
+
+
+t = time.perf_counter()
+mw.simulate(mw.parameters(), times=[25.0], material=Fresh())
+print(time.perf_counter() - t)
+"""
+
+COLD = """
 import time, morphowound as mw
 t = time.perf_counter()
-mw.simulate(mw.parameters(material="fung", fung_b=1.0), times=[25.0])
+mw.simulate(mw.parameters(), times=[25.0])
 print(time.perf_counter() - t)
 """
 
@@ -68,6 +98,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--skip-compile", action="store_true", help="part 1 only")
+    ap.add_argument("--cold", action="store_true",
+                    help="also the kernel's compile in an empty cache folder (a minute or two)")
     args = ap.parse_args()
     radius = {name: float(mw.simulate(mw.parameters(**kw), times=[25.0], material=m)
                           .wound_radius[-1]) for name, (kw, m) in CASES.items()}  # + compile
@@ -81,16 +113,25 @@ def main() -> None:
         print(f"{name:38s} {1e3 * t:9.2f} {t / base:11.2f} {radius[name]:11.6f}")
     if args.skip_compile:
         return
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "MORPHOWOUND_CACHE_DIR": cache}
-        for label in ("first process (trace + compile)", "second process (cache kept)"):
+    with tempfile.TemporaryDirectory() as folder:
+        script = os.path.join(folder, "new_law.py")
+        with open(script, "w", encoding="utf-8") as fh:  # a file: the law's source is read
+            fh.write(NEW_LAW.format(token=uuid.uuid4().hex))
+        for label in ("first process (trace + compile of its hooks)",
+                      "second process (cache kept)"):
             t = time.perf_counter()
-            out = subprocess.run([sys.executable, "-c", FIRST_RUN], env=env, check=True,
-                                 capture_output=True, text=True).stdout
+            out = subprocess.run([sys.executable, script], check=True, capture_output=True,
+                                 text=True).stdout
             whole = time.perf_counter() - t
-            print(f"Fung law, {label}: first run {float(out):.1f} s "
+            print(f"a new law, {label}: its first run {float(out):.2f} s "
                   f"(whole process {whole:.1f} s)")
-
+        if args.cold:
+            env = {**os.environ, "MORPHOWOUND_CACHE_DIR": os.path.join(folder, "cache")}
+            t = time.perf_counter()
+            out = subprocess.run([sys.executable, "-c", COLD], env=env, check=True,
+                                 capture_output=True, text=True).stdout
+            print(f"empty cache folder: the kernel's compile and first run {float(out):.1f} s "
+                  f"(whole process {time.perf_counter() - t:.1f} s; once per machine)")
 
 if __name__ == "__main__":
     main()

@@ -31,9 +31,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from .lawgen import check_law, law_parameter
+from .lawgen import check_law, law_from_parameters, law_parameter
 from .lawmath import tanh
-from .materials import law_from_parameters
 
 if TYPE_CHECKING:
     from .parameters import Parameters

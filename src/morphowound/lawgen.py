@@ -52,8 +52,9 @@ from typing import Any
 import numpy as np
 
 __all__ = ["CACHE_ENV", "KernelLaws", "LawTraceError", "LawWarning", "cache_folder",
-           "check_law", "invariant_derivatives", "kernel_laws", "law_fields", "law_parameter",
-           "law_values", "parameter_names", "write_once"]
+           "check_law", "invariant_derivatives", "kernel_laws", "law_fields",
+           "law_from_parameters", "law_parameter", "law_values", "parameter_names",
+           "write_once"]
 
 #: Environment variable naming the folder of generated kernels (default: the user's cache).
 CACHE_ENV = "MORPHOWOUND_CACHE_DIR"
@@ -98,6 +99,18 @@ def parameter_names(law: Any) -> dict[str, str]:
         return {}
     meta = {f.name: f.metadata.get("parameter") for f in dataclasses.fields(law)}
     return {f: meta.get(f) or f for f in law_fields(law)}
+
+
+def law_from_parameters(cls: type, params: Any, **given: float) -> Any:
+    """An instance of the law class ``cls`` with each field set from its parameter of
+    ``params`` (a :class:`~morphowound.parameters.Parameters`), or from ``given``."""
+    proto: Any = object.__new__(cls)
+    for f in getattr(cls, "__dataclass_fields__", {}):
+        object.__setattr__(proto, f, 0.0)
+    names = parameter_names(proto)
+    kwargs = {f: given[f] if f in given else getattr(params, names[f])
+              for f in law_fields(proto)}
+    return cls(**kwargs)
 
 
 def check_law(law: Any) -> None:

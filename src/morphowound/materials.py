@@ -38,7 +38,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from .lawgen import check_law, invariant_derivatives, law_fields, law_parameter, parameter_names
+from .lawgen import (check_law, invariant_derivatives, law_fields, law_from_parameters,
+                     law_parameter)
 from .lawmath import exp, log
 
 if TYPE_CHECKING:
@@ -204,17 +205,6 @@ class Fung(InvariantEnergy):
 MATERIALS: dict[str, type[StrainEnergy]] = {
     "neo_hookean": NeoHookean, "mooney_rivlin": MooneyRivlin, "gent": Gent, "fung": Fung,
 }
-
-
-def law_from_parameters(cls: type, params: Parameters, **given: float) -> Any:
-    """An instance of the law class ``cls`` with each field set from its parameter."""
-    proto: Any = object.__new__(cls)
-    for f in getattr(cls, "__dataclass_fields__", {}):
-        object.__setattr__(proto, f, 0.0)
-    names = parameter_names(proto)
-    kwargs = {f: given[f] if f in given else getattr(params, names[f])
-              for f in law_fields(proto)}
-    return cls(**kwargs)
 
 
 def material_from_parameters(params: Parameters) -> StrainEnergy:

@@ -64,13 +64,14 @@ import numpy.typing as npt
 from scipy.integrate import solve_bvp
 from scipy.interpolate import CubicSpline
 
+from .contraction import ContractionLaw, contraction_from_parameters
 from .errors import ParameterError, SolverError
 from .growth import GrowthLaw, growth_from_parameters
 from .materials import StrainEnergy, material_from_parameters
 from .parameters import Parameters
 from .reference_state import solve_reference_state
 
-__all__ = ["PaperSolution", "simulate_paper", "switch"]
+__all__ = ["PaperSolution", "simulate_paper"]
 
 Array = npt.NDArray[np.float64]
 RadiusFunction = Callable[[Array], Array]
@@ -141,8 +142,7 @@ class _Model:
     a_R: float
     stretch: float
     f: float
-    t_c: float
-    t_m: float
+    contraction: ContractionLaw  # H(t) of Eq 27 (Eq 28 by default)
     q: float
     onset: float
     axial: str
@@ -156,7 +156,7 @@ class _Model:
             material=material_from_parameters(p), growth=growth_from_parameters(p, ref.T_res),
             T_res=ref.T_res, A0=ref.A0, B0=ref.B0,
             lambda_1=ref.lambda_1, lambda_2=ref.lambda_2, a_R=ref.a_R, stretch=ref.stretch,
-            f=p.f, t_c=p.t_c, t_m=p.t_m, q=p.q,
+            f=p.f, contraction=contraction_from_parameters(p), q=p.q,
             onset=p.growth_onset_time, axial=p.axial, eta=p.eta, paper_eq30b=paper_eq30b,
         )
 
@@ -171,11 +171,6 @@ class _State:
     lam: float
     y: Array  # (3, N): r, T_rr, I on the mesh
     radius: RadiusFunction  # r(R0) between the nodes, for the drag difference
-
-
-def switch(t: float, t_c: float, t_m: float) -> float:
-    """Linear contraction switch H(t) of Eq 28 [-]: 0 before t_c, 1 after t_m."""
-    return min(max((t - t_c) / (t_m - t_c), 0.0), 1.0)
 
 
 def _axial_load(model: _Model, lam: float) -> float:
@@ -234,7 +229,7 @@ def _rhs(
 
 def _bc(model: _Model, t: float) -> Callable[[Array, Array, Array], Array]:
     """Boundary residuals: Eq 29i, 29h (both edges), 30b (both edges)."""
-    pull = model.f * switch(t, model.t_c, model.t_m)
+    pull = model.f * model.contraction(t)
 
     def bc(ya: Array, yb: Array, p: Array) -> Array:
         a, lam = p

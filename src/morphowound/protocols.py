@@ -37,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._io import atomic_write, read_text
+from .contraction import LinearSwitch, contraction_from_parameters
 from .errors import ParameterError
 from .validation import check_number
 
@@ -66,12 +67,9 @@ REMODEL_MODES = ("paper", "equilibrium")
 
 
 def contraction_switch(t: float, t_c: float, t_m: float) -> float:
-    """The linear switch H(t; t_c, t_m) of Eq 28 [-]: 0 before t_c, 1 after t_m."""
-    if t <= t_c:
-        return 0.0
-    if t >= t_m:
-        return 1.0
-    return (t - t_c) / (t_m - t_c)
+    """The linear switch H(t; t_c, t_m) of Eq 28 [-]: 0 before t_c, 1 after t_m
+    (:class:`~morphowound.contraction.LinearSwitch`)."""
+    return float(LinearSwitch(t_c, t_m)(t))
 
 
 def _finite(field: str, value: Any, low: float, unit: str, *, open_low: bool = False,
@@ -481,13 +479,13 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
                     value=w.end, valid=f"<= Halt time = {halt.time:g} day")
     if len({c.time for c in cuts}) != len(cuts):
         raise ParameterError("two cuts at the same time")
-    t_c, t_m = params.t_c, params.t_m
+    H = contraction_from_parameters(params)  # the switch H(t) of Eq 27, piecewise linear
 
     def switch_times() -> set[float]:
-        ts = {t_c, t_m}
+        ts = set(H.switch_times())
         for c in cuts:
             if c.reheal:
-                ts |= {c.time + t_c, c.time + t_m}
+                ts |= {c.time + t for t in H.switch_times()}
         return ts
 
     changes = sorted((s for s in steps if isinstance(s, ParameterChange)), key=lambda s: s.time)
@@ -508,9 +506,9 @@ def compile_protocol(params: Parameters, protocol: Protocol | None, until: float
     def contraction_at(t: float, t_mid: float) -> float:
         last = [c for c in cuts if c.time < t_mid]
         if not last:
-            return contraction_switch(t, t_c, t_m)
+            return float(H(t))
         if last[-1].reheal:
-            return contraction_switch(t - last[-1].time, t_c, t_m)
+            return float(H(t - last[-1].time))
         return 0.0
 
     segments = []

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .contraction import contraction_from_parameters
 from .errors import ParameterError, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, growth_from_parameters
@@ -1105,6 +1106,8 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
                        "growth": dict(describe_law(setup.law),
                                       chosen_by="simulate(growth=...)"
                                       if setup.user_law else "parameters"),
+                       "contraction": dict(describe_law(
+                           contraction_from_parameters(setup.params)), chosen_by="parameters"),
                        "by_segment": [{"t0": s.t0, **{k: describe_law(v) for k, v in zip(
                            ("material", "growth"), setup.laws(s), strict=True)}}
                            for s in segments if s.values]}}

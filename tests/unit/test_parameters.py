@@ -83,7 +83,8 @@ def _valid_value(symbol: str) -> float:
 def test_defaults_equal_table1() -> None:
     p = parameters()
     assert p.values() == {**TABLE1, "c2": 0.0, "gent_Jm": 10.0, "fung_b": 1.0, "basal_r": 0.0,
-                          "basal_theta": 0.0, "basal_z": 0.0, "T_sat": 1.0}
+                          "basal_theta": 0.0, "basal_z": 0.0, "T_sat": 1.0,
+                          "t_d": 7.0}
     for symbol, value in TABLE1.items():
         # Exact: these are decimal literals typed in a file, no arithmetic involved.
         assert getattr(p, symbol) == value, symbol
@@ -121,6 +122,7 @@ def test_default_options() -> None:
     assert p.options() == {
         "material": "neo_hookean",
         "growth": "mechanosensitive",
+        "contraction": "switch",
         "growth_onset": "contraction",
         "axial": "spring",
         "start": "intact",
@@ -519,6 +521,7 @@ PHYSICAL = {
     "basal_theta": (None, None),
     "basal_z": (None, None),
     "T_sat": (None, None),
+    "t_d": (None, None),
 }
 
 

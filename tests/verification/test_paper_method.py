@@ -13,7 +13,7 @@ from scipy.integrate import simpson
 
 import morphowound as mw
 from morphowound.errors import ParameterError
-from morphowound.paper_method import PaperSolution, simulate_paper, switch
+from morphowound.paper_method import PaperSolution, simulate_paper
 
 BVP_TOL = 1e-8
 DRAG_RATE = 3.0  # recoil relaxation rate [day^-1] (docs/model.md §14; fitted ~3.05 below)
@@ -77,7 +77,8 @@ def test_boundary_conditions_at_output_times(default_run: PaperSolution, eq30b: 
     )
     steps = sol.t > 0  # t = 0 is the intact skin, before the cut
     a, lam = sol.wound_radius[steps], sol.axial_stretch[steps]
-    pull = np.array([p.f * switch(t, p.t_c, p.t_m) for t in sol.t[steps]])
+    # Eq 28 written out: H = 0 before t_c, (t - t_c)/(t_m - t_c) between, 1 after t_m
+    pull = p.f * np.clip((sol.t[steps] - p.t_c) / (p.t_m - p.t_c), 0.0, 1.0)
     np.testing.assert_allclose(sol.r[steps, 0], a, atol=BVP_TOL)
     np.testing.assert_allclose(sol.T_rr[steps, 0], pull * a, atol=BVP_TOL)
     np.testing.assert_allclose(sol.T_rr[steps, -1], ref.T_res, atol=BVP_TOL)

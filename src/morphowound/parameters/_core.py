@@ -167,6 +167,10 @@ PARAMETERS: tuple[ParameterInfo, ...] = (
     ParameterInfo("T_sat", "growth_saturation_stress", "MPa", 1.0,
                   "Stress at which the growth response saturates (growth = saturating)",
                   low=0.0, low_open=True, source="morphowound extension"),
+    ParameterInfo("t_d", "contraction_decay", "day", 7.0,
+                  "Duration of the linear decay of contraction after t_m (used only with "
+                  "contraction = decay)", low=0.0, low_open=True,
+                  source="morphowound extension"),
 )
 
 OPTIONS: tuple[OptionInfo, ...] = (
@@ -175,6 +179,10 @@ OPTIONS: tuple[OptionInfo, ...] = (
     OptionInfo("growth", "mechanosensitive", ("mechanosensitive", "basal", "saturating"),
                "Growth law: Eq 24, Eq 24 with basal rates, or Eq 24 with a saturating "
                "stress response (growth.GROWTH_LAWS)"),
+    OptionInfo("contraction", "switch", ("switch", "decay"),
+               "Contraction switch H(t) of the edge traction f*a*H(t): Eq 28's linear rise "
+               "from t_c to t_m, or that rise then a linear decay to 0 over t_d "
+               "(contraction.CONTRACTION_LAWS)"),
     OptionInfo("growth_onset", "contraction", ("contraction",),
                "When growth starts: at contraction onset t_c, or a time in days",
                allows_number="a time in days >= 0"),
@@ -358,8 +366,10 @@ class Parameters:
     basal_theta: float = _DEFAULTS["basal_theta"]
     basal_z: float = _DEFAULTS["basal_z"]
     T_sat: float = _DEFAULTS["T_sat"]
+    t_d: float = _DEFAULTS["t_d"]
     material: Literal["neo_hookean", "mooney_rivlin", "gent", "fung"] = "neo_hookean"
     growth: Literal["mechanosensitive", "basal", "saturating"] = "mechanosensitive"
+    contraction: Literal["switch", "decay"] = "switch"
     growth_onset: str | float = "contraction"
     axial: Literal["spring", "spring_intact", "free"] = "spring"
     start: Literal["intact", "recoiled"] = "intact"
