@@ -23,6 +23,7 @@ a ``knots`` method::
 
 from __future__ import annotations
 
+import itertools
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -45,7 +46,7 @@ class ContractionLaw(ABC):
     def __post_init__(self) -> None:
         check_law(self)
         t = [k[0] for k in self.knots()]
-        if any(b <= a for a, b in zip(t, t[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(t)):
             raise ParameterError(f"{type(self).__name__}: its knot times {t} day must "
                                  "increase strictly")
 

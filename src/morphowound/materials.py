@@ -38,8 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from .lawgen import (check_law, invariant_derivatives, law_fields, law_from_parameters,
-                     law_parameter)
+from .lawgen import check_law, invariant_derivatives, law_from_parameters, law_parameter
 from .lawmath import exp, log
 
 if TYPE_CHECKING:
