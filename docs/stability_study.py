@@ -77,7 +77,7 @@ def figures(out: dict[str, object], res: mw.Result) -> None:
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    from morphowound.stability import plot_stability
+    from morphowound.wrinkling import plot_stability
 
     kf = out["kf"]
     assert isinstance(kf, list)

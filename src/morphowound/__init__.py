@@ -23,8 +23,8 @@ from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
-from .stability import stability
 from .sweeps import sweep
+from .wrinkling import stability
 
 __all__ = [
     "AxialCondition",

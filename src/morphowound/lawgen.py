@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CACHE_ENV", "KernelLaws", "LawTraceError", "LawWarning", "cache_folder",
+__all__ = ["CACHE_ENV", "KernelLaws", "LawTraceError", "LawWarning", "Tracing", "cache_folder",
            "check_law", "invariant_derivatives", "kernel_laws", "law_fields",
            "law_from_parameters", "law_parameter", "law_values", "parameter_names",
            "write_once"]
@@ -61,7 +61,7 @@ CACHE_ENV = "MORPHOWOUND_CACHE_DIR"
 #: Version of the hooks' calling convention (lawcalls.py): part of every generated name.
 HOOK_ABI = "cfunc-2"
 _LOCK = threading.Lock()
-# tracing patches SymPy's Expr class for its duration (_traced): one trace at a time
+# tracing patches SymPy's Expr class for its duration (Tracing): one trace at a time
 _TRACE_LOCK = threading.RLock()
 _BY_KEY: dict[tuple[Any, ...], KernelLaws] = {}
 _MODULES: dict[str, ModuleType] = {}
@@ -321,9 +321,10 @@ def _sympy() -> Any:
     return sympy
 
 
-class _traced:
-    """NumPy's ufuncs on object arrays call a method of the element's name (``x.exp()``):
-    give SymPy expressions those methods while a law is traced."""
+class Tracing:
+    """While a law is traced with SymPy symbols (a context manager; it holds the trace
+    lock): NumPy's ufuncs on object arrays call a method of the element's name
+    (``x.exp()``), so SymPy expressions get those methods for its duration."""
 
     NAMES = ("exp", "log", "sqrt", "tanh", "sinh", "cosh", "sin", "cos", "tan", "arctan",
              "log1p", "expm1")
@@ -383,7 +384,7 @@ def _trace_material(material: Any) -> tuple[list[Any], list[Any]]:
     shadow, symbols = _shadow(material, "_pm_")
     vec = [np.array([s], dtype=object) for s in (ar, at, az)]
     try:
-        with _traced():
+        with Tracing():
             d_t, d_z = shadow.stress_differences(*vec)
             dom = shadow.domain(*vec) if hasattr(shadow, "domain") else None
     except LawTraceError:
@@ -405,7 +406,7 @@ def _trace_growth(growth: Any) -> tuple[list[Any], list[Any]]:
     one = [np.array([s], dtype=object) for s in (trr, trr + dt, trr + dz)]
     gamma = np.array([[gr], [gt], [gz]], dtype=object)
     try:
-        with _traced():
+        with Tracing():
             rates = np.asarray(shadow.log_rates(*one, gamma), dtype=object)
     except Exception as exc:
         raise LawTraceError(f"{type(growth).__name__}.log_rates: "
@@ -575,7 +576,7 @@ def invariant_derivatives(cls: type) -> tuple[Any, tuple[str, ...]]:
         sp = _sympy()
         i1, i2 = sp.Symbol("_I1", positive=True), sp.Symbol("_I2", positive=True)
         shadow, symbols = _shadow(proto, "_pm_")
-        with _traced():
+        with Tracing():
             w = sp.sympify(shadow.W(i1, i2))
         _, npy = _printers()
         args = ", ".join(["_I1", "_I2", *(str(x) for x in symbols)])

@@ -10,7 +10,7 @@ import pytest
 
 import morphowound as mw
 from morphowound.materials import MooneyRivlin
-from morphowound.stability import parse_modes, stability_summary
+from morphowound.wrinkling import parse_modes, stability_summary
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""The stability analysis (morphowound.stability) against independent solutions.
+"""The stability analysis (morphowound.wrinkling) against independent solutions.
 
 * The incremental moduli of every law against moduli derived by hand (roundoff).
 * The finite-element margin's zero against an independent shooting solution of the
@@ -24,6 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from morphowound.wrinkling import (
+    AnnulusState,
+    half_space_margin,
+    incremental_moduli,
+    state_margins,
+)
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -31,12 +37,6 @@ import morphowound as mw
 from morphowound.grid import Grid
 from morphowound.lawgen import law_parameter
 from morphowound.materials import Fung, Gent, MooneyRivlin, NeoHookean, StrainEnergy
-from morphowound.stability import (
-    AnnulusState,
-    half_space_margin,
-    incremental_moduli,
-    state_margins,
-)
 
 MU = 0.2
 NEO = NeoHookean(MU)
@@ -359,7 +359,7 @@ def run_f04() -> mw.Result:
 
 
 def _state_at(result: mw.Result, t: float) -> AnnulusState:
-    mod = sys.modules["morphowound.stability"]
+    mod = sys.modules["morphowound.wrinkling"]
     ds = result.to_xarray()
     i = int(np.argmin(np.abs(ds.time.values - t)))
     return mod._state(ds, i, mod._grids(ds))  # type: ignore[no-any-return]

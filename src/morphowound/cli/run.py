@@ -163,7 +163,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
 
         jobs.append((plot, lambda: save_figure(plot_healing_curve(result.to_xarray()), plot)))
     if with_stability:
-        from ..stability import stability, stability_summary
+        from ..wrinkling import stability, stability_summary
         from .stability import stability_text
 
         st = stability(result)

@@ -72,7 +72,7 @@ def stability_command(run: str, modes: str, load: str, density: float, as_json: 
     (docs/stability.md). The margin is the lowest eigenvalue of the incremental energy
     against the stress-free one (> 0 stable); the onset is its first zero.
     """
-    from ..stability import plot_stability, stability, stability_summary
+    from ..wrinkling import plot_stability, stability, stability_summary
 
     check_output(plot, "--plot", IMAGE_FORMATS)
     check_output(out, "--out", ("nc",))
