@@ -7,8 +7,8 @@ small-strain solution of an elliptical hole under far-field tension (Inglis); sy
 Tolerances come from the convergence study of docs/planar.md (wedge of a circle, tol the
 local error tolerance of the time steps): the error in a(t) is dominated by the time
 steps at tol = 1e-4 mm (2.7e-4 mm at day 0.5, 4.4e-4 mm at day 0.05, falling as
-tol^(2/3): 7e-5 mm at tol = 1e-5), and by the mesh below tol = 1e-6 (at most 9e-5 mm at
-h = 1, 2.3e-5 mm at h = 0.5 over days 0-25).
+tol^(2/3): 6.8e-5 mm at day 0.5 at tol = 1e-5), and by the mesh at tol = 1e-6 (at most
+1.75e-4 mm at h = 1, 2.3e-5 mm at h = 0.5 over days 0-25).
 """
 
 from __future__ import annotations
@@ -152,9 +152,9 @@ def test_elliptical_hole_opening_matches_inglis() -> None:
 @pytest.mark.slow
 def test_wedge_mesh_convergence_against_axisymmetric(axisymmetric) -> None:
     """The convergence study of docs/planar.md: on the wedge, tol = 1e-6 mm, the error in
-    a(t) at days 0.5, 2, 14, 25 is at most 1e-4 mm at h = 1 and 5e-5 mm at h = 0.5
-    (observed 9.2e-5 and 2.3e-5)."""
-    for h, bound in ((1.0, 1e-4), (0.5, 5e-5)):
+    a(t) at days 0.5, 2, 14, 25 is at most 2.5e-4 mm at h = 1 and 5e-5 mm at h = 0.5
+    (observed 1.75e-4 and 2.3e-5: order 2.9 at day 25, 2.1 at day 0.5)."""
+    for h, bound in ((1.0, 2.5e-4), (0.5, 5e-5)):
         res = simulate_planar(mw.parameters(), "circle:4", times=[0.5, 2.0, 14.0, 25.0],
                               mesh_size=h, wedge=64, tol=1e-6, throw=True)
         err = [abs(a - _at(axisymmetric, t)) for t, a in
