@@ -83,6 +83,12 @@ SERIES_NAMES = ("wound_radius", "outer_radius", "axial_stretch", "thickness",
 FIELD_NAMES = ("R0", "r", "gamma_r", "gamma_theta", "gamma_z", "T_rr", "T_tt", "T_zz")
 
 
+#: The most rows :meth:`Result.table` shows before it abbreviates the list of output times,
+#: and about how many rows an abbreviated list keeps.
+TABLE_ROWS = 25
+ABBREVIATED_ROWS = 12
+
+
 @dataclass(frozen=True)
 class Result:
     """A run: time series [day, mm, MPa, N] and fields on the nodes, with provenance.
@@ -166,32 +172,45 @@ class Result:
                    warnings=list(self.warnings))
         return out
 
-    def table(self, until: float | None = None) -> str:
-        """A readable summary: T_res, then time, wound radius, area closed, volume change
-        and thickness at days 0, 1, 2, 5, 10, 14, 20, the switches of the protocol and the
-        last output; the protocol in words (:meth:`Protocol.describe`), the steady state
-        of a halt (by ``until`` [day], the end time asked for), status and statistics."""
+    def table(self, until: float | None = None, max_rows: int = TABLE_ROWS) -> str:
+        """A readable summary: T_res, then time [day], wound radius [mm], area closed [%],
+        volume change [mm3] and thickness [mm] at the output times; the protocol in words
+        (:meth:`Protocol.describe`), the steady state of a halt (by ``until`` [day], the end
+        time asked for), status and statistics.
+
+        Every output time has a row when there are at most ``max_rows`` of them; a longer
+        list shows about :data:`ABBREVIATED_ROWS`: the first and last output, the protocol's
+        switches and the outputs nearest to multiples of a round step (1, 2, 2.5 or 5
+        times a power of ten [day]), and each gap says how many outputs it leaves out
+        (``...``): none is hidden silently. Times print as given (12.75 as ``12.75``); no
+        value prints as ``-0``. The statistics give the run's wall time [s] and, when the
+        caller measured it (``stats["startup_s"]``, as ``morphowound heal`` does), the
+        start-up [s] (loading the compiled kernels) apart from it.
+        """
         a = self.series["wound_radius"]
         t = self.times
         lines = [f"residual tension T_res = {self.reference.T_res:.6g} MPa", "",
                  f"{'time [day]':>10} {'a [mm]':>10} {'closed [%]':>11} {'dV [mm3]':>10} "
                  f"{'l [mm]':>9}"]
         a0 = self.reference.A  # the wound as cut [mm]
-        marks = {0.0, 1.0, 2.0, 5.0, 10.0, 14.0, 20.0, float(t[-1]) if t.size else 0.0}
+        switches: set[float] = set()
         for step in self.protocol.steps:  # the output times at the switches, too
-            marks |= set(step.times())
-        shown: set[int] = set()
-        for m in sorted(marks):
-            if not t.size or m < t[0] or m > t[-1]:
-                continue
-            i = int(abs(t - m).argmin())
-            if i in shown:
-                continue
-            shown.add(i)
+            switches |= set(step.times())
+        rows = _table_rows(t, switches, max_rows)
+        previous = -1
+        for i in rows:
+            if i - previous > 1:
+                skipped = i - previous - 1
+                lines.append(f"{'...':>10} ({skipped} more output time"
+                             f"{'' if skipped == 1 else 's'})")
+            previous = i
             closed = 100.0 * (1.0 - (a[i] / a0) ** 2)
-            lines.append(f"{t[i]:>10.3g} {a[i]:>10.5f} {closed:>11.2f} "
-                         f"{self.series['net_volume_change'][i]:>10.4f} "
-                         f"{self.series['thickness'][i]:>9.5f}")
+            lines.append(f"{_time_text(t[i]):>10} {_fixed(a[i], 5):>10} {_fixed(closed, 2):>11} "
+                         f"{_fixed(self.series['net_volume_change'][i], 4):>10} "
+                         f"{_fixed(self.series['thickness'][i], 5):>9}")
+        if len(rows) < t.size:
+            lines.append(f"({len(rows)} of {t.size} output times shown; every one is in "
+                         "summary(), the saved run and heal --json)")
         lines.append("")
         lines.append("closed [%]: wound area closed relative to the cut (1 - (a/A)^2)")
         steps = self.protocol.steps
@@ -211,9 +230,12 @@ class Result:
                 lines.append(f"steady state not reached by day {end:g} (threshold "
                              f"{threshold:g} day-1; remodelling from day {at:g})")
         stats = self.stats
-        lines.append(f"status: {self.status.value} ({self.message}); "
-                     f"{int(stats.get('nfev', 0))} evaluations in "
-                     f"{stats.get('wall_time_s', 0):.3f} s")
+        timing = (f"{int(stats.get('nfev', 0))} evaluations in "
+                  f"{stats.get('wall_time_s', 0):.3f} s")
+        if "startup_s" in stats:
+            timing += (f"; start-up (loading the compiled kernels) "
+                       f"{stats['startup_s']:.3f} s")
+        lines.append(f"status: {self.status.value} ({self.message}); {timing}")
         return "\n".join(lines)
 
     # -- export -------------------------------------------------------------
@@ -260,6 +282,42 @@ class Result:
         """Write the Dataset to NetCDF-4 atomically (a temporary file, then a rename)."""
         ds = self.to_xarray()
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def _time_text(t: float) -> str:
+    """A time as it was given: the shortest text that reads back as the same float
+    (12.75 -> ``12.75``, 25.0 -> ``25``)."""
+    text = repr(float(t))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def _fixed(v: float, digits: int) -> str:
+    """``v`` with ``digits`` decimals, never ``-0.000`` (a value that rounds to zero
+    prints without a sign)."""
+    x = round(float(v), digits) + 0.0  # -0.0 + 0.0 is +0.0
+    return f"{x:.{digits}f}"
+
+
+def _table_rows(t: Array, switches: set[float], max_rows: int) -> list[int]:
+    """The indices of the output times :meth:`Result.table` shows: all of them when there
+    are at most ``max_rows``; else the first, the last, those at the protocol's switches
+    and those nearest to multiples of the smallest round step [day] that keeps the rows
+    within :data:`ABBREVIATED_ROWS` (the switches may add a few)."""
+    n = t.size
+    if n <= max(max_rows, 2):
+        return list(range(n))
+    t0, t1 = float(t[0]), float(t[-1])
+    span = t1 - t0
+    step = span
+    for power in range(-3, 7):
+        found = next((m * 10.0 ** power for m in (1.0, 2.0, 2.5, 5.0)
+                      if span / (m * 10.0 ** power) + 2 <= ABBREVIATED_ROWS), None)
+        if found is not None:
+            step = found
+            break
+    marks = [t0, t1, *np.arange(math.ceil(t0 / step), math.floor(t1 / step) + 1) * step]
+    marks += [s for s in switches if t0 <= s <= t1]
+    return sorted({int(np.abs(t - m).argmin()) for m in marks})
 
 
 def _json_number(v: Any) -> float | None:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -11,7 +13,7 @@ from typing import Any
 import click
 
 from ..errors import ParameterError
-from ..parameters import available_parameter_sets, load_parameters
+from ..parameters import Parameters, available_parameter_sets, load_parameters
 from ..result import Status
 from .app import main
 from .options import (
@@ -132,6 +134,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
     if nodes is not None:
         kwargs["nodes"] = nodes
+    startup = _load_kernels(p, kwargs)
     show_bar = sys.stderr.isatty() and not as_json
     if show_bar:
         with click.progressbar(length=1000, label="healing", file=sys.stderr) as bar:
@@ -148,6 +151,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     else:  # a callback all the same: the run returns to Python often, so Ctrl-C acts at once
         result = simulate(p, protocol, until=until, times=t_out, throw=False,
                           progress=lambda t, end: None, **kwargs)
+    result.stats["startup_s"] = startup
     if result.status is Status.FAILED:
         reached = float(result.times[-1]) if result.times.size else 0.0
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
@@ -184,6 +188,27 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     if not result.success:
         click.echo(f"run ended early: {result.message}", err=True)
         sys.exit(1)
+
+
+def _load_kernels(p: Parameters, kwargs: dict[str, Any]) -> float:
+    """Load the compiled kernels of this run's laws (from numba's cache, or compiling them
+    the first time) with a run of a hundredth of a day, so that the run's own wall time
+    (``stats["wall_time_s"]``) is the run alone; the seconds [s] it took (the start-up).
+
+    Any problem of the parameters is left to the run itself, which reports it."""
+    import warnings
+
+    from ..errors import MorphowoundError
+    from ..simulation import simulate
+
+    started = time.perf_counter()
+    options = {k: v for k, v in kwargs.items() if k in ("rtol", "atol", "nodes")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with contextlib.suppress(MorphowoundError):
+            simulate(p, until=0.01, times=[0.0, 0.01], throw=False, resolution="fixed",
+                     time_limit=None, progress=lambda t, end: None, **options)
+    return time.perf_counter() - started
 
 
 @main.command()
