@@ -12,13 +12,15 @@ if TYPE_CHECKING:
 __all__ = ["plot_planar"]
 
 
-def _closed_outline(points: Any, quarter: bool) -> Any:
-    """The wound edge as a closed polygon, ordered by angle (mirrored from a quadrant)."""
+def _closed_outline(points: Any, reference: Any, quarter: bool) -> Any:
+    """The wound edge as a closed polygon, ordered by the angle of each node in S0 (the
+    current angle need not be monotone along a folded edge), mirrored from a quadrant."""
     x, y = points
+    X, Y = reference
     if quarter:
-        x = np.concatenate([x, -x, -x, x])
-        y = np.concatenate([y, y, -y, -y])
-    order = np.argsort(np.arctan2(y, x))
+        x, X = np.concatenate([x, -x, -x, x]), np.concatenate([X, -X, -X, X])
+        y, Y = np.concatenate([y, y, -y, -y]), np.concatenate([Y, Y, -Y, -Y])
+    order = np.argsort(np.arctan2(Y, X), kind="stable")
     x, y = x[order], y[order]
     return np.append(x, x[0]), np.append(y, y[0])
 
@@ -31,15 +33,18 @@ def plot_planar(res: PlanarResult, field: str = "T_tt", times: Any = None) -> An
     from matplotlib.tri import Triangulation
 
     assert res.fe is not None
-    quarter = res.fe.pm.quarter
+    quarter = res.fe.pm.sectors == 4
+    if res.fe.pm.sectors > 4:
+        raise ValueError("plot_planar draws quadrant and disc runs, not a wedge")
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(10, 4.6), constrained_layout=True)
     if times is None:
         idx = np.unique(np.linspace(0, len(res.times) - 1, min(6, len(res.times))).astype(int))
     else:
         idx = np.array([int(np.argmin(np.abs(res.times - t))) for t in times])
     cmap = plt.get_cmap("viridis")
+    ref = res.fe.Xn[:, res.fe.wound_nodes]
     for k, i in enumerate(idx):
-        x, y = _closed_outline(res.outlines[i], quarter)
+        x, y = _closed_outline(res.outlines[i], ref, quarter)
         ax0.plot(x, y, color=cmap(k / max(1, len(idx) - 1)), label=f"day {res.times[i]:g}")
     ax0.set_aspect("equal")
     ax0.set_xlabel("x [mm]")

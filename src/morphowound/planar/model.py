@@ -290,7 +290,8 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
         status = Status.CLOSED if "closed" in str(exc) else Status.FAILED
         message = str(exc)
         states = list(getattr(exc, "states", []))
-        info = {"steps": 0}
+        info = {"steps": fe.stats.newton.__len__(),
+                "newton_iterations": int(np.sum(fe.stats.newton))}
     ts = np.array([s.t for s in states])
     area = np.array([fe.wound_area(s.U) for s in states])
     outl = [fe.wound_points(s.U) for s in states]

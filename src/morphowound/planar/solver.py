@@ -243,6 +243,15 @@ class PlanarFE:
         return {"T11": T11, "T12": T12, "T22": T22, "T_zz": Tzz, "T_rr": Trr, "T_tt": Ttt,
                 "J": J, "g": g}
 
+    def volume_error(self, state: State) -> tuple[float, Array]:
+        """max |det F / det G - 1| over the quadrature points, and where (S0, mm)."""
+        F = self.grad(state.U, self.dphi, self.udofs)
+        _gi, _gz, g = self.growth_tensors(state.lng)
+        J = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) * state.lam
+        e = np.abs(J / g - 1.0)
+        k = np.unravel_index(int(np.argmax(e)), e.shape)
+        return float(e[k]), self.Xq[:, k[0], k[1]]
+
     def wound_area(self, U: Array) -> float:
         """Current area of the wound [mm^2]: -1/2 of the edge integral of x . n."""
         fc = self.facets["wound"]
@@ -548,15 +557,21 @@ def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, fl
 
 def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]],
           outputs: Array, *, tol: float = 2e-5, dt0: float = 1e-4, dt_max: float = 0.5,
-          on_output: Any = None) -> tuple[list[State], dict[str, Any]]:
+          on_output: Any = None, volume_limit: float = 0.05
+          ) -> tuple[list[State], dict[str, Any]]:
     """Integrate from ``start`` through ``segments`` [(t0, t1, loads)], returning the
     states at the ``outputs`` times [day].
 
     The step is accepted when the local error estimate at the wound edge, 1/5 (BDF2;
     1/2 after a restart) of the largest difference between the solution and its
-    polynomial predictor [mm], is below ``tol`` [mm].
+    polynomial predictor [mm], is below ``tol`` [mm]. The run stops (SolverError, with the
+    outputs reached in ``exc.states``) when det F departs from det G by more than
+    ``volume_limit`` at a quadrature point: incompressibility is imposed weakly, and such a
+    departure means the elements there can no longer represent the deformation (a folding
+    edge, an edge wave shorter than the mesh).
     """
     t_start = time.perf_counter()
+    worst = 0.0
     xs = []
     out_states: list[State] = []
     outs = sorted(float(t) for t in outputs)
@@ -614,6 +629,16 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             steps += 1
             t = t + h
             new.t = t
+            verr, where = fe.volume_error(new)
+            worst = max(worst, verr)
+            if verr > volume_limit:
+                exc = SolverError(
+                    f"the mesh cannot follow the deformation at t = {t:.4g} day: det F differs "
+                    f"from det G by {100 * verr:.3g} % near ({where[0]:.3g}, {where[1]:.3g}) mm "
+                    f"in S0 (the limit is {100 * volume_limit:g} %; the wound edge folds there "
+                    "or an edge wave outgrew the mesh, docs/planar.md)")
+                exc.states = out_states  # type: ignore[attr-defined]
+                raise exc
             hist = [*hist[-2:], new]
             fac = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * (tol / err) ** (1 / (order + 1))))
             dt = min(dt_max, h * fac)
@@ -624,7 +649,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                     on_output(new)
                 oi += 1
             xs.append((t, h))
-    info = {"steps": steps, "rejected": fe.stats.rejected,
+    info = {"steps": steps, "rejected": fe.stats.rejected, "volume_error": worst,
             "newton_iterations": int(np.sum(fe.stats.newton)),
             "assemblies": fe.stats.assemblies, "factorizations": fe.stats.factorizations,
             "seconds": time.perf_counter() - t_start, "step_sizes": xs}
