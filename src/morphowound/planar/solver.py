@@ -632,13 +632,13 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             verr, where = fe.volume_error(new)
             worst = max(worst, verr)
             if verr > volume_limit:
-                exc = SolverError(
+                stop = SolverError(
                     f"the mesh cannot follow the deformation at t = {t:.4g} day: det F differs "
                     f"from det G by {100 * verr:.3g} % near ({where[0]:.3g}, {where[1]:.3g}) mm "
                     f"in S0 (the limit is {100 * volume_limit:g} %; the wound edge folds there "
                     "or an edge wave outgrew the mesh, docs/planar.md)")
-                exc.states = out_states  # type: ignore[attr-defined]
-                raise exc
+                stop.states = out_states  # type: ignore[attr-defined]
+                raise stop
             hist = [*hist[-2:], new]
             fac = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * (tol / err) ** (1 / (order + 1))))
             dt = min(dt_max, h * fac)
