@@ -11,6 +11,7 @@ from __future__ import annotations
 from ._version import __version__
 from .batch import simulate_many
 from .errors import MorphowoundError, ParameterError, SolverError
+from .options import SolverOptions
 from .parameters import (
     Parameters,
     available_parameter_sets,
@@ -38,6 +39,7 @@ __all__ = [
     "ReferenceState",
     "Result",
     "SolverError",
+    "SolverOptions",
     "Status",
     "__version__",
     "available_parameter_sets",

@@ -24,6 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import MorphowoundError, ParameterError
+from .options import expand
 from .parameters import Parameters
 from .protocols import Protocol
 from .result import Result
@@ -141,6 +142,7 @@ def check_run_options(options: Mapping[str, Any], t_out: Array,
 
     signature = inspect.signature(S.simulate).parameters
     allowed = [k for k in signature if k not in _PER_BATCH]
+    options = expand(options)  # an options= SolverOptions as its fields (each given once)
     for key in options:
         if key in ("throw", "progress"):
             raise ParameterError(f"{key}: a batch runs every sample to its end; throw and "
@@ -148,7 +150,7 @@ def check_run_options(options: Mapping[str, Any], t_out: Array,
         if key not in allowed:
             raise ParameterError(f"{key} = {options[key]!r} is not a keyword of simulate; "
                                  f"choose from {', '.join(allowed)}")
-    kw = {k: signature[k].default for k in allowed}
+    kw = {k: signature[k].default for k in allowed if k != "options"}
     kw.update(options)
     if params is None:
         from .parameters import load_parameters

@@ -33,6 +33,7 @@ from .grid import Grid
 from .growth import GrowthLaw, growth_from_parameters
 from .lawgen import LawTraceError, LawWarning, kernel_laws, law_fields, law_values
 from .materials import StrainEnergy, material_from_parameters
+from .options import DEFAULT_CLUSTER, DEFAULT_TIME_LIMIT, MAX_NODES, SolverOptions, expand
 from .parameters import Parameters, check_parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
@@ -44,9 +45,7 @@ __all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "check_options", "simulate"]
 Array = npt.NDArray[np.float64]
 
 DEFAULT_NODES = 20  # the starting grid at rtol >= 1e-6; finer for tighter rtol (starting_nodes)
-DEFAULT_CLUSTER = 0.001  # mm; see docs/numerics.md for the convergence study
 TAIL_PER_RTOL = 10.0  # adaptive resolution: refine while the Chebyshev tail exceeds 10 rtol
-MAX_NODES = 160
 CLOSED_FRACTION = 1e-3  # the wound counts as closed when a < 1e-3 * A0
 MAX_STEPS = 50000  # per segment
 STEP_CHUNK = 5  # with a progress callback the integrator reports back every 5 steps
@@ -56,10 +55,7 @@ PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps u
 #: Wall-clock limit of one run [s]: 16,000 times the default run (3.6 ms), and far beyond
 #: the slowest run of the paper's figures (a century of remodelling: about a second);
 #: stiff extremes far outside the model (q = 1e3, k = 1e3) reach it instead of running on
-DEFAULT_TIME_LIMIT = 60.0
-METHODS = ("radau", "bdf")
-BACKENDS = ("auto", "compiled", "interpreted")
-RESOLUTIONS = ("adaptive", "fixed")
+_DEFAULTS = SolverOptions().as_dict()
 MIN_SPAN = 1e-9  # day (86 us): a segment this short is not integrated (its state is kept)
 
 ProgressCallback = Callable[[float, float], None]
@@ -307,6 +303,7 @@ def simulate(
     backend: str = "auto",
     resolution: str = "adaptive",
     time_limit: float | None = DEFAULT_TIME_LIMIT,
+    options: SolverOptions | None = None,
 ) -> Result:
     """Simulate healing and the experiments of ``protocol`` from t = 0 to ``until`` [day].
 
@@ -363,7 +360,20 @@ def simulate(
         none). A run that takes
         longer ends with status ``failed`` and says how far it got, e.g. for stiff
         extremes far outside the model's regime.
+    options : SolverOptions, optional
+        All of rtol, atol, nodes, cluster, method, backend, resolution and time_limit in
+        one validated object (:class:`morphowound.options.SolverOptions`), as the study
+        commands pass it on; then none of them may be given as a keyword.
     """
+    if options is not None:
+        kw = expand({"options": options, **{
+            k: v for k, v in (("rtol", rtol), ("atol", atol), ("nodes", nodes),
+                              ("cluster", cluster), ("method", method), ("backend", backend),
+                              ("resolution", resolution), ("time_limit", time_limit))
+            if v != _DEFAULTS[k]}})
+        rtol, atol, nodes, cluster = kw["rtol"], kw["atol"], kw["nodes"], kw["cluster"]
+        method, backend, resolution = kw["method"], kw["backend"], kw["resolution"]
+        time_limit = kw["time_limit"]
     t_out = check_times(times, until)
     check_options(params, protocol, rtol=rtol, atol=atol, nodes=nodes, cluster=cluster,
                   growth=growth, material=material, progress=progress, method=method,
@@ -489,15 +499,8 @@ def regime_warnings(result: Result) -> list[str]:
     return out
 
 
-def _real(name: str, value: Any, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ParameterError(f"{name} = {value!r} must be a number [{unit}]")
-    return float(value)
-
-
-def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rtol: Any,
-                     atol: Any, nodes: Any, cluster: Any) -> None:
-    """Types and ranges of simulate's arguments, before any work (each refusal names it)."""
+def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any) -> None:
+    """Types of simulate's model arguments, before any work (each refusal names it)."""
     check_parameters(params)
     if protocol is not None and not isinstance(protocol, Protocol):
         raise ParameterError(f"protocol = {protocol!r} must be a Protocol or None")
@@ -505,19 +508,6 @@ def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any, rto
         raise ParameterError(f"growth = {growth!r} must be a GrowthLaw object or None")
     if material is not None and not isinstance(material, StrainEnergy):
         raise ParameterError(f"material = {material!r} must be a StrainEnergy object or None")
-    r, a = _real("rtol", rtol, "-"), _real("atol", atol, "state units")
-    if not 1e-13 <= r <= 1e-2:
-        raise ParameterError(f"rtol = {rtol!r} must lie in [1e-13, 1e-2]")
-    if not (math.isfinite(a) and 0 < a <= 1e-2):
-        raise ParameterError(f"atol = {atol!r} must lie in (0, 1e-2]")
-    if nodes is not None and (isinstance(nodes, bool) or not isinstance(
-            nodes, (int, np.integer)) or not 8 <= nodes <= MAX_NODES):
-        raise ParameterError(f"nodes = {nodes!r} must be None or an integer in [8, "
-                             f"{MAX_NODES}]")
-    if cluster is not None:
-        c = _real("cluster", cluster, "mm")
-        if not (math.isfinite(c) and 0 < c <= 100):
-            raise ParameterError(f"cluster = {cluster!r} mm must be None or in (0, 100] mm")
 
 
 def check_options(params: Any, protocol: Any = None, *, rtol: Any = 1e-6, atol: Any = 1e-8,
@@ -529,19 +519,12 @@ def check_options(params: Any, protocol: Any = None, *, rtol: Any = 1e-6, atol: 
     and the batches of :mod:`morphowound.batch` call it before any work): types and ranges,
     the choices of method, backend and resolution, and the memory of ``n_times`` outputs.
     Raises :class:`~morphowound.ParameterError` naming the option."""
-    _check_arguments(params, protocol, growth, material, rtol, atol, nodes, cluster)
-    for name, value, choices in (("method", method, METHODS), ("backend", backend, BACKENDS),
-                                 ("resolution", resolution, RESOLUTIONS)):
-        if value not in choices:
-            raise ParameterError(f"{name} = {value!r}; choose one of "
-                                 f"{', '.join(map(repr, choices))}")
+    _check_arguments(params, protocol, growth, material)
+    SolverOptions(rtol=rtol, atol=atol, nodes=nodes, cluster=cluster, method=method,
+                  backend=backend, resolution=resolution, time_limit=time_limit)
     if progress is not None and not _takes_two(progress):
         raise ParameterError(f"progress = {progress!r} must be None or a function "
                              "progress(t, until) of two floats [day]")
-    if time_limit is not None and (isinstance(time_limit, bool) or not isinstance(
-            time_limit, (int, float, np.integer, np.floating)) or not time_limit > 0):
-        raise ParameterError(f"time_limit = {time_limit!r} must be None (no limit) or a time "
-                             "> 0 [s]")
     _check_memory(int(n_times), starting_nodes(float(rtol)) if nodes is None else int(nodes),
                   str(resolution))
 

@@ -36,6 +36,7 @@ import numpy as np
 from ._version import __version__
 from .batch import SERIES, Outcome, Sample, run_chunk, run_samples
 from .errors import ParameterError
+from .options import expand
 from .parameters import Parameters, load_parameters
 from .protocols import Halt, Protocol
 from .result import VARIABLES
@@ -95,8 +96,8 @@ def _effective_options(options: Mapping[str, Any]) -> dict[str, Any]:
     signature = inspect.signature(simulate).parameters
     out = {k: v.default for k, v in signature.items()
            if v.default is not inspect.Parameter.empty
-           and k not in ("protocol", "until", "times", "throw", "progress")}
-    out.update(options)
+           and k not in ("protocol", "until", "times", "throw", "progress", "options")}
+    out.update(expand(options))  # an options= SolverOptions recorded by its fields
     return out
 
 
@@ -393,7 +394,8 @@ def sweep(
         "base_parameters": json.dumps(base.to_dict()),
         "protocol": json.dumps((protocol or Protocol()).as_dict()),
         "until_day": float(until),
-        "simulate_options": json.dumps({k: repr(v) for k, v in simulate_options.items()}),
+        "simulate_options": json.dumps({k: repr(v) for k, v in
+                                        expand(simulate_options).items()}),
     }
     template = _template(n, t_out, outputs, with_steady, _coords(design, params), attrs)
     zstore = _Store(store_path, template, chunk_size) if store_path is not None else None

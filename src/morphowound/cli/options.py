@@ -16,8 +16,8 @@ import click
 
 from .._io import all_or_none, atomic_write
 from ..errors import MorphowoundError, ParameterError, SolverError
+from ..options import DEFAULT_TIME_LIMIT
 from ..parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
-from ..simulation import DEFAULT_TIME_LIMIT
 from ..validation import check_output_path
 
 if TYPE_CHECKING:
