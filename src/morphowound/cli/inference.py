@@ -57,7 +57,8 @@ from .options import (
               help="Draw the fit with its residuals to FILE, and the profiles to "
                    "FILE.profiles.png (same suffix).")
 @click.option("--json", "as_json", is_flag=True,
-              help='Print {"estimates", "intervals", "cost", "status", ...} as JSON.')
+              help='Print {"estimates", "intervals", "cost", "status", "reduced_chi2", '
+                   '"p_value", "aic", "bic", ...} as JSON.')
 @guard
 def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
         sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
@@ -68,12 +69,14 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     starts, with profile-likelihood intervals (docs/calibration.md).
 
     An interval end that the profile does not reach within the bounds is open (null in
-    the JSON): the parameter is not identifiable there. Exit status 0 for a fit (also
-    with open ends), 1 when the fit failed, 2 for bad input (the data's line and column
-    named).
+    the JSON): the parameter is not identifiable there. With the sd known (a column or
+    --sd) the fit reports the reduced chi2 and a goodness-of-fit p-value; below 0.001 the
+    model is rejected: status poor_fit and a warning. Exit status 0 for a fit (also with
+    open ends or a poor fit), 1 when the fit failed, 2 for bad input (the data's line and
+    column named).
     """
+    from ..inference.calibration import REJECT_P, parse_bounds
     from ..inference.calibration import fit as fit_parameters
-    from ..inference.calibration import parse_bounds
 
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     check_output(plot, "--plot", IMAGE_FORMATS)
@@ -98,6 +101,11 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
         click.echo(result.table())
         for path in written:
             click.echo(f"wrote {path}")
+    if result.status == "poor_fit":
+        click.echo(f"warning: the model is rejected by the data ({result.goodness_text()}, "
+                   f"below {REJECT_P:g}): the estimates are the model's best, its intervals are "
+                   "not to be trusted; check the protocol, the sd and which parameters are "
+                   "free", err=True)
     if result.status == "failed":
         click.echo(f"fit failed: {result.message}", err=True)
         sys.exit(1)

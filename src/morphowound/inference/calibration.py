@@ -39,7 +39,7 @@ from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -70,6 +70,7 @@ __all__ = [
     "MAX_PROFILE_POINTS",
     "MAX_STARTS",
     "OBSERVABLES",
+    "REJECT_P",
     "FitResult",
     "Observable",
     "Profile",
@@ -80,6 +81,9 @@ __all__ = [
     "read_wound_data",
     "wound_data_from_table",
 ]
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 Array = npt.NDArray[np.float64]
 T = TypeVar("T")
@@ -101,6 +105,14 @@ MAX_STARTS = 1000
 MAX_PROFILE_POINTS = 1000
 #: A row whose run failed gets the residual PENALTY * (max |y| + 1) / s (in sd units).
 PENALTY = 10.0
+#: A fit whose goodness-of-fit p-value (chi-square of the weighted residuals on n - p
+#: degrees of freedom, the sd known) is below this has the status ``poor_fit``: the
+#: model is rejected by the data. A strict threshold: a correctly specified model is
+#: flagged in one fit in a thousand, while a misfit such as a rewounding curve fitted with
+#: the wrong growth rate (chi2 ~ 20 times its degrees of freedom) has p far below it.
+REJECT_P = 1e-3
+#: The failed runs a fit keeps (parameters and reason) for its report.
+MAX_FAILURES_KEPT = 50
 #: The id of the one wound of a data set without a ``wound`` column.
 DEFAULT_WOUND = "1"
 _COLUMNS = ("day", "radius", "area", "sd", "wound", "observable", "value")
@@ -515,6 +527,7 @@ class _Model:
         self._lock = threading.Lock()
         self.runs = 0
         self.failed = 0
+        self.failures: list[tuple[Array, str]] = []  # (x, reason), the first few
 
     def params(self, x: Array) -> Parameters:
         return self.base.with_values(**{n: float(v) for n, v in zip(self.names, x,
@@ -532,11 +545,14 @@ class _Model:
             samples += [Sample(p, proto) for proto, _ in self.groups]
         outs = run_batch(samples, executor=self.executor, until=self.until, times=self.t_out,
                          outputs=(_SERIES,), workers=workers, **self.options)
+        ng = len(self.groups)
         with self._lock:
             self.runs += len(outs)
             self.failed += sum(o.status in ("failed", "invalid") for o in outs)
+            for i, o in enumerate(outs):
+                if o.status in ("failed", "invalid") and len(self.failures) < MAX_FAILURES_KEPT:
+                    self.failures.append((np.array(X[i // ng], dtype=float), o.message))
         result = []
-        ng = len(self.groups)
         for k in range(len(X)):
             model = np.full(len(self.data), np.nan)
             for g, (_, rows) in enumerate(self.groups):
@@ -649,9 +665,20 @@ class FitResult:
     sd is estimated); ``residuals`` the weighted residuals (model - data)/sd there;
     ``fitted`` the model's values at the rows; ``sd`` the sd used per row (``sd_source``:
     ``column``, ``given`` or ``estimated`` = sqrt(2 cost / (n - p)) for every row).
-    ``status``: ``success``, ``non_identifiable`` (some interval end is None: see
-    ``non_identifiable`` and ``message``) or ``failed`` (the optimiser did not converge,
-    or the model failed at the estimates).
+    ``status``: ``success``; ``poor_fit`` (the model is rejected by the data: the
+    goodness-of-fit ``p_value`` is below :data:`REJECT_P`; the estimates are the best the
+    model can do, and its intervals, which assume the model is right, are not to be
+    trusted); ``non_identifiable`` (some interval end is None: see ``non_identifiable``
+    and ``message``); or ``failed`` (the optimiser did not converge, or the model failed
+    at the estimates). A fit both rejected and not identifiable is ``poor_fit`` (its
+    ``non_identifiable`` still lists the names).
+
+    ``correlation`` is an :class:`xarray.DataArray` [-] on the dimensions ``parameter``
+    and ``other`` labelled by the free names (``r.correlation.sel(parameter="k",
+    other="f")``); ``covariance`` the matrix in the order of ``names`` [units of the
+    parameters, multiplied]. ``failures`` holds the first runs that failed or were
+    refused during the search (``{"params": {name: value}, "message": ..., "near":
+    bool}``; ``near``: inside the reported intervals, where the runs shape the answer).
     """
 
     names: tuple[str, ...]
@@ -663,7 +690,7 @@ class FitResult:
     non_identifiable: tuple[str, ...]
     standard_errors: dict[str, float]
     covariance: Array
-    correlation: Array
+    correlation: xr.DataArray
     profiles: dict[str, Profile]
     residuals: Array
     fitted: Array
@@ -681,6 +708,7 @@ class FitResult:
     failed_runs: int = 0
     seconds: float = 0.0
     options: dict[str, Any] = field(default_factory=dict)
+    failures: tuple[dict[str, Any], ...] = ()
 
     @property
     def n_data(self) -> int:
@@ -696,6 +724,66 @@ class FitResult:
     def chi2(self) -> float:
         """2 cost: the weighted sum of squares [-] (n - p degrees of freedom)."""
         return 2.0 * self.cost
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom of the residuals: data points less free parameters."""
+        return self.n_data - len(self.names)
+
+    @property
+    def reduced_chi2(self) -> float:
+        """chi2 / (n - p) [-]: about 1 for a model that fits within the sd. NaN when the
+        sd is estimated from the residuals (it is 1 by construction) or n = p."""
+        if self.sd_source == "estimated" or self.dof <= 0:
+            return math.nan
+        return self.chi2 / self.dof
+
+    @property
+    def p_value(self) -> float:
+        """Goodness of fit [-]: the probability that a correct model with the given sd
+        leaves a chi2 at least this large (chi-square on n - p degrees of freedom; the
+        linearised count of degrees of freedom). NaN when the sd is estimated or n = p."""
+        from scipy.stats import chi2
+
+        if math.isnan(self.reduced_chi2):
+            return math.nan
+        return float(chi2.sf(self.chi2, self.dof))
+
+    @property
+    def log_likelihood(self) -> float:
+        """ln L at the estimates for independent Gaussian errors [-]: -chi2/2 - sum ln
+        (sqrt(2 pi) s_i) with the sd known; with the sd estimated (maximum likelihood,
+        RSS/n), -n/2 (ln(2 pi RSS/n) + 1)."""
+        n = self.n_data
+        if self.sd_source == "estimated":
+            rss = max(self.chi2, 1e-300)  # the cost is unweighted then
+            return -0.5 * n * (math.log(2.0 * math.pi * rss / n) + 1.0)
+        return float(-0.5 * self.chi2 - np.sum(np.log(math.sqrt(2.0 * math.pi) * self.sd)))
+
+    @property
+    def n_estimated(self) -> int:
+        """The parameters the likelihood estimates: the free ones, and the sd when it is
+        estimated."""
+        return len(self.names) + (self.sd_source == "estimated")
+
+    @property
+    def aic(self) -> float:
+        """Akaike's information criterion 2 k - 2 ln L [-] (k: :attr:`n_estimated`); lower
+        is better, differences between models fitted to the same data matter."""
+        return 2.0 * self.n_estimated - 2.0 * self.log_likelihood
+
+    @property
+    def bic(self) -> float:
+        """The Bayesian (Schwarz) information criterion k ln n - 2 ln L [-]."""
+        return self.n_estimated * math.log(self.n_data) - 2.0 * self.log_likelihood
+
+    def goodness_text(self) -> str:
+        """The goodness of fit in words: reduced chi2 and p-value, or why there is none."""
+        if self.sd_source == "estimated":
+            return "no goodness-of-fit test: the sd is estimated from the residuals"
+        if self.dof <= 0:
+            return "no goodness-of-fit test: as many free parameters as data points"
+        return f"reduced chi2 = {self.reduced_chi2:.4g}, {_p_text(self.p_value)}"
 
     def curves(self, times: Sequence[float] | Array | None = None
                ) -> dict[str, tuple[Array, dict[str, Array]]]:
@@ -750,13 +838,14 @@ class FitResult:
                          f"   {interval:<36}{parameter_info(k).unit}")
         if len(self.names) > 1:
             lines += ["", "correlation", " " * 10 + "".join(f"{k:>9}" for k in self.names)]
+            corr = np.asarray(self.correlation.values, dtype=float)
             for i, k in enumerate(self.names):
                 row = "".join("      nan" if not math.isfinite(c) else f"{c:>9.3f}"
-                              for c in self.correlation[i])
+                              for c in corr[i])
                 lines.append(f"{k:<10}{row}")
-        dof = self.n_data - len(self.names)
-        lines += ["", f"cost = {self.cost:.6g} (chi2 = {self.chi2:.6g}, {dof} degrees of "
-                      f"freedom); {self.runs} runs in {self.seconds:.1f} s",
+        lines += ["", f"cost = {self.cost:.6g} (chi2 = {self.chi2:.6g}, {self.dof} degrees of "
+                      f"freedom; {self.goodness_text()}); {self.runs} runs in "
+                      f"{self.seconds:.1f} s",
                   f"status: {self.status} ({self.message})"]
         return "\n".join(lines)
 
@@ -777,7 +866,7 @@ class FitResult:
             "non_identifiable": list(self.non_identifiable),
             "profiled": bool(self.profiles),
             "standard_errors": {k: num(v) for k, v in self.standard_errors.items()},
-            "correlation": {a: {b: num(self.correlation[i, j])
+            "correlation": {a: {b: num(self.correlation.values[i, j])
                                 for j, b in enumerate(self.names)}
                             for i, a in enumerate(self.names)},
             "level": self.level,
@@ -790,8 +879,15 @@ class FitResult:
             "sd_source": self.sd_source,
             "sd": num(self.sd[0]) if self.sd_source != "column" else None,
             "chi2": num(self.chi2),
+            "dof": self.dof,
+            "reduced_chi2": num(self.reduced_chi2),
+            "p_value": num(self.p_value),
+            "aic": num(self.aic),
+            "bic": num(self.bic),
             "runs": self.runs,
             "failed_runs": self.failed_runs,
+            "failures": [{"params": {k: num(v) for k, v in f["params"].items()},
+                          "message": f["message"], "near": f["near"]} for f in self.failures],
             "seconds": num(self.seconds),
         }
 
@@ -1141,12 +1237,21 @@ def fit(
             if min(stats) < -max(1e-3, 1e-6 * abs(cost)):
                 lower_found.append(name)
     non_identifiable = tuple(k for k in names if profile and None in intervals[k])
+    p_fit = math.nan
+    if not estimated and n > p:
+        p_fit = float(chi2.sf(2.0 * cost, n - p))
     if best.status <= 0:
         status = "failed"
         notes.append("the optimiser did not converge (maximum number of evaluations)")
     elif best.penalised:
         status = "failed"
         notes.append("the model failed at the best point found")
+    elif p_fit < REJECT_P:
+        status = "poor_fit"
+        notes.append(f"the model does not fit the data: chi2 = {2.0 * cost:.4g} on {n - p} "
+                     f"degrees of freedom (reduced chi2 = {2.0 * cost / (n - p):.3g}, "
+                     f"{_p_text(p_fit)} < {REJECT_P:g}); the intervals assume the model is "
+                     "right")
     elif non_identifiable:
         status = "non_identifiable"
     else:
@@ -1165,9 +1270,13 @@ def fit(
                      "fit: the estimate may be a local minimum (try more starts)")
     converged = sum(s.cost <= cost * (1 + 1e-6) + 1e-9 for s in ok)
     failed_runs = model.failed
-    if failed_runs:
-        notes.append(f"{failed_runs} of {model.runs} runs failed or were refused (penalised "
-                     "residuals steered the optimiser away)")
+    failures = _failures(model.failures, names, intervals, lo, hi, profile, xhat, se)
+    near = [f for f in failures if f["near"]]
+    if near:
+        shown = "; ".join(_failure_text(f) for f in near[:3])
+        more = f" and {len(near) - 3} more" if len(near) > 3 else ""
+        notes.append(f"{len(near)} runs failed or were refused inside the intervals, where "
+                     f"they shape the answer: {shown}{more}")
     summary = (f"{converged} of {len(x0s)} starts reached the best cost "
                f"{cost:.6g}")
     message = "; ".join([summary, *notes])
@@ -1176,14 +1285,60 @@ def fit(
         intervals=intervals, cost=cost, status=status, message=message,
         non_identifiable=non_identifiable,
         standard_errors=dict(zip(names, map(float, se), strict=True)),
-        covariance=cov, correlation=corr, profiles=profiles,
+        covariance=cov, correlation=_correlation_array(corr, names), profiles=profiles,
         residuals=(best.residuals if not estimated
                    else best.residuals / (math.sqrt(s2) if s2 > 0 else 1.0)),
         fitted=best.residuals * model.sd + wd.value, data=wd, sd=sd_rows,
         sd_source=sd_source, level=float(level), threshold=threshold, bounds=box, base=base,
         protocols=protocols, until=until, starts=start_info, runs=model.runs,
         failed_runs=failed_runs, seconds=_time.perf_counter() - started,
-        options=dict(options))
+        options=dict(options), failures=tuple(failures))
+
+
+def _correlation_array(corr: Array, names: Sequence[str]) -> xr.DataArray:
+    """The correlation matrix labelled by the free parameters (dims parameter, other)."""
+    import xarray as xr
+
+    return xr.DataArray(np.asarray(corr, dtype=float), dims=("parameter", "other"),
+                        coords={"parameter": list(names), "other": list(names)},
+                        name="correlation",
+                        attrs={"units": "1", "long_name": "correlation of the estimates "
+                                                          "(linearised at the estimate)"})
+
+
+def _failures(found: Sequence[tuple[Array, str]], names: Sequence[str],
+              intervals: Mapping[str, tuple[float | None, float | None]], lo: Array, hi: Array,
+              profiled: bool, xhat: Array, se: Array) -> list[dict[str, Any]]:
+    """The failed runs as data, each ``near`` when its parameters lie inside the reported
+    intervals (an open end: the bound), or within 3 standard errors of the estimate
+    without profiles: there a failure can change the estimates or the intervals; outside
+    them the optimiser merely stepped back from a region the answer does not need."""
+    out = []
+    for x, message in found:
+        inside = True
+        for j, k in enumerate(names):
+            if profiled:
+                a, b = intervals[k]
+                low = float(lo[j]) if a is None else a
+                high = float(hi[j]) if b is None else b
+            elif math.isfinite(se[j]):
+                low, high = xhat[j] - 3.0 * se[j], xhat[j] + 3.0 * se[j]
+            else:
+                low, high = float(lo[j]), float(hi[j])
+            inside = inside and low <= x[j] <= high
+        out.append({"params": dict(zip(names, map(float, x), strict=True)),
+                    "message": message, "near": bool(inside)})
+    return out
+
+
+def _p_text(p: float) -> str:
+    """``p = 0.0123``, or ``p < 1e-300`` where the tail underflows to 0."""
+    return "p < 1e-300" if p == 0.0 else f"p = {p:.3g}"
+
+
+def _failure_text(f: Mapping[str, Any]) -> str:
+    values = ", ".join(f"{k} = {v:.4g}" for k, v in f["params"].items())
+    return f"at {values} ({f['message']})"
 
 
 def _sides(interval: tuple[float | None, float | None]) -> str:
