@@ -8,6 +8,8 @@ Units: mm, MPa, day, N.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ._version import __version__
 from .batch import simulate_many
 from .errors import MorphowoundError, ParameterError, SolverError
@@ -19,13 +21,26 @@ from .parameters import (
     parameters,
     save_parameters,
 )
-from .planar import simulate_planar
 from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
 from .result import Result, Status
 from .simulation import simulate
 from .sweeps import sweep
 from .wrinkling import stability
+
+if TYPE_CHECKING:
+    from .planar import simulate_planar
+
+
+def __getattr__(name: str) -> Any:
+    """Attributes imported on first use: the planar model (SciPy's sparse solvers and the
+    finite elements cost a third of a second to import, which no other command needs)."""
+    if name == "simulate_planar":
+        from .planar import simulate_planar
+
+        return simulate_planar
+    raise AttributeError(f"module 'morphowound' has no attribute {name!r}")
+
 
 __all__ = [
     "AxialCondition",
