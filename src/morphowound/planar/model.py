@@ -212,7 +212,7 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
                     quarter: bool = True, tol: float = DEFAULT_TOL,
                     material: StrainEnergy | None = None, growth: GrowthLaw | None = None,
                     throw: bool = False, mesh: PlanarMesh | None = None,
-                    wedge: int | None = None) -> PlanarResult:
+                    wedge: int | None = None, volume_limit: float = 0.05) -> PlanarResult:
     """Heal a wound of any supported shape on a planar finite-element mesh.
 
     Parameters
@@ -247,6 +247,9 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
         A circle only: solve on the wedge of angle 2 pi / ``wedge`` with symmetry
         conditions on both edges (no edge wrinkle below mode ``wedge``/2 can form: the
         axisymmetric problem on the planar discretisation, docs/planar.md).
+    volume_limit : float
+        Stop the run (status ``failed``) when det F departs from det G by more than this
+        fraction at a quadrature point (default 0.05; docs/planar.md, folding).
     """
     t_wall = time.perf_counter()
     if params.start != "intact":
@@ -259,6 +262,9 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     if not (isinstance(until, (int, float)) and math.isfinite(until) and until > 0):
         raise ParameterError(f"until = {until!r} day must be a number > 0", name="until",
                              value=until, valid="(0, inf) day")
+    if not (math.isfinite(volume_limit) and volume_limit > 0):
+        raise ParameterError(f"volume_limit = {volume_limit!r} must be > 0", name="volume_limit",
+                             value=volume_limit, valid="(0, inf)")
     if not (math.isfinite(tol) and tol > 0):
         raise ParameterError(f"tol = {tol!r} mm must be > 0", name="tol", value=tol,
                              valid="(0, inf) mm")
@@ -283,7 +289,7 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     start = fe.intact_state(ref.stretch)
     status, message = Status.SUCCESS, "healed to the end time"
     try:
-        states, info = march(fe, start, segs, outs, tol=tol)
+        states, info = march(fe, start, segs, outs, tol=tol, volume_limit=volume_limit)
     except SolverError as exc:
         if throw:
             raise
