@@ -69,7 +69,9 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
     (generalized plane strain, mixed P2/P1 elements; docs/planar.md).
 
     Prints the wound's area [mm^2], equivalent radius sqrt(area/pi) [mm] and half-extents
-    along x and y [mm] at the output times. Units: mm, MPa, day, N.
+    along x and y [mm] at the output times. Units: mm, MPa, day, N. Bad input exits with
+    status 2. A run that stops early (status failed: e.g. the ends of an elongated wound
+    fold, docs/planar.md) prints and writes the outputs it reached and exits with status 1.
     """
     from ..planar.model import DEFAULT_MESH_SIZE, DEFAULT_TOL, simulate_planar
 
