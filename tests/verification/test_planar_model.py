@@ -170,3 +170,21 @@ def test_default_wedge_run_meets_the_target(axisymmetric) -> None:
                           wedge=64, throw=True)
     for t, a in zip(res.times, res.equivalent_radius, strict=True):
         assert a == pytest.approx(_at(axisymmetric, t), abs=2e-3)
+
+
+@pytest.mark.slow
+def test_wedge_edge_stresses_match_axisymmetric() -> None:
+    """The stresses at the wound edge (nodal L2 projection) of the default wedge against
+    the axisymmetric model's at the edge, days 5, 14 and 25: T_tt within 1e-3 MPa and
+    T_rr within 3e-3 MPa (observed 4.5e-4 and 1.6e-3 at h = 0.5; 6e-3 and 2.2e-2 at
+    h = 1: the traction is imposed weakly and the projection converges with the mesh)."""
+    times = [5.0, 14.0, 25.0]
+    ax = mw.simulate(mw.parameters(), until=25.0, times=times)
+    res = simulate_planar(mw.parameters(), "circle:4", times=times, wedge=64, throw=True)
+    fe = res.fe
+    assert fe is not None
+    for i, _t in enumerate(res.times):
+        T = fe.cauchy(res.states[i])
+        nodal = fe.project(np.stack([T["T_rr"], T["T_tt"]]))[:, fe.wound_nodes].mean(axis=1)
+        assert nodal[1] == pytest.approx(ax.T_tt[i, 0], abs=1e-3)
+        assert nodal[0] == pytest.approx(ax.T_rr[i, 0], abs=3e-3)
