@@ -188,3 +188,17 @@ def test_wedge_edge_stresses_match_axisymmetric() -> None:
         nodal = fe.project(np.stack([T["T_rr"], T["T_tt"]]))[:, fe.wound_nodes].mean(axis=1)
         assert nodal[1] == pytest.approx(ax.T_tt[i, 0], abs=1e-3)
         assert nodal[0] == pytest.approx(ax.T_rr[i, 0], abs=3e-3)
+
+
+def test_load_window_matches_axisymmetric() -> None:
+    """A load window (N_z = 10 N on days [1, 2), Sec 3.6.2) on the coarse wedge: lambda
+    within 1e-4 and a within 1e-3 mm of the axisymmetric run with the same protocol
+    (observed 2e-5 and 4e-4 mm at h = 1)."""
+    pr = mw.Protocol((mw.AxialCondition("load", value=10.0, start=1.0, end=2.0),))
+    times = [1.0, 1.5, 2.0, 2.5]
+    ax = mw.simulate(mw.parameters(), pr, until=2.5, times=times)
+    res = simulate_planar(mw.parameters(), "circle:4", pr, until=2.5, times=times, wedge=64,
+                          mesh_size=1.0, throw=True)
+    np.testing.assert_allclose(res.axial_stretch, ax.axial_stretch, atol=1e-4)
+    np.testing.assert_allclose(res.equivalent_radius, ax.wound_radius, atol=1e-3)
+    np.testing.assert_allclose(res.thickness, ax.thickness, atol=1e-5)
