@@ -23,7 +23,7 @@ from .parameters import (
 )
 from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
-from .result import Result, Status
+from .result import Result, Status, open_run
 from .simulation import simulate
 from .sweeps import sweep
 from .wrinkling import stability
@@ -59,6 +59,7 @@ __all__ = [
     "__version__",
     "available_parameter_sets",
     "load_parameters",
+    "open_run",
     "parameters",
     "save_parameters",
     "simulate",

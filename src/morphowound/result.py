@@ -11,10 +11,12 @@ edge and the last node the outer edge.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import json
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -32,11 +34,16 @@ if TYPE_CHECKING:
     from .protocols import Protocol
     from .reference_state import ReferenceState
 
-__all__ = ["FORMAT", "VARIABLES", "Result", "Status", "read_result_dataset"]
+__all__ = ["CONVENTIONS", "FORMAT", "VARIABLES", "Result", "Status", "open_run",
+           "read_result_dataset"]
 
 #: The format of a saved run (NetCDF attribute ``format``); bumped when the layout changes.
 FORMAT = "morphowound.result/1"
 _FORMAT_NAME, _FORMAT_VERSION = FORMAT.split("/")
+#: The metadata conventions a saved run follows (NetCDF attribute ``Conventions``): units
+#: and long names on every variable, the global attributes title, history, source and
+#: references of the CF conventions.
+CONVENTIONS = "CF-1.10"
 
 Array = npt.NDArray[np.float64]
 
@@ -99,7 +106,16 @@ class Result:
     time of the run at which remodelling reached steady state (NaN if it did not);
     ``stats`` holds solver statistics; ``solver`` the settings and the grids used;
     ``segments`` the protocol segments that ran; ``warnings`` says where the run left
-    the regime the model was made for (:data:`morphowound.simulation.REGIME`).
+    the regime the model was made for (:data:`morphowound.simulation.REGIME`);
+    ``history`` how the run was made (the command line of ``morphowound heal``; empty:
+    the Python API), written to the NetCDF attribute ``history``.
+
+    Every series (:data:`SERIES_NAMES`, on ``time``) and field (:data:`FIELD_NAMES`, on
+    ``time`` and ``node``) is an attribute: ``res.wound_radius`` [mm], ``res.T_rr``
+    [MPa]; they are listed by ``dir(res)`` (so tab completion offers them), and a
+    misspelt name is refused with the nearest names. :meth:`fields_at` evaluates the
+    fields at any reference radius of an output time; :func:`open_run` reopens a saved
+    run.
     """
 
     times: Array
@@ -116,6 +132,7 @@ class Result:
     steady_state_time: float = math.nan
     warnings: list[str] = field(default_factory=list)
     end_time: float = math.nan
+    history: str = ""
 
     @property
     def success(self) -> bool:
@@ -141,7 +158,18 @@ class Result:
             return series[name]
         if name in fields:
             return fields[name]
-        raise AttributeError(name)
+        if name.startswith("__"):  # copy, pickle and friends probe for dunders
+            raise AttributeError(name)
+        import difflib
+
+        known = [*series, *fields, *(f.name for f in dataclasses.fields(Result))]
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        hint = (f"; did you mean {' or '.join(map(repr, close))}?" if close else
+                f"; its series: {', '.join(series)}; its fields: {', '.join(fields)}")
+        raise AttributeError(f"Result has no attribute {name!r}{hint}", name=name, obj=self)
+
+    def __dir__(self) -> list[str]:
+        return sorted({*super().__dir__(), *self.series, *self.fields})
 
     def __repr__(self) -> str:
         a = self.series["wound_radius"]
@@ -238,12 +266,98 @@ class Result:
         lines.append(f"status: {self.status.value} ({self.message}); {timing}")
         return "\n".join(lines)
 
+    # -- fields anywhere in the tissue ---------------------------------------
+    def fields_at(self, R0: float | Sequence[float] | Array,
+                  time: float | Sequence[float] | Array | None = None) -> xr.Dataset:
+        """The fields at reference radii ``R0`` [mm] of output times ``time`` [day], by the
+        spectral interpolation of the output's grid (:meth:`morphowound.grid.Grid.
+        interpolate`: the Chebyshev interpolant of the nodal values in the grid's mapped
+        coordinate, as accurate as the run's spatial resolution).
+
+        Returns a Dataset on (``time``, ``R0``) with ``r`` [mm], ``gamma_r``,
+        ``gamma_theta``, ``gamma_z`` [-] and ``T_rr``, ``T_tt``, ``T_zz`` [MPa], units and
+        long names as in :meth:`to_xarray`. ``time``: one output time, several, or None
+        (every output). A radius outside an output's tissue (cut away by a rewounding
+        ``Cut``) is NaN at that output.
+
+        Raises ParameterError for a time that is not an output time (the nearest are
+        named; dense output in time is not available from a saved run), or a radius
+        outside the tissue at every requested time (the range is named).
+        """
+        import xarray as xr
+
+        from .errors import ParameterError
+
+        radii = np.atleast_1d(np.asarray(R0, dtype=float))
+        if radii.ndim != 1 or radii.size == 0 or not np.all(np.isfinite(radii)):
+            raise ParameterError(f"R0 = {R0!r} must be one or more finite radii [mm]",
+                                 name="R0", value=R0, valid="finite radii in mm")
+        if time is None:
+            rows = list(range(self.times.size))
+        else:
+            rows = []
+            for t in map(float, np.atleast_1d(np.asarray(time, dtype=float))):
+                hit = np.flatnonzero(np.isclose(self.times, t, rtol=1e-12, atol=1e-12))
+                if hit.size == 0:
+                    near = self.times[np.argsort(np.abs(self.times - t))[:2]]
+                    raise ParameterError(
+                        f"time = {t!r} day is not an output time of the run (the nearest: "
+                        f"{', '.join(f'{v:g}' for v in sorted(near))} day); fields_at "
+                        "evaluates the outputs (give the time to simulate(times=...))",
+                        name="time", value=t, valid="an output time of the run")
+                rows.append(int(hit[0]))
+        r0 = self.fields["R0"]
+        lo, hi = r0[rows, 0], r0[rows, -1]
+        inside = (radii[None, :] >= lo[:, None] * (1 - 1e-12)) & (
+            radii[None, :] <= hi[:, None] * (1 + 1e-12))
+        if not inside.any(axis=0).all():
+            bad = float(radii[~inside.any(axis=0)][0])
+            raise ParameterError(
+                f"R0 = {bad!r} mm lies outside the tissue at every requested output "
+                f"(R0 from {lo.min():.6g} to {hi.max():.6g} mm)", name="R0",
+                value=bad, valid=f"[{lo.min():.6g}, {hi.max():.6g}] mm")
+        out = {name: np.full((len(rows), radii.size), np.nan) for name in FIELD_NAMES
+               if name != "R0"}
+        for k, i in enumerate(rows):
+            grid = self.grid(i)
+            cols = inside[k]
+            if not cols.any():
+                continue
+            x = np.clip(radii[cols], grid.A0, grid.B0)  # round-off at the edges
+            for name, values in out.items():
+                values[k, cols] = grid.interpolate(self.fields[name][i], x)
+        ds = xr.Dataset(coords={
+            "time": ("time", self.times[rows], {"units": "day", "long_name": "time"}),
+            "R0": ("R0", radii, {"units": "mm", "long_name": VARIABLES["R0"][1]})})
+        for name, values in out.items():
+            units, long = VARIABLES[name]
+            ds[name] = (("time", "R0"), values, {"units": units, "long_name": long})
+        return ds
+
     # -- export -------------------------------------------------------------
-    def to_xarray(self) -> xr.Dataset:
-        """The run as an :class:`xarray.Dataset` (dims ``time`` [day], ``node``)."""
+    def to_xarray(self, *, by_radius: bool = False) -> xr.Dataset:
+        """The run as an :class:`xarray.Dataset`: the series on ``time`` [day], the fields
+        on (``time``, ``node``) with the node radii ``R0(time, node)`` [mm] beside them
+        (the layout a saved run has), ``node`` the node's index (0: the wound edge).
+
+        ``by_radius=True`` puts the fields of a run with one grid (no cut, no refinement
+        between outputs) on (``time``, ``R0``) instead, R0 a one-dimensional coordinate
+        [mm], so that ``ds.T_rr.sel(R0=5.0, method="nearest")`` works (``node`` stays as
+        a coordinate on ``R0``); a run whose grid changes is refused (use
+        :meth:`fields_at`).
+
+        Attributes: ``Conventions``, ``title``, ``history`` (when the Dataset was made, and
+        :attr:`history`: the command, which ``command`` holds alone), ``source``,
+        ``references``; the parameters one attribute each,
+        ``parameter_<symbol>`` with ``parameter_<symbol>_units``, and the options as
+        ``option_<name>``; beside them the JSON provenance of the run (``parameters``,
+        ``options``, ``reference_state``, ``protocol``, ``segments``, ``solver``,
+        ``solver_stats``, ``warnings``) that :func:`open_run` reads back.
+        """
         import xarray as xr
 
         from ._version import __version__
+        from .parameters import PARAMETERS
 
         ds = xr.Dataset(coords={"time": ("time", self.times, {"units": "day",
                                                               "long_name": "time"})})
@@ -253,10 +367,29 @@ class Result:
         for name, values in self.fields.items():
             units, long = VARIABLES[name]
             ds[name] = (("time", "node"), values, {"units": units, "long_name": long})
+        n_nodes = self.fields["R0"].shape[1] if "R0" in self.fields else 0
+        ds = ds.assign_coords(node=("node", np.arange(n_nodes), {
+            "units": "1",
+            "long_name": "index of the grid node (0: the wound edge, last: the outer edge)"}))
         ds = ds.set_coords("R0")
+        if by_radius:
+            ds = _by_radius(ds)
         p = self.params
+        unit_of = {info.symbol: info.unit for info in PARAMETERS}
+        per_parameter: dict[str, Any] = {}
+        for symbol, value in p.values().items():
+            per_parameter[f"parameter_{symbol}"] = float(value)
+            per_parameter[f"parameter_{symbol}_units"] = unit_of.get(symbol, "")
+        for option, value in p.options().items():
+            per_parameter[f"option_{option}"] = (value if isinstance(value, (int, float, str))
+                                                 and not isinstance(value, bool)
+                                                 else json.dumps(value))
+        made_by = self.history or "morphowound.simulate (Python API)"
         ds.attrs.update(
+            Conventions=CONVENTIONS,
             title="morphowound run",
+            history=f"{_utc_now()}: {made_by} (morphowound {__version__})",
+            command=self.history,
             format=FORMAT,
             source=f"morphowound {__version__}",
             references="Bowden, Byrne, Maini & Moulton (2016), Biomech Model Mechanobiol "
@@ -276,6 +409,7 @@ class Result:
             warnings=json.dumps(self.warnings),
             T_res_MPa=self.reference.T_res,
         )
+        ds.attrs.update(per_parameter)
         return ds
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
@@ -318,6 +452,75 @@ def _table_rows(t: Array, switches: set[float], max_rows: int) -> list[int]:
     marks = [t0, t1, *np.arange(math.ceil(t0 / step), math.floor(t1 / step) + 1) * step]
     marks += [s for s in switches if t0 <= s <= t1]
     return sorted({int(np.abs(t - m).argmin()) for m in marks})
+
+
+def _utc_now() -> str:
+    import datetime
+
+    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _by_radius(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with its fields on (time, R0), R0 one-dimensional, for a run with one grid."""
+    from .errors import ParameterError
+
+    r0 = np.asarray(ds["R0"].values, dtype=float)
+    if r0.shape[0] and not np.all(r0 == r0[:1]):
+        changed = int(np.argmax(np.any(r0 != r0[:1], axis=1)))
+        raise ParameterError(
+            f"by_radius: the run's grid changes at t = {float(ds.time.values[changed]):g} "
+            "day (a cut or a refinement), so R0 is not one axis; keep the node layout or "
+            "evaluate the fields at chosen radii with Result.fields_at(R0, time)",
+            name="by_radius", value=True, valid="a run with one grid")
+    radius = r0[0] if r0.shape[0] else np.zeros(0)
+    out = ds.drop_vars("R0").rename({"node": "R0"})
+    out = out.assign_coords(R0=("R0", radius, dict(ds["R0"].attrs)),
+                            node=("R0", np.arange(radius.size), dict(ds["node"].attrs)))
+    return out
+
+
+def open_run(path: str | os.PathLike[str]) -> Result:
+    """Reopen a saved run (:meth:`Result.to_netcdf`, ``morphowound heal --out``) as the
+    :class:`Result` that was saved: its times [day], series and fields, status, message,
+    parameters, reference state, protocol, statistics, solver record (with the grids
+    that :meth:`Result.fields_at` interpolates on), segments, warnings, steady-state and
+    end times [day] and history.
+
+    The file is checked first (:func:`read_result_dataset`); a ParameterError names the
+    file and what is wrong with it.
+    """
+    from .errors import ParameterError
+    from .parameters import Parameters
+    from .protocols import Protocol
+    from .reference_state import ReferenceState
+
+    ds = read_result_dataset(path)
+    attrs = ds.attrs
+
+    def parsed(name: str, default: Any) -> Any:
+        return json.loads(attrs[name]) if name in attrs else default
+
+    try:
+        params = Parameters.from_dict({"values": parsed("parameters", {}),
+                                       "options": parsed("options", {})},
+                                      name=str(attrs.get("parameter_set", "custom")))
+        reference = ReferenceState(**parsed("reference_state", {}))
+        protocol = Protocol.from_dict(parsed("protocol", {}))
+        status = Status(str(attrs.get("status", "success")))
+    except (ParameterError, TypeError, ValueError) as exc:
+        raise ParameterError(f"{path}: the run's provenance does not read back "
+                             f"({type(exc).__name__}: {exc})") from None
+    fields = {name: np.asarray(ds[name].values, dtype=float) for name in FIELD_NAMES}
+    return Result(
+        times=np.asarray(ds["time"].values, dtype=float),
+        series={name: np.asarray(ds[name].values, dtype=float) for name in SERIES_NAMES},
+        fields=fields, status=status, message=str(attrs.get("message", "")),
+        params=params, reference=reference, protocol=protocol,
+        stats=parsed("solver_stats", {}), solver=parsed("solver", {}),
+        segments=parsed("segments", []),
+        steady_state_time=float(attrs.get("steady_state_time_day", math.nan)),
+        warnings=parsed("warnings", []), end_time=float(attrs.get("end_time_day", math.nan)),
+        history=str(attrs.get("command", "")))
 
 
 def _json_number(v: Any) -> float | None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import sys
 import time
@@ -15,7 +16,7 @@ import click
 from ..errors import ParameterError
 from ..parameters import Parameters, available_parameter_sets, load_parameters
 from ..result import Status
-from .app import main
+from .app import command_line, main
 from .options import (
     IMAGE_FORMATS,
     check_output,
@@ -152,6 +153,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         result = simulate(p, protocol, until=until, times=t_out, throw=False,
                           progress=lambda t, end: None, **kwargs)
     result.stats["startup_s"] = startup
+    result = dataclasses.replace(result, history=command_line())
     if result.status is Status.FAILED:
         reached = float(result.times[-1]) if result.times.size else 0.0
         click.echo(f"run failed: {result.message}; last output at t = {reached:g} day; "
