@@ -281,7 +281,7 @@ def parse_wound(text: str | WoundShape, outer_radius: float | None = None) -> Wo
 class PlanarMesh:
     """A quadratic triangular mesh of the dermis in S0 with its boundaries.
 
-    ``mesh`` is a :class:`skfem.MeshTri2`; ``boundaries`` name facet index arrays
+    ``mesh`` is a ``skfem.MeshTri2``; ``boundaries`` name facet index arrays
     ``wound``, ``outer`` and, on a sector, ``sym_start`` (on y = 0) and ``sym_end`` (on
     the ray at angle 2 pi / sectors). ``sectors`` is 1 for the whole disc, 4 for the
     quadrant x, y >= 0, more for a thin wedge of a circle (an axisymmetric check).
