@@ -144,18 +144,49 @@ def read_toml(path: str | os.PathLike[str], where: str) -> dict[str, Any]:
         raise ParameterError(f"{where} is not valid TOML: nested too deeply") from None
 
 
-def read_csv_rows(path: str | os.PathLike[str], where: str
+#: The delimiters :func:`read_csv_rows` recognises with ``delimiters="auto"``.
+CSV_DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
+
+
+def _delimiter(text: str, where: str) -> str:
+    """The delimiter of a CSV text, from its first line that is neither blank nor a
+    comment: the one of :data:`CSV_DELIMITERS` it holds (a comma when it holds several,
+    the CSV default); a header of several words with none of them is refused, saying
+    which delimiters are read."""
+    from .errors import ParameterError
+
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        found = [d for d in CSV_DELIMITERS if d in line]
+        if found:
+            return found[0]
+        other = next((c for c in "|:" if c in line), None)
+        if other is not None or len(line.split()) > 1:
+            how = f"by {other!r}" if other else "by spaces"
+            raise ParameterError(
+                f"{where}, line {number}: the columns are separated {how}; the file must "
+                "separate them by commas, semicolons or tabs (e.g. day,radius,sd)")
+        return ","
+    return ","
+
+
+def read_csv_rows(path: str | os.PathLike[str], where: str, delimiters: str = ","
                   ) -> tuple[list[str] | None, str, list[tuple[str, list[str]]]]:
     """The header and the rows of a CSV input file, cells stripped: ``(header, "line N"
     of the header, [("line N", cells), ...])``. Blank lines and lines whose first cell
     starts with ``#`` are skipped; ``header`` is None for a file without one. ``where``
-    names the file (and the line) in the :class:`~morphowound.ParameterError` raised."""
+    names the file (and the line) in the :class:`~morphowound.ParameterError` raised.
+
+    ``delimiters``: ``","`` (the default), or ``"auto"``: a comma, semicolon or tab,
+    whichever the header holds (:data:`CSV_DELIMITERS`)."""
     import csv
 
     from .errors import ParameterError
 
     text = read_text(path, where)
-    reader = csv.reader(text.splitlines())
+    delimiter = _delimiter(text, where) if delimiters == "auto" else delimiters
+    reader = csv.reader(text.splitlines(), delimiter=delimiter)
     header: list[str] | None = None
     head = "line 1"
     rows: list[tuple[str, list[str]]] = []

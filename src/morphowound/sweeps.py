@@ -192,20 +192,26 @@ class _Store:
         self.path = path
         fp = template.attrs["sweep_fingerprint"]
         if path.exists():
+            from .validation import sweep_store_difference
+
             try:
                 with xr.open_zarr(path, consolidated=False, chunks=None) as old:
                     old_fp = old.attrs.get("sweep_fingerprint")
                     done = old["done"].values.astype(bool)
+                    differs = None
+                    if old_fp != fp:
+                        with contextlib.suppress(Exception):  # the words are a courtesy
+                            differs = sweep_store_difference(old, template)
             except Exception as exc:  # not a zarr store, or not ours
                 raise SweepStoreError(f"store {path} exists but is not a morphowound sweep store "
                                       f"({type(exc).__name__}: {exc}); choose another path"
                                       ) from None
             if old_fp != fp:
+                why = differs or ("its design, protocol, until, times, outputs, base "
+                                  "parameters, simulate options or morphowound version differ")
                 raise SweepStoreError(
-                    f"store {path} holds another sweep (its design, protocol, until, times, "
-                    "outputs, base parameters, simulate options (tolerances, grid, time "
-                    "limit) or morphowound version differ); refusing to mix them: choose "
-                    "another path or delete it")
+                    f"store {path} holds another sweep ({why}); refusing to mix them: run "
+                    "the sweep it holds to resume it, or choose another path or delete it")
             if done.shape != (template.sizes["sample"],):
                 raise SweepStoreError(f"store {path} has {done.size} samples, the sweep "
                                       f"{template.sizes['sample']}; choose another path")

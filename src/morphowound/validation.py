@@ -308,3 +308,89 @@ def check_output_path(path: Any, name: str, *, kind: str = "file",
         raise ParameterError(f"{name} {text}: the folder {parent} is not writable",
                              name=name, value=text, valid="a writable folder")
     return target
+
+
+def _times_text(t: Array) -> str:
+    """``5 (5, 10, 15, 20, 25 day)`` or ``26 (0 to 25 day, 1 day apart)``."""
+    t = np.asarray(t, dtype=float)
+    if t.size <= 6:
+        return f"{t.size} ({', '.join(f'{v:g}' for v in t)} day)"
+    steps = np.diff(t)
+    apart = (f", {steps[0]:g} day apart" if np.allclose(steps, steps[0], rtol=1e-9, atol=0)
+             else "")
+    return f"{t.size} ({t[0]:g} to {t[-1]:g} day{apart})"
+
+
+def _json_or_text(text: Any) -> Any:
+    import json
+
+    try:
+        return json.loads(text) if isinstance(text, str) else text
+    except ValueError:
+        return text
+
+
+def _mapping_difference(what: str, old: Any, new: Any) -> str:
+    """Which keys of two JSON objects differ, with both values."""
+    if not (isinstance(old, dict) and isinstance(new, dict)):
+        return f"{what} differs: the store has {old!r}, this sweep {new!r}"
+    flat_old = {**old.get("values", {}), **old.get("options", {})} if "values" in old else old
+    flat_new = {**new.get("values", {}), **new.get("options", {})} if "values" in new else new
+    keys = [k for k in dict.fromkeys([*flat_old, *flat_new]) if flat_old.get(k) != flat_new.get(k)]
+    if not keys:
+        return f"{what} differs"
+    shown = "; ".join(f"{k}: the store has {flat_old.get(k, 'none')!r}, this sweep "
+                      f"{flat_new.get(k, 'none')!r}" for k in keys[:3])
+    more = f" (and {len(keys) - 3} more)" if len(keys) > 3 else ""
+    return f"{what} differs in {shown}{more}"
+
+
+def sweep_store_difference(old: Any, new: Any) -> str | None:
+    """What differs between the sweep a Zarr store holds (``old``, its Dataset) and the
+    sweep about to run (``new``, its template Dataset), in words: the first of the
+    output times [day], the outputs, the end time [day], the protocol, the base
+    parameters, the simulate options, the design (method, seed, samples, columns and
+    their values) and the morphowound version that differs, with both values; None when
+    none of these does (then something the store's fingerprint alone records differs)."""
+    if old.sizes.get("time") != new.sizes.get("time") or not np.array_equal(
+            np.asarray(old["time"].values, dtype=float), np.asarray(new["time"].values,
+                                                                    dtype=float)):
+        return (f"the output times differ: the store has {_times_text(old['time'].values)}, "
+                f"this sweep {_times_text(new['time'].values)}")
+    series = {"status", "message", "done", "steady_state_time"}
+    old_out = [v for v in old.data_vars if v not in series]
+    new_out = [v for v in new.data_vars if v not in series]
+    if sorted(old_out) != sorted(new_out):
+        return (f"the outputs differ: the store has {', '.join(map(str, old_out))}; this "
+                f"sweep {', '.join(map(str, new_out))}")
+    a, b = old.attrs, new.attrs
+    if a.get("until_day") != b.get("until_day"):
+        return (f"the end time differs: the store's runs end at day {a.get('until_day')}, "
+                f"this sweep's at day {b.get('until_day')}")
+    for key, what in (("protocol", "the protocol"), ("base_parameters", "the base parameter set"),
+                      ("simulate_options", "the simulate options (tolerances, grid, time "
+                                           "limit)")):
+        if a.get(key) != b.get(key):
+            return _mapping_difference(what, _json_or_text(a.get(key)), _json_or_text(b.get(key)))
+    for key, what in (("design_method", "the design method"), ("design_seed", "the design seed")):
+        if a.get(key) != b.get(key):
+            return f"{what} differs: the store has {a.get(key)!r}, this sweep {b.get(key)!r}"
+    if old.sizes.get("sample") != new.sizes.get("sample"):
+        return (f"the number of samples differs: the store has {old.sizes.get('sample')}, "
+                f"this sweep {new.sizes.get('sample')}")
+    columns = [c for c in new.coords if c not in ("sample", "time")]
+    old_columns = [c for c in old.coords if c not in ("sample", "time")]
+    if sorted(map(str, columns)) != sorted(map(str, old_columns)):
+        return (f"the design's columns differ: the store has {', '.join(map(str, old_columns))}"
+                f"; this sweep {', '.join(map(str, columns))}")
+    for c in columns:
+        x, y = old[c].values, new[c].values
+        if x.shape != y.shape or not all(str(u) == str(v) for u, v in zip(x, y, strict=True)):
+            i = next((k for k, (u, v) in enumerate(zip(x, y, strict=True)) if str(u) != str(v)),
+                     0)
+            return (f"the design's values of {c} differ (sample {i}: the store has {x[i]}, "
+                    f"this sweep {y[i]})")
+    if a.get("source") != b.get("source"):
+        return (f"the morphowound version differs: the store was made by {a.get('source')}, "
+                f"this is {b.get('source')}")
+    return None

@@ -14,7 +14,7 @@ from typing import Any
 import click
 
 from ..errors import ParameterError
-from ..parameters import Parameters, available_parameter_sets, load_parameters
+from ..parameters import Parameters, available_parameter_sets
 from ..result import Status
 from .app import command_line, main
 from .options import (
@@ -55,14 +55,37 @@ def reference(params_file: str | None, sets: Sequence[str], as_json: bool) -> No
 
 @main.command()
 @click.argument("name", required=False)
+@set_option
+@click.option("--toml", "as_toml", is_flag=True,
+              help="Print the set as a parameter file (TOML) that --params reads.")
+@click.option("--out", type=click.Path(dir_okay=False), default=None, metavar="FILE.toml",
+              help="Write the set as a parameter file that --params reads (docs/heal.md).")
 @guard
-def params(name: str | None) -> None:
-    """List the shipped parameter sets, or show one (NAME or a TOML file)."""
-    if name is None:
+def params(name: str | None, sets: Sequence[str], as_toml: bool, out: str | None) -> None:
+    """List the shipped parameter sets, or show one (NAME: a set's name or a TOML file;
+    default with --set, --toml or --out: bowden2016), with --set overrides applied.
+
+    --toml prints it as a parameter file, --out FILE.toml writes one; either reads back
+    with --params FILE.toml to the same values and options.
+    """
+    from ..parameters import DEFAULT_SET, parameters_toml, save_parameters
+
+    if name is None and not (sets or as_toml or out):
         for s in available_parameter_sets():
             click.echo(s)
         return
-    click.echo(load_parameters(name).table())
+    if as_toml and out:
+        raise ParameterError("--toml prints the file and --out writes it; give one",
+                             name="--toml", value=True, valid="--toml or --out, not both")
+    check_output(out, "--out", ("toml",))
+    p = params_of(name or DEFAULT_SET, sets)
+    if as_toml:
+        click.echo(parameters_toml(p), nl=False)
+    elif out:
+        save_parameters(p, out)
+        click.echo(f"wrote {out}")
+    else:
+        click.echo(p.table())
 
 
 @main.command()

@@ -116,6 +116,43 @@ MAX_FAILURES_KEPT = 50
 #: The id of the one wound of a data set without a ``wound`` column.
 DEFAULT_WOUND = "1"
 _COLUMNS = ("day", "radius", "area", "sd", "wound", "observable", "value")
+#: The units a column header may name in brackets (``radius [mm]``), by column; the sd and
+#: value columns take the unit of their observable, the others none.
+_HEADER_UNITS: dict[str, tuple[str, ...]] = {
+    "day": ("day", "days", "d"), "radius": ("mm",), "area": ("mm2", "mm^2", "mm²"),
+    "sd": ("mm", "mm2", "mm^2", "mm²"), "value": ("mm", "mm2", "mm^2", "mm²"),
+    "wound": (), "observable": ()}
+#: Units of other scales a header may name, with the factor to our unit (for the message).
+_OTHER_UNITS = {"cm": ("mm", 10.0), "m": ("mm", 1000.0), "um": ("mm", 1e-3),
+                "µm": ("mm", 1e-3), "cm2": ("mm2", 100.0), "cm^2": ("mm2", 100.0),
+                "h": ("day", 1.0 / 24.0), "hour": ("day", 1.0 / 24.0),
+                "hours": ("day", 1.0 / 24.0), "week": ("day", 7.0), "weeks": ("day", 7.0)}
+
+
+def _header_label(raw: str, col_at: str) -> str:
+    """A header cell's column name, lower case, without a unit in brackets or parentheses
+    (``radius [mm]`` -> ``radius``); a unit that is not the column's own is refused,
+    saying what the column is read in and how to convert."""
+    import re
+
+    m = re.fullmatch(r"\s*([^\[\(]*?)\s*[\[\(]\s*([^\]\)]*?)\s*[\]\)]\s*", raw)
+    if m is None:
+        return raw.strip().lower()
+    name, unit = m.group(1).lower(), m.group(2)
+    allowed = _HEADER_UNITS.get(name)
+    if allowed is None:  # an unknown column: the caller names it
+        return name
+    if unit.lower() in allowed or unit in allowed:
+        return name
+    if not allowed:
+        raise ParameterError(f"{col_at}: column {raw!r}: {name} has no unit; write {name!r}")
+    ours = allowed[0]
+    other = _OTHER_UNITS.get(unit.lower())
+    how = (f"; convert the values to {ours} (1 {unit} = {other[1]:g} {ours}) and write "
+           f"'{name} [{ours}]'" if other is not None and other[0] in allowed
+           else f"; write the values in {ours} and the header as '{name} [{ours}]'")
+    raise ParameterError(f"{col_at}: column {raw!r} is in {unit!r}, but {name} is read in "
+                         f"{' or '.join(allowed[:2])}{how}")
 _SERIES = "wound_radius"
 
 
@@ -219,7 +256,12 @@ def _number(cell: Any, at: str) -> float:
         try:
             x = float(cell)
         except ValueError:
-            raise ParameterError(f"{at}: {cell.strip()!r} is not a number") from None
+            import re
+
+            comma = re.fullmatch(r"\s*[+-]?\d*,\d+\s*", cell) is not None
+            why = (f" (a decimal comma? write {cell.strip().replace(',', '.')!r})" if comma
+                   else "")
+            raise ParameterError(f"{at}: {cell.strip()!r} is not a number{why}") from None
     elif isinstance(cell, numbers.Real):
         x = float(cell)
     else:
@@ -247,13 +289,16 @@ def _build(source: str, header: Sequence[Any], head: str,
     for j, raw in enumerate(labels):
         col_at = (f"{source}, {head}, column {j + 1}" if numbered
                   else f"{source}, column {raw!r}")
-        name = raw.lower()
+        name = _header_label(raw, col_at)
         if not name:
             raise ParameterError(f"{col_at}: empty column name in the header")
         if name not in _COLUMNS:
+            from ..parameters._core import did_you_mean
+
             raise ParameterError(
-                f"{col_at}: unknown column {raw!r}; the columns are day [day], radius [mm] or "
-                "area [mm2], optional sd, optional wound (or observable and value)")
+                f"{col_at}: unknown column {raw!r}{did_you_mean(name, _COLUMNS)}; the columns "
+                "are day [day], radius [mm] or area [mm2], optional sd, optional wound (or "
+                "observable and value); a unit may follow in brackets, e.g. 'radius [mm]'")
         if name in cols:
             raise ParameterError(f"{col_at}: column {raw!r} repeats column {cols[name] + 1}")
         cols[name] = j
@@ -350,18 +395,24 @@ def read_wound_data(path: str | os.PathLike[str], *, observable: str | None = No
     wounding], one of ``radius`` [mm] or ``area`` [mm2], optional ``sd`` (of the value,
     same unit, > 0) and optional ``wound`` (an id: several wounds in one file). Instead
     of a radius or area column, ``observable`` and ``value`` columns give each row's
-    observable (``radius`` or ``area``). Blank lines and lines starting with ``#`` are
-    skipped. ``observable`` chooses the column when both radius and area are present
-    (and keeps only its rows of a file with an observable column).
+    observable (``radius`` or ``area``). A header may give a column's unit in brackets or
+    parentheses, ``radius [mm]``, ``day (day)``; it must be the column's own unit (a
+    radius in cm is refused, with the factor to mm). The columns may be separated by
+    commas, semicolons or tabs (whichever the header holds); other separators are
+    refused with the reason. Blank lines and lines starting with ``#`` are skipped.
+    ``observable`` chooses the column when both radius and area are present (and keeps
+    only its rows of a file with an observable column).
 
     Raises
     ------
     ParameterError
-        Naming the file, line and column: a missing or unknown column, an empty or
-        non-numeric cell, a negative day, radius or area, an sd <= 0, no data rows.
+        Naming the file, line and column: a missing or unknown column (with the nearest
+        known name: ``raduis``, did you mean ``radius``), a unit that is not the column's,
+        columns separated by spaces, an empty or non-numeric cell (a decimal comma named),
+        a negative day, radius or area, an sd <= 0, no data rows.
     """
     where = f"data file {str(Path(path))!r}"
-    header, head, rows = read_csv_rows(path, where)
+    header, head, rows = read_csv_rows(path, where, delimiters="auto")
     if header is None:
         raise ParameterError(f"{where} is empty: expected a header (day, radius or area, ...)")
     return _build(where, header, head, rows, observable, numbered=True)

@@ -49,6 +49,7 @@ __all__ = [
     "parameter_info",
     "parameter_label",
     "parameters",
+    "parameters_toml",
     "parse_assignment",
     "resolve_name",
     "resolve_names",
@@ -114,17 +115,42 @@ def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: A
     return load_parameters(set_name).with_values(**overrides)
 
 
+def parameters_toml(params: Parameters, description: str = "") -> str:
+    """``params`` as the text of a parameter file (the format of the shipped sets):
+    ``name`` and ``description``, then a ``[values]`` table with every numeric parameter
+    by its paper symbol (the unit and Table 1's physical range as a comment) and an
+    ``[options]`` table with every model option. :func:`load_parameters` (and
+    ``--params FILE``) reads it back to the same :class:`Parameters`: each number is
+    written with the digits that read back to the same float."""
+    if not isinstance(params, Parameters):
+        raise ParameterError(f"params = {params!r} is not a Parameters (mw.parameters())")
+    head = {"name": params.name,
+            "description": description or f"written by morphowound from {params.name}"}
+    lines = [tomli_w.dumps(head).rstrip("\n"), "", "[values]"]
+    info = {p.symbol: p for p in PARAMETERS}
+    for symbol, value in params.values().items():
+        entry = tomli_w.dumps({symbol: float(value)}).strip()
+        p = info[symbol]
+        note = f"{p.unit}; {p.physical_range}" if p.physical_range else p.unit
+        lines.append(f"{entry:<24} # {note}")
+    lines += ["", "[options]"]
+    for option, value in params.options().items():
+        lines.append(tomli_w.dumps({option: value}).strip())
+    return "\n".join(lines) + "\n"
+
+
 def save_parameters(params: Parameters, path: str | os.PathLike[str]) -> None:
-    """Write ``params`` to a TOML file (atomically) that :func:`load_parameters` reads back."""
+    """Write ``params`` to a TOML file (atomically, :func:`parameters_toml`) that
+    :func:`load_parameters` reads back."""
     if not isinstance(params, Parameters):
         raise ParameterError(f"params = {params!r} is not a Parameters (mw.parameters())")
     if not str(path).strip():
         raise ParameterError("path is empty; give a .toml file")
-    data = params.to_dict()
+    text = parameters_toml(params)
 
     def write(tmp: str) -> None:
-        with open(tmp, "wb") as fh:
-            tomli_w.dump(data, fh)
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
 
     atomic_write(path, write)
 

@@ -232,8 +232,22 @@ def resolve_name(name: str) -> str:
         return name
     if name in _BY_NAME:
         return _BY_NAME[name].symbol
-    raise ParameterError(f"unknown parameter {name!r}; valid names are {_valid_names()}",
+    hint = did_you_mean(str(name), [*_BY_SYMBOL, *_BY_NAME, *_OPTIONS])
+    raise ParameterError(f"unknown parameter {name!r}{hint}; valid names are {_valid_names()}",
                          name=str(name), value=name, valid=_valid_names())
+
+
+def did_you_mean(name: str, known: Sequence[str]) -> str:
+    """``" (did you mean 'mu'?)"`` for the known names nearest to ``name`` (a misspelling
+    or a letter's case away), or ``""`` when none is near."""
+    import difflib
+
+    by_lower = {k.lower(): k for k in known}
+    close = [by_lower[c] for c in difflib.get_close_matches(name.lower(), list(by_lower),
+                                                             n=3, cutoff=0.6)]
+    if not close:
+        return ""
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)"
 
 
 def resolve_names(names: Sequence[Any], where: str = "") -> tuple[str, ...]:
