@@ -154,7 +154,7 @@ def _K() -> Any:
     return _kernels().module()
 
 
-COMPILE_SECONDS = 35  # the kernel's cold compile on this project's 2-core machine
+COMPILE_SECONDS = 40  # the kernel's cold compile on this project's 2-core machine (40 s measured)
 _announced: set[str] = set()  # the kernels (by module name) announced in this process
 
 
