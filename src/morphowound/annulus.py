@@ -378,6 +378,61 @@ def evaluate_row(t, y, p, seg, Q, wts, R0, hooks, rate, ws):  # type: ignore[no-
     return True
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _growth_drag_columns(X, Xs, q, lam, Q, ws):  # type: ignore[no-untyped-def]
+    """The columns of T_rr with the drag of the growth-driven motion (Eq 29b): solves
+    (I - V) Xs = B, the growth-drag coupling exact, not lagged."""
+    nn = Q.shape[0]
+    gR = ws[W_GR]
+    w2 = ws[W_W2]
+    kappa = ws[W_KAP]
+    s0 = ws[W_S0]
+    IN = ws[W_IN:W_IN + 3]
+    for i in range(nn):
+        IN[0, i] = gR[i] * s0[i]
+        IN[1, i] = gR[i] * kappa[i]
+        IN[2, i] = q * w2[i]
+    mat_rows(Q, IN[0:1], Xs[0:1])  # int gR s0
+    for i in range(nn):
+        IN[0, i] = q * w2[i] * Xs[0, i]
+    mat_rows(Q, IN[0:1], Xs[1:2])
+    for i in range(nn):
+        Xs[0, i] = X[0, i] + Xs[1, i] / lam
+        Xs[1, i] = X[1, i]
+        Xs[2, i] = X[2, i]
+    coupling_matrix(Q, IN[2], IN[1], 1.0 / lam, ws[N_W:N_W + nn], ws[N_W + nn:])
+    solve_rows(ws[N_W:N_W + nn], Xs)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _conditions(a, lam, p, seg, wts, Xs, ws):  # type: ignore[no-untyped-def]
+    """The outer and the axial condition, each affine in the unknowns x1, x2 of the
+    columns Xs: (F0, F1, F2) of F0 + x1 F1 + x2 F2 = 0 for each."""
+    nn = wts.size
+    gR = ws[W_GR]
+    kappa = ws[W_KAP]
+    s0 = ws[W_S0]
+    gw = ws[W_GW]
+    w_ax = ws[W_WAX]
+    inner_fixed = seg[S_INNER] == INNER_FIXED
+    if seg[S_OUTER] == OUTER_FIXED:  # b held: a da/dt + dJ(B0)/dt / lam - ... = 0
+        IN = ws[W_IN]
+        for i in range(nn):
+            gw[i] = wts[i] * gR[i] * kappa[i]
+            IN[i] = wts[i] * gR[i]
+        f0_1 = (dot(gw, Xs[0]) + dot(IN, s0)) / lam
+        f1_1 = (0.0 if inner_fixed else a) + dot(gw, Xs[1]) / lam
+        f2_1 = dot(gw, Xs[2]) / lam - ws[W_J, nn - 1] / (lam * lam)
+    else:  # T_rr(B0) = T_res (Eq 29h)
+        f0_1 = Xs[0, nn - 1] - p[P_TRES]
+        f1_1 = Xs[1, nn - 1]
+        f2_1 = Xs[2, nn - 1]
+    f0_2 = dot(w_ax, Xs[0]) + dot(w_ax, ws[W_DZ]) - axial_target(lam, seg, p)
+    f1_2 = dot(w_ax, Xs[1])
+    f2_2 = dot(w_ax, Xs[2])
+    return f0_1, f1_1, f2_1, f0_2, f1_2, f2_2
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def _balance(t, a, lam, y, growth, p, seg, Q, wts, hooks, ws):  # type: ignore[no-untyped-def]
     """Radial balance with drag (Eq 29b) and the boundary conditions of the segment.
@@ -387,9 +442,7 @@ def _balance(t, a, lam, y, growth, p, seg, Q, wts, hooks, ws):  # type: ignore[n
     """
     nn = Q.shape[0]
     q = p[P_Q]
-    T_res = p[P_TRES]
     inner_fixed = seg[S_INNER] == INNER_FIXED
-    outer_fixed = seg[S_OUTER] == OUTER_FIXED
     free_lam = seg[S_AXIAL] != AXIAL_STRETCH
     gR = ws[W_GR]
     J = ws[W_J]
@@ -402,12 +455,9 @@ def _balance(t, a, lam, y, growth, p, seg, Q, wts, hooks, ws):  # type: ignore[n
     t_lin = ws[W_TLIN]
     t_rr = ws[W_TRR]
     w_ax = ws[W_WAX]
-    gw = ws[W_GW]
     X = ws[W_X:W_X + 3]
     Xs = ws[W_XS:W_XS + 3]
     IN = ws[W_IN:W_IN + 3]
-    A = ws[N_W:N_W + nn]
-    M = ws[N_W + nn:]
     # columns of T_rr: known part; per unit of the inner unknown; per unit dlambda/dt.
     # Q diag(q w2) v = q int_{A0}^{R0} w2 v dR
     c_ax = 2.0 * np.pi / lam
@@ -440,40 +490,12 @@ def _balance(t, a, lam, y, growth, p, seg, Q, wts, hooks, ws):  # type: ignore[n
         if growth:
             growth_linearisation(t_lin, d_t, d_z, y, p, kappa, s0, hooks)
         if coupled:
-            # drag of the growth-driven motion: (I - V) Xs = B (exact coupling, not lagged)
-            for i in range(nn):
-                IN[0, i] = gR[i] * s0[i]
-                IN[1, i] = gR[i] * kappa[i]
-                IN[2, i] = q * w2[i]
-            mat_rows(Q, IN[0:1], Xs[0:1])  # int gR s0
-            for i in range(nn):
-                IN[0, i] = q * w2[i] * Xs[0, i]
-            mat_rows(Q, IN[0:1], Xs[1:2])
-            for i in range(nn):
-                Xs[0, i] = X[0, i] + Xs[1, i] / lam
-                Xs[1, i] = X[1, i]
-                Xs[2, i] = X[2, i]
-            coupling_matrix(Q, IN[2], IN[1], 1.0 / lam, A, M)
-            solve_rows(A, Xs)
+            _growth_drag_columns(X, Xs, q, lam, Q, ws)
         else:
             for k in range(3):
                 for i in range(nn):
                     Xs[k, i] = X[k, i]
-        # the conditions, each affine in the unknowns x1, x2: F0 + x1 F1 + x2 F2 = 0
-        if outer_fixed:  # b held: a da/dt + dJ(B0)/dt / lam - dlam/dt J(B0) / lam^2 = 0
-            for i in range(nn):
-                gw[i] = wts[i] * gR[i] * kappa[i]
-                IN[0, i] = wts[i] * gR[i]
-            f0_1 = (dot(gw, Xs[0]) + dot(IN[0], s0)) / lam
-            f1_1 = (0.0 if inner_fixed else a) + dot(gw, Xs[1]) / lam
-            f2_1 = dot(gw, Xs[2]) / lam - J[nn - 1] / (lam * lam)
-        else:  # T_rr(B0) = T_res (Eq 29h)
-            f0_1 = Xs[0, nn - 1] - T_res
-            f1_1 = Xs[1, nn - 1]
-            f2_1 = Xs[2, nn - 1]
-        f0_2 = dot(w_ax, Xs[0]) + dot(w_ax, d_z) - axial_target(lam, seg, p)
-        f1_2 = dot(w_ax, Xs[1])
-        f2_2 = dot(w_ax, Xs[2])
+        f0_1, f1_1, f2_1, f0_2, f1_2, f2_2 = _conditions(a, lam, p, seg, wts, Xs, ws)
         x1 = 0.0
         x2 = 0.0
         if alg_a or alg_l:
