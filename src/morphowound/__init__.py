@@ -12,11 +12,12 @@ from typing import TYPE_CHECKING, Any
 
 from ._version import __version__
 from .batch import simulate_many
-from .errors import MorphowoundError, ParameterError, SolverError
+from .errors import MorphowoundError, ParameterError, PlausibilityWarning, SolverError
 from .options import SolverOptions
 from .parameters import (
     Parameters,
     available_parameter_sets,
+    check_plausible,
     load_parameters,
     parameters,
     save_parameters,
@@ -50,6 +51,7 @@ __all__ = [
     "ParameterChange",
     "ParameterError",
     "Parameters",
+    "PlausibilityWarning",
     "Protocol",
     "ReferenceState",
     "Result",
@@ -58,6 +60,7 @@ __all__ = [
     "Status",
     "__version__",
     "available_parameter_sets",
+    "check_plausible",
     "load_parameters",
     "open_run",
     "parameters",

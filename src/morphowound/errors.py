@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["MorphowoundError", "ParameterError", "SolverError"]
+__all__ = ["MorphowoundError", "ParameterError", "PlausibilityWarning", "SolverError"]
 
 
 class MorphowoundError(Exception):
@@ -54,3 +54,20 @@ class SolverError(MorphowoundError, RuntimeError):
     def __init__(self, message: str, result: object | None = None) -> None:
         super().__init__(message)
         self.result = result
+
+
+class PlausibilityWarning(UserWarning):
+    """A value the model accepts but the paper does not support: outside its physical
+    range (Table 1, Sec 2.5), often a unit slip (kPa typed for MPa, hours for days).
+
+    ``name`` is the parameter's symbol (or ``T_res``), ``value`` the value given and
+    ``valid`` the plausible range, as for :class:`ParameterError`. Filter it as any
+    warning: ``warnings.simplefilter("ignore", PlausibilityWarning)``.
+    """
+
+    def __init__(self, message: str, name: str | None = None, value: Any = None,
+                 valid: str | None = None) -> None:
+        super().__init__(message)
+        self.name = name
+        self.value = value
+        self.valid = valid

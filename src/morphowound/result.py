@@ -105,8 +105,10 @@ class Result:
     bound, a failure); ``steady_state_time`` [day] is the
     time of the run at which remodelling reached steady state (NaN if it did not);
     ``stats`` holds solver statistics; ``solver`` the settings and the grids used;
-    ``segments`` the protocol segments that ran; ``warnings`` says where the run left
-    the regime the model was made for (:data:`morphowound.simulation.REGIME`);
+    ``segments`` the protocol segments that ran; ``warnings`` says which parameters lie
+    outside the ranges the paper supports (:mod:`morphowound.parameters._plausible`,
+    first) and where the run left the regime the model was made for
+    (:data:`morphowound.simulation.REGIME`);
     ``history`` how the run was made (the command line of ``morphowound heal``; empty:
     the Python API), written to the NetCDF attribute ``history``.
 
@@ -133,6 +135,19 @@ class Result:
     warnings: list[str] = field(default_factory=list)
     end_time: float = math.nan
     history: str = ""
+
+    def __post_init__(self) -> None:
+        # the parameters' values outside the ranges the paper supports (and the residual
+        # tension), first among the warnings, once (a copy by dataclasses.replace or a
+        # reopened run holds them already)
+        from .parameters import Parameters
+        from .parameters._plausible import plausibility
+
+        if not isinstance(self.params, Parameters):
+            return
+        T_res = getattr(self.reference, "T_res", None)
+        found = [f.message for f in plausibility(self.params, T_res)]
+        self.warnings[:0] = [text for text in found if text not in self.warnings]
 
     @property
     def success(self) -> bool:

@@ -131,6 +131,10 @@ def params(name: str | None, sets: Sequence[str], as_toml: bool, out: str | None
 @click.option("--stability", "with_stability", is_flag=True,
               help="Also analyse the run's stability to edge wrinkles, modes 2-120 "
                    "(morphowound stability; docs/stability.md).")
+@click.option("--strict", is_flag=True,
+              help="Refuse a parameter outside the physical range the paper supports "
+                   "(Table 1, Sec 2.5; e.g. mu=200, kPa typed for MPa) instead of running "
+                   "it with a warning.")
 @time_limit_option
 @guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
@@ -138,14 +142,19 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
          changes: Sequence[str], protocol_file: str | None, out: str | None,
          plot: str | None, as_json: bool,
          rtol: float | None, nodes: int | None, resolution: str, with_stability: bool,
-         time_limit: float) -> None:
+         strict: bool, time_limit: float) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
 
     Units: mm, MPa, day, N. Bad input (including a step at or after --until, or a cut
     outside the tissue) exits with status 2. A run that fails writes no output file and
-    says how far it got (exit status 1).
+    says how far it got (exit status 1). A parameter outside the physical range the paper
+    supports is named, with its range and the likely unit slip, before the run (a
+    warning; with --strict, refused with status 2).
     """
+    import warnings
+
+    from ..parameters import check_plausible
     from ..simulation import simulate
 
     check_output(out, "--out", ("nc",))
@@ -153,6 +162,11 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     p = params_of(params_file, sets)
     t_out = parse_times(times)
     protocol = protocol_of(protocol_file, loads, cuts, halt_at, reheal, changes)
+    with warnings.catch_warnings():  # said here, once, as the run's other warnings are
+        warnings.simplefilter("ignore")
+        told = check_plausible(p, strict=strict)
+    for text in told:
+        click.echo(f"warning: {text}", err=True)
     kwargs: dict[str, Any] = {"resolution": resolution, "time_limit": time_limit_of(time_limit)}
     if rtol is not None:
         kwargs.update(rtol=rtol, atol=rtol * 1e-2)
@@ -209,7 +223,8 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         for path in written:
             click.echo(f"wrote {path}")
     for text in result.warnings:
-        click.echo(f"warning: {text}", err=True)
+        if text not in told:
+            click.echo(f"warning: {text}", err=True)
     if not result.success:
         click.echo(f"run ended early: {result.message}", err=True)
         sys.exit(1)

@@ -42,6 +42,7 @@ __all__ = [
     "Parameters",
     "available_parameter_sets",
     "check_parameters",
+    "check_plausible",
     "describe_set",
     "is_option",
     "is_parameter",
@@ -113,6 +114,42 @@ def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: A
     raises :class:`ParameterError` listing every valid name.
     """
     return load_parameters(set_name).with_values(**overrides)
+
+
+def check_plausible(params: Parameters, *, strict: bool = False,
+                    T_res: float | None = None, stacklevel: int = 2) -> list[str]:
+    """Check ``params`` against the physical ranges the paper supports before a run
+    (:func:`plausibility`; the residual tension T_res [MPa] too: ``T_res`` if given,
+    else that of the reference state the parameters imply).
+
+    Each value outside its range is a :class:`~morphowound.errors.PlausibilityWarning`
+    (Python's ``warnings``) naming the parameter, the value, the range and the likely
+    unit slip; the messages are returned (a run's ``Result.warnings`` holds them too).
+    ``strict=True`` refuses instead: a ParameterError naming the first, and listing all.
+    """
+    import warnings
+
+    from ..errors import PlausibilityWarning
+    from ._plausible import plausibility
+
+    if T_res is None and not isinstance(params.residual_stress, float):
+        from ..reference_state import solve_reference_state
+
+        try:
+            T_res = solve_reference_state(params).T_res
+        except ParameterError:
+            T_res = None  # the run itself reports why it has no reference state
+    found = plausibility(params, T_res)
+    if strict and found:
+        first = found[0]
+        raise ParameterError(
+            "; ".join(f.message for f in found) + " (refused by --strict / strict=True; "
+            "without it the run goes ahead with a warning)",
+            name=first.name, value=first.value, valid=f"{first.range}")
+    for f in found:
+        warnings.warn(PlausibilityWarning(f.message, f.name, f.value, f.range),
+                      stacklevel=stacklevel)
+    return [f.message for f in found]
 
 
 def parameters_toml(params: Parameters, description: str = "") -> str:
