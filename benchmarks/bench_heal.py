@@ -41,8 +41,9 @@ TIMES = np.linspace(0.0, 25.0, 101)
 SETS = {"default": {}, "equal_rates": "bowden2016_equal_rates", "closing": {"k": 0.8, "f": 0.3}}
 
 # The measurement, identical for both codes (only APIs both have: simulate, _setup,
-# Segment, Grid and the kernel's allocating right-hand side: kernels._call before the
-# kernel was split into radau + annulus, kernels.module().call on the model tuple after).
+# Segment, Grid and the kernel's allocating right-hand side: kernels._call before laws were
+# generated, the generated kernel's _call while they filled a template, and
+# kernels.module().call on the model tuple since the kernel was split into radau + annulus).
 # Prints one JSON line.
 SNIPPET = r"""
 import json, statistics, sys, time
@@ -85,8 +86,10 @@ for n in (20, 32):
     if split:
         call, model = K.module().call, setup.model(segment, grid)
         rhs = lambda: call(tt, Y, model, c)  # noqa: E731
-    else:
-        rhs = lambda: K._call(tt, Y, setup.P, seg, grid.Q, grid.weights, grid.R0, c)  # noqa: E731
+    else:  # the kernel template filled per law (lawgen), or the kernel with Eq 24 built in
+        KL = (mw.lawgen.kernel_laws(setup.material, setup.law).module()
+              if hasattr(mw, "lawgen") and hasattr(mw.lawgen, "kernel_laws") else K)
+        rhs = lambda: KL._call(tt, Y, setup.P, seg, grid.Q, grid.weights, grid.R0, c)  # noqa: E731
     rhs()
     per = []
     for _ in range(100):
