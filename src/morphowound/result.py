@@ -374,19 +374,23 @@ class Result:
         from ._version import __version__
         from .parameters import PARAMETERS
 
-        ds = xr.Dataset(coords={"time": ("time", self.times, {"units": "day",
-                                                              "long_name": "time"})})
+        # one constructor call: adding variables one by one merges and aligns each time
+        # (about 20 times the cost of the whole Dataset built at once)
+        data_vars: dict[str, Any] = {}
+        coords: dict[str, Any] = {"time": ("time", self.times, {"units": "day",
+                                                                 "long_name": "time"})}
         for name, values in self.series.items():
             units, long = VARIABLES[name]
-            ds[name] = ("time", values, {"units": units, "long_name": long})
+            data_vars[name] = ("time", values, {"units": units, "long_name": long})
         for name, values in self.fields.items():
             units, long = VARIABLES[name]
-            ds[name] = (("time", "node"), values, {"units": units, "long_name": long})
+            target = coords if name == "R0" else data_vars
+            target[name] = (("time", "node"), values, {"units": units, "long_name": long})
         n_nodes = self.fields["R0"].shape[1] if "R0" in self.fields else 0
-        ds = ds.assign_coords(node=("node", np.arange(n_nodes), {
+        coords["node"] = ("node", np.arange(n_nodes), {
             "units": "1",
-            "long_name": "index of the grid node (0: the wound edge, last: the outer edge)"}))
-        ds = ds.set_coords("R0")
+            "long_name": "index of the grid node (0: the wound edge, last: the outer edge)"})
+        ds = xr.Dataset(data_vars, coords=coords)
         if by_radius:
             ds = _by_radius(ds)
         p = self.params
