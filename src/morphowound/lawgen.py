@@ -104,13 +104,26 @@ def parameter_names(law: Any) -> dict[str, str]:
 def law_from_parameters(cls: type, params: Any, **given: float) -> Any:
     """An instance of the law class ``cls`` with each field set from its parameter of
     ``params`` (a :class:`~morphowound.parameters.Parameters`), or from ``given``."""
+    names = _parameter_names_of(cls)
+    values = tuple((f, given[f] if f in given else getattr(params, p)) for f, p in names)
+    return _law(cls, values)
+
+
+@lru_cache(maxsize=64)
+def _parameter_names_of(cls: type) -> tuple[tuple[str, str], ...]:
+    """(field, parameter) of each numeric field of a law class."""
     proto: Any = object.__new__(cls)
     for f in getattr(cls, "__dataclass_fields__", {}):
         object.__setattr__(proto, f, 0.0)
     names = parameter_names(proto)
-    kwargs = {f: given[f] if f in given else getattr(params, names[f])
-              for f in law_fields(proto)}
-    return cls(**kwargs)
+    return tuple((f, names[f]) for f in law_fields(proto))
+
+
+@lru_cache(maxsize=1024)
+def _law(cls: type, values: tuple[tuple[str, Any], ...]) -> Any:
+    """The law of those field values, built (and validated) once: laws are frozen, so one
+    object serves every run with the same values."""
+    return cls(**dict(values))
 
 
 def check_law(law: Any) -> None:
