@@ -220,6 +220,13 @@ def main() -> None:
             lambda q=q: mw.simulate(q, halt, until=400.0, times=[400.0]), args.repeats)
     numpy_t, _ = _median_time(lambda: mw.simulate(p, times=[25.0], backend="interpreted"), 5)
     paper_t, paper = _median_time(lambda: simulate_paper(p, times=[25.0]), args.paper_repeats)
+    # the paper's method as fast as it fairly runs: the BVP at the relative tolerance of
+    # MATLAB's bvp4c by default (1e-3), warm-started from the previous step (as always)
+    fair_t, fair = _median_time(lambda: simulate_paper(p, times=[25.0], bvp_tol=1e-3),
+                                args.paper_repeats)
+    with_ds_t, _ = _median_time(lambda: mw.simulate(p).to_xarray(), args.repeats)
+    run = mw.simulate(p)
+    to_xarray_t, _ = _median_time(run.to_xarray, args.repeats)
     fast_t = report["this"]["outputs_5"]["median_ms"] / 1e3
     report["this"].update({
         **{f"remodel_{m}_400d_median_ms": 1e3 * t for m, (t, _) in remodel.items()},
@@ -230,6 +237,12 @@ def main() -> None:
         "paper_method_error_a25_mm": abs(paper.wound_radius[-1]  # type: ignore[attr-defined]
                                          - references["default"][-1]),
         "speed_ratio_paper_over_this": paper_t / fast_t,
+        "paper_method_fair_median_s": fair_t,
+        "paper_method_fair_error_a25_mm": abs(fair.wound_radius[-1]  # type: ignore[attr-defined]
+                                              - references["default"][-1]),
+        "default_run_with_dataset_median_ms": 1e3 * with_ds_t,
+        "to_xarray_median_ms": 1e3 * to_xarray_t,
+        "speed_ratio_fair_paper_over_run_with_dataset": fair_t / with_ds_t,
         "heal_process_peak_rss_mb": _heal_process_peak_mb(),
     })
     if args.json:
@@ -278,6 +291,13 @@ def main() -> None:
     print(f"paper method (dx 0.1, dt 0.05), 25 d       {paper_ms:6.0f} ms"
           f"   error in a(25) {this['paper_method_error_a25_mm']:.1e} mm   "
           f"{this['speed_ratio_paper_over_this']:.0f}x this")
+    fair_ms = 1e3 * this["paper_method_fair_median_s"]
+    print(f"paper method at bvp tol 1e-3 (bvp4c's default), 25 d {fair_ms:6.0f} ms"
+          f"   error in a(25) {this['paper_method_fair_error_a25_mm']:.1e} mm (the baseline)")
+    print(f"default run with its Dataset (simulate().to_xarray()) "
+          f"{this['default_run_with_dataset_median_ms']:6.2f} ms   "
+          f"{this['speed_ratio_fair_paper_over_run_with_dataset']:.0f}x the baseline; "
+          f"to_xarray alone {this['to_xarray_median_ms']:.2f} ms")
     print(f"peak RSS of `morphowound heal`             {this['heal_process_peak_rss_mb']:6.0f} MB")
 
 
