@@ -24,12 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from morphowound.wrinkling import (
-    AnnulusState,
-    half_space_margin,
-    incremental_moduli,
-    state_margins,
-)
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -37,6 +31,12 @@ import morphowound as mw
 from morphowound.grid import Grid
 from morphowound.lawgen import law_parameter
 from morphowound.materials import Fung, Gent, MooneyRivlin, NeoHookean, StrainEnergy
+from morphowound.wrinkling import (
+    AnnulusState,
+    half_space_margin,
+    incremental_moduli,
+    state_margins,
+)
 
 MU = 0.2
 NEO = NeoHookean(MU)
