@@ -285,9 +285,10 @@ class Result:
     def fields_at(self, R0: float | Sequence[float] | Array,
                   time: float | Sequence[float] | Array | None = None) -> xr.Dataset:
         """The fields at reference radii ``R0`` [mm] of output times ``time`` [day], by the
-        spectral interpolation of the output's grid (:meth:`morphowound.grid.Grid.
-        interpolate`: the Chebyshev interpolant of the nodal values in the grid's mapped
-        coordinate, as accurate as the run's spatial resolution).
+        spectral interpolation of the output's grid
+        (:meth:`~morphowound.grid.Grid.interpolate`: the Chebyshev interpolant of the nodal
+        values in the grid's mapped coordinate, as accurate as the run's spatial
+        resolution).
 
         Returns a Dataset on (``time``, ``R0``) with ``r`` [mm], ``gamma_r``,
         ``gamma_theta``, ``gamma_z`` [-] and ``T_rr``, ``T_tt``, ``T_zz`` [MPa], units and

@@ -119,7 +119,7 @@ def parameters(set_name: str | os.PathLike[str] = DEFAULT_SET, /, **overrides: A
 def check_plausible(params: Parameters, *, strict: bool = False,
                     T_res: float | None = None, stacklevel: int = 2) -> list[str]:
     """Check ``params`` against the physical ranges the paper supports before a run
-    (:func:`plausibility`; the residual tension T_res [MPa] too: ``T_res`` if given,
+    (the ranges of ``PLAUSIBLE``; the residual tension T_res [MPa] too: ``T_res`` if given,
     else that of the reference state the parameters imply).
 
     Each value outside its range is a :class:`~morphowound.errors.PlausibilityWarning`
