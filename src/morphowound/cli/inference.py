@@ -23,6 +23,8 @@ from .options import (
     protocol_of,
     save_figure,
     set_option,
+    solver_options,
+    solver_options_of,
 )
 
 
@@ -59,11 +61,13 @@ from .options import (
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"estimates", "intervals", "cost", "status", "reduced_chi2", '
                    '"p_value", "aic", "bic", ...} as JSON.')
+@solver_options
 @guard
 def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
         sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
         protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
-        no_profile: bool, plot: str | None, as_json: bool) -> None:
+        no_profile: bool, plot: str | None, as_json: bool, rtol: float | None,
+        nodes: int | None, resolution: str | None, time_limit: float) -> None:
     """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
     area [mm2], optional sd and wound columns), by weighted least squares from several
     starts, with profile-likelihood intervals (docs/calibration.md).
@@ -84,7 +88,8 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     result = fit_parameters(data, names, base=params_of(params_file, sets),
                             observable=observable, sd=sd, bounds=parse_bounds(bounds) or None,
                             protocol=protocol, until=until, starts=starts, seed=seed,
-                            level=level, profile=not no_profile)
+                            level=level, profile=not no_profile,
+                            options=solver_options_of(rtol, nodes, resolution, time_limit))
     written: list[str] = []
     if plot:
         from ..figures.calibration import plot_fit, plot_profiles
@@ -143,12 +148,14 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
                    "cut's recoil.")
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"best": {...}, "candidates": [...], ...} as JSON.')
+@solver_options
 @guard
 def design_command(more_free: Sequence[str], free: Sequence[str], params_file: str | None,
                    sets: Sequence[str], cut_days: str, cut_radii: str, sd: float,
                    cut_sd: float | None, healing_days: str | None, after: str, until: float,
                    partner: Sequence[str], reheal: bool, plot: str | None,
-                   as_json: bool) -> None:
+                   as_json: bool, rtol: float | None, nodes: int | None,
+                   resolution: str | None, time_limit: float) -> None:
     """Rate candidate rewounding cuts (day, radius) by what their recoil adds to healing
     data: the Fisher information of the free parameters (ln det gain over healing only,
     from finite-difference sensitivities) and the separation of the recoils of two
@@ -181,7 +188,8 @@ def design_command(more_free: Sequence[str], free: Sequence[str], params_file: s
         sd=sd, cut_sd=cut_sd,
         healing_days=float_list(healing_days, "--healing-days", "day") or DEFAULT_HEALING_DAYS,
         after=float_list(after, "--after", "day") or [], until=until,
-        partner=fixed or None, reheal=True if reheal else None)
+        partner=fixed or None, reheal=True if reheal else None,
+        options=solver_options_of(rtol, nodes, resolution, time_limit))
     written: list[str] = []
     if plot and result.best is not None:
         from ..figures.identifiability import plot_design

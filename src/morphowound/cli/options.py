@@ -16,7 +16,7 @@ import click
 
 from .._io import all_or_none, atomic_write
 from ..errors import MorphowoundError, ParameterError, SolverError
-from ..options import DEFAULT_TIME_LIMIT
+from ..options import DEFAULT_TIME_LIMIT, SolverOptions
 from ..parameters import Parameters, available_parameter_sets, load_parameters, parse_assignment
 from ..validation import check_output_path
 
@@ -39,6 +39,8 @@ __all__ = [
     "protocol_path",
     "save_figure",
     "set_option",
+    "solver_options",
+    "solver_options_of",
     "time_limit_of",
     "time_limit_option",
     "write_all",
@@ -98,6 +100,36 @@ time_limit_option = click.option(
     metavar="SECONDS", help="Wall-clock limit of a run [s]: a longer run ends as failed and "
                             "says how far it got (inf: no limit).")
 json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+
+
+def solver_options(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``--rtol``, ``--nodes``, ``--resolution`` and ``--time-limit``: how each run of a
+    command is solved, the fields of :class:`morphowound.SolverOptions` (every command
+    that runs simulations has them, with the same names and defaults)."""
+    fn = time_limit_option(fn)
+    fn = click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default=None,
+                      help="Refine the grid until the solution is resolved, or not "
+                           "[default: adaptive].")(fn)
+    fn = click.option("--nodes", type=int, default=None,
+                      help="Chebyshev nodes in R0 (the starting grid when the resolution is "
+                           "adaptive) [default: from --rtol, 20 at 1e-6].")(fn)
+    return click.option("--rtol", type=float, default=None,
+                        help="Relative tolerance of the integrator; atol = rtol/100 "
+                             "[default: 1e-6].")(fn)
+
+
+def solver_options_of(rtol: float | None, nodes: int | None, resolution: str | None,
+                      time_limit: float, base: SolverOptions | None = None) -> SolverOptions:
+    """The :class:`~morphowound.SolverOptions` of the flags of :func:`solver_options`
+    (over ``base``, e.g. a spec file's; a flag not given keeps its value)."""
+    changes: dict[str, Any] = {"time_limit": time_limit_of(time_limit)}
+    if rtol is not None:
+        changes.update(rtol=rtol, atol=rtol * 1e-2)
+    if nodes is not None:
+        changes["nodes"] = nodes
+    if resolution is not None:
+        changes["resolution"] = resolution
+    return (base or SolverOptions()).replace(**changes)
 
 
 def cluster_options(fn: Callable[..., Any]) -> Callable[..., Any]:

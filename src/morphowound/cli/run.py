@@ -14,6 +14,7 @@ from typing import Any
 import click
 
 from ..errors import ParameterError
+from ..options import SolverOptions
 from ..parameters import Parameters, available_parameter_sets
 from ..result import Status
 from .app import command_line, main
@@ -28,8 +29,8 @@ from .options import (
     protocol_path,
     save_figure,
     set_option,
-    time_limit_of,
-    time_limit_option,
+    solver_options,
+    solver_options_of,
     write_all,
 )
 
@@ -122,12 +123,6 @@ def params(name: str | None, sets: Sequence[str], as_toml: bool, out: str | None
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Draw the healing curve (Fig 9) to this PNG file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-@click.option("--rtol", type=float, default=None,
-              help="Relative tolerance of the integrator (default 1e-6; atol = rtol/100).")
-@click.option("--nodes", type=int, default=None,
-              help="Chebyshev nodes in R0 (the starting grid when the resolution is adaptive).")
-@click.option("--resolution", type=click.Choice(["adaptive", "fixed"]), default="adaptive",
-              show_default=True, help="Refine the grid until the solution is resolved, or not.")
 @click.option("--stability", "with_stability", is_flag=True,
               help="Also analyse the run's stability to edge wrinkles, modes 2-120 "
                    "(morphowound stability; docs/stability.md).")
@@ -135,14 +130,14 @@ def params(name: str | None, sets: Sequence[str], as_toml: bool, out: str | None
               help="Refuse a parameter outside the physical range the paper supports "
                    "(Table 1, Sec 2.5; e.g. mu=200, kPa typed for MPa) instead of running "
                    "it with a warning.")
-@time_limit_option
+@solver_options
 @guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
          halt_at: float | None, loads: Sequence[str], cuts: Sequence[str], reheal: bool,
          changes: Sequence[str], protocol_file: str | None, out: str | None,
          plot: str | None, as_json: bool,
-         rtol: float | None, nodes: int | None, resolution: str, with_stability: bool,
-         strict: bool, time_limit: float) -> None:
+         with_stability: bool, strict: bool, rtol: float | None, nodes: int | None,
+         resolution: str | None, time_limit: float) -> None:
     """Simulate healing: recoil, contraction and growth (Eqs 24-30), with the
     experiments of a protocol: load windows, rewounding cuts, a halt (Secs 3.5-3.6).
 
@@ -167,12 +162,9 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         told = check_plausible(p, strict=strict)
     for text in told:
         click.echo(f"warning: {text}", err=True)
-    kwargs: dict[str, Any] = {"resolution": resolution, "time_limit": time_limit_of(time_limit)}
-    if rtol is not None:
-        kwargs.update(rtol=rtol, atol=rtol * 1e-2)
-    if nodes is not None:
-        kwargs["nodes"] = nodes
-    startup = _load_kernels(p, kwargs)
+    options = solver_options_of(rtol, nodes, resolution, time_limit)
+    kwargs: dict[str, Any] = {"options": options}
+    startup = _load_kernels(p, options)
     show_bar = sys.stderr.isatty() and not as_json
     if show_bar:
         with click.progressbar(length=1000, label="healing", file=sys.stderr) as bar:
@@ -230,7 +222,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
         sys.exit(1)
 
 
-def _load_kernels(p: Parameters, kwargs: dict[str, Any]) -> float:
+def _load_kernels(p: Parameters, options: SolverOptions) -> float:
     """Load the compiled kernels of this run's laws (from numba's cache, or compiling them
     the first time) with a run of a hundredth of a day, so that the run's own wall time
     (``stats["wall_time_s"]``) is the run alone; the seconds [s] it took (the start-up).
@@ -242,12 +234,12 @@ def _load_kernels(p: Parameters, kwargs: dict[str, Any]) -> float:
     from ..simulation import simulate
 
     started = time.perf_counter()
-    options = {k: v for k, v in kwargs.items() if k in ("rtol", "atol", "nodes")}
+    short = options.replace(resolution="fixed", time_limit=None)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with contextlib.suppress(MorphowoundError):
-            simulate(p, until=0.01, times=[0.0, 0.01], throw=False, resolution="fixed",
-                     time_limit=None, progress=lambda t, end: None, **options)
+            simulate(p, until=0.01, times=[0.0, 0.01], throw=False, options=short,
+                     progress=lambda t, end: None)
     return time.perf_counter() - started
 
 

@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from .._io import atomic_write
+from ..options import SolverOptions
 from ..sweeps import check_cluster, check_store, dask_executor
 from .app import main
 from .options import (
@@ -23,8 +24,8 @@ from .options import (
     protocol_of,
     save_figure,
     set_option,
-    time_limit_of,
-    time_limit_option,
+    solver_options,
+    solver_options_of,
 )
 
 
@@ -52,12 +53,13 @@ from .options import (
 @click.option("--export", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
               help="Also write the finished sweep to a NetCDF file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-@time_limit_option
+@solver_options
 @guard
 def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequence[str],
                   until: float, times: str | None, protocol_file: str | None,
                   outputs: str | None, workers: int | None, scheduler: str | None,
                   chunk_size: int | None, export: str | None, as_json: bool,
+                  rtol: float | None, nodes: int | None, resolution: str | None,
                   time_limit: float) -> None:
     """Run every sample of SAMPLES (a CSV of parameter values, one row per sample, or a
     TOML design: method, number, seed, ranges) and store the series per sample and time.
@@ -82,7 +84,8 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
     names = tuple(x.strip() for x in outputs.split(",") if x.strip()) if outputs else SERIES
     kwargs: dict[str, Any] = dict(base=base, until=until, times=parse_times(times),
                                   outputs=names, store=out, chunk_size=chunk_size,
-                                  time_limit=time_limit_of(time_limit))
+                                  options=solver_options_of(rtol, nodes, resolution,
+                                                            time_limit))
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
             kwargs["executor"] = stack.enter_context(
@@ -137,11 +140,12 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-@time_limit_option
+@solver_options
 @guard
 def sensitivity_command(spec: str, method: str | None, out: str | None, plot: str | None,
                         store: str | None, params_file: str | None, sets: Sequence[str],
                         workers: int | None, scheduler: str | None, as_json: bool,
+                        rtol: float | None, nodes: int | None, resolution: str | None,
                         time_limit: float) -> None:
     """Global sensitivity of a(t) (or other outputs) over parameter ranges: Sobol'
     indices S1, ST, S2 or Morris mu*, sigma, through SALib (docs/sensitivity.md).
@@ -165,7 +169,11 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
         kwargs["base"] = params_of(params_file, sets, default=kwargs.get("base"))
     if store is not None:
         kwargs["store"] = store
-    kwargs["time_limit"] = time_limit_of(time_limit)
+    # the spec's own solver options, then the flags given (one SolverOptions for every run;
+    # the spec's "method" is the analysis's, Sobol' or Morris, not the integrator's)
+    spec_options = SolverOptions(**{k: kwargs.pop(k) for k in SolverOptions.names()
+                                    if k in kwargs and k != "method"})
+    kwargs["options"] = solver_options_of(rtol, nodes, resolution, time_limit, spec_options)
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
             kwargs["executor"] = stack.enter_context(
