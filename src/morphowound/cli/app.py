@@ -18,6 +18,32 @@ class _Group(click.Group):
         ctx.meta[_ARGV] = list(args)
         return super().parse_args(ctx, args)
 
+    def invoke(self, ctx: click.Context) -> object:
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            hint = _list_hint(exc.message, ctx.meta.get(_ARGV, []))
+            if not hint:
+                raise
+            raise click.UsageError(f"{exc.message}. {hint}", ctx=exc.ctx) from None
+
+
+def _list_hint(message: str, argv: list[str]) -> str:
+    """For "unexpected extra arguments" right after an option's value (``--times 2 14
+    25``): the list written as the option takes it, with commas. Empty otherwise."""
+    import re
+
+    found = re.search(r"unexpected extra arguments? \((.*)\)", message)
+    if not found:
+        return ""
+    extra = found.group(1).split()
+    for i in range(len(argv) - len(extra) - 1, 0, -1):
+        if argv[i].startswith("--") and argv[i + 2:i + 2 + len(extra)] == extra:
+            values = [argv[i + 1], *extra]
+            return (f"{argv[i]} takes one value: give the list with commas, "
+                    f"{argv[i]} {','.join(values)}")
+    return ""
+
 
 def command_line() -> str:
     """The command being run, as a shell would read it (``morphowound heal --until 30``):
