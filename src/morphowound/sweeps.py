@@ -497,6 +497,33 @@ def check_cluster(processes: Any = None, scheduler: Any = None, *,
         check_scheduler_address(scheduler, names[1])
 
 
+class LazyExecutor(Executor):
+    """An executor started on its first task: ``start()`` gives a context manager of the
+    real one (e.g. ``lambda: dask_executor(2)``), entered at the first :meth:`submit` and
+    closed by :meth:`shutdown`. A Dask cluster takes seconds to start; a study refused
+    before its first run (a clashing store, a bad option) or with nothing left to run
+    (a finished store) then never starts one."""
+
+    def __init__(self, start: Callable[[], contextlib.AbstractContextManager[Executor]]
+                 ) -> None:
+        self._start = start
+        self._stack = contextlib.ExitStack()
+        self._executor: Executor | None = None
+
+    @property
+    def started(self) -> bool:
+        """Whether the real executor was started."""
+        return self._executor is not None
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        if self._executor is None:
+            self._executor = self._stack.enter_context(self._start())
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._stack.close()
+
+
 @contextlib.contextmanager
 def dask_executor(processes: int | None = None, scheduler: str | None = None, *,
                   names: tuple[str, str] = ("processes", "scheduler")) -> Iterator[Executor]:

@@ -11,7 +11,7 @@ import click
 
 from .._io import atomic_write
 from ..options import SolverOptions
-from ..sweeps import check_cluster, check_store, dask_executor
+from ..sweeps import LazyExecutor, check_cluster, check_store, dask_executor
 from .app import main
 from .options import (
     CLUSTER_NAMES,
@@ -88,8 +88,10 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
                                                             time_limit))
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
-            kwargs["executor"] = stack.enter_context(
-                dask_executor(workers, scheduler, names=CLUSTER_NAMES))
+            # started at the first run: a sweep refused before it (a store of another
+            # sweep, ...) or with nothing left to run starts no cluster
+            kwargs["executor"] = stack.enter_context(LazyExecutor(
+                lambda: dask_executor(workers, scheduler, names=CLUSTER_NAMES)))
         show_bar = sys.stderr.isatty() and not as_json
         if show_bar:
             bar: Any = stack.enter_context(click.progressbar(length=len(design), label="sweep",
@@ -176,8 +178,10 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
     kwargs["options"] = solver_options_of(rtol, nodes, resolution, time_limit, spec_options)
     with contextlib.ExitStack() as stack:
         if workers is not None or scheduler is not None:
-            kwargs["executor"] = stack.enter_context(
-                dask_executor(workers, scheduler, names=CLUSTER_NAMES))
+            # started at the first run: a sweep refused before it (a store of another
+            # sweep, ...) or with nothing left to run starts no cluster
+            kwargs["executor"] = stack.enter_context(LazyExecutor(
+                lambda: dask_executor(workers, scheduler, names=CLUSTER_NAMES)))
         if sys.stderr.isatty() and not as_json:
             bar: Any = stack.enter_context(click.progressbar(length=1, label="sensitivity",
                                                              file=sys.stderr))
