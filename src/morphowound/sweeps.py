@@ -516,11 +516,14 @@ class LazyExecutor(Executor):
         return self._executor is not None
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        """Schedule ``fn`` with its arguments on the real executor, started first if this
+        is the first task; the future of its result."""
         if self._executor is None:
             self._executor = self._stack.enter_context(self._start())
         return self._executor.submit(fn, *args, **kwargs)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Close the real executor if it was started (its context manager's exit)."""
         self._stack.close()
 
 
