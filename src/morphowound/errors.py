@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["MorphowoundError", "ParameterError", "PlausibilityWarning", "SolverError"]
+__all__ = ["ConvergenceWarning", "MorphowoundError", "ParameterError", "PlausibilityWarning",
+           "SolverError"]
 
 
 class MorphowoundError(Exception):
@@ -71,3 +72,9 @@ class PlausibilityWarning(UserWarning):
         self.name = name
         self.value = value
         self.valid = valid
+
+
+class ConvergenceWarning(UserWarning):
+    """A sampler's chains failed a convergence check (R-hat above its limit, too few
+    effective samples, an acceptance rate out of range): the posterior summaries may be
+    wrong. Run longer (more draws or tuning steps); see docs/bayes.md."""

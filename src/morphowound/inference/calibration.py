@@ -72,6 +72,7 @@ __all__ = [
     "OBSERVABLES",
     "REJECT_P",
     "FitResult",
+    "ForwardModel",
     "Observable",
     "Profile",
     "WoundData",
@@ -548,8 +549,20 @@ def _parallel(fn: Callable[[T], R], items: Sequence[T], workers: int) -> list[R]
         return list(pool.map(fn, items))
 
 
-class _Model:
-    """The model's values at the data rows for parameter vectors x (runs in threads)."""
+class ForwardModel:
+    """The model's values at the data rows for vectors x of the free parameters.
+
+    The forward map of a fit, y(theta) at every row of ``data`` (radius [mm] or area
+    [mm2], as each row's observable), for a parameter vector ``x`` in the order of
+    ``names`` [units of the parameter table]. Wounds that share a protocol share one
+    run; every batch of vectors goes through :func:`morphowound.batch.run_batch` (threads
+    of this process over the compiled kernels, or ``executor``). ``sd`` [unit of each
+    row] weights the residuals. :func:`fit` builds one; :meth:`of_fit` builds the same
+    model from a :class:`FitResult` (the posterior of :mod:`.bayes` samples on it).
+
+    ``runs`` and ``failed`` count the runs made and those that failed or were refused;
+    ``failures`` keeps the first few ``(x, reason)``.
+    """
 
     def __init__(self, data: WoundData, names: tuple[str, ...], base: Parameters,
                  protocols: Mapping[str, Protocol | None], until: float, sd: Array,
@@ -580,12 +593,23 @@ class _Model:
         self.failed = 0
         self.failures: list[tuple[Array, str]] = []  # (x, reason), the first few
 
+    @classmethod
+    def of_fit(cls, result: FitResult, executor: Executor | None = None) -> ForwardModel:
+        """The forward model of a fit: its data, free names, base parameters, protocols,
+        end time, sd per row and run options."""
+        return cls(result.data, result.names, result.base, result.protocols, result.until,
+                   np.asarray(result.sd, dtype=float), result.options, executor)
+
     def params(self, x: Array) -> Parameters:
+        """The base parameters with the free ones set to ``x`` (raises
+        :class:`~morphowound.errors.ParameterError` for a value out of its range)."""
         return self.base.with_values(**{n: float(v) for n, v in zip(self.names, x,
                                                                      strict=True)})
 
     def predict_many(self, X: Sequence[Array], workers: int) -> list[Array]:
-        """Model values at the rows for each x; NaN where the run failed or was refused."""
+        """Model values at the rows for each x (one batch, ``workers`` threads) [unit of
+        each row]; NaN where the run failed or was refused. A wound that closed has
+        a = 0 from its closure on."""
         samples: list[Sample] = []
         for x in X:
             try:
@@ -638,7 +662,8 @@ class _Solved:
     residuals: Array
 
 
-def _solve(model: _Model, x0: Array, idx: Sequence[int], lo: Array, hi: Array, scale: Array,
+def _solve(model: ForwardModel, x0: Array, idx: Sequence[int], lo: Array, hi: Array,
+           scale: Array,
            diff_step: float, workers: int, tol: float) -> _Solved:
     """Minimise the cost over the entries ``idx`` of x, the others held at x0's."""
     from scipy.optimize import least_squares
@@ -946,7 +971,7 @@ class FitResult:
 # -- the fit -----------------------------------------------------------------------------
 @dataclass
 class _Context:
-    model: _Model
+    model: ForwardModel
     lo: Array
     hi: Array
     scale: Array
@@ -1222,7 +1247,7 @@ def fit(
     hi = np.array([box[k][1] for k in names])
     x_base = np.array([float(getattr(base, k)) for k in names])
     scale = np.maximum(np.abs(np.clip(x_base, lo, hi)), 0.01 * (hi - lo))
-    model = _Model(wd, names, base, protocols, until, sd_rows, options, executor)
+    model = ForwardModel(wd, names, base, protocols, until, sd_rows, options, executor)
 
     # -- the starts
     x0s = [np.clip(x_base, lo, hi)]
