@@ -18,9 +18,11 @@ def runner() -> CliRunner:
 
 def test_planar_json_and_files(runner, tmp_path) -> None:
     nc, vtk, png = tmp_path / "run.nc", tmp_path / "vtk", tmp_path / "edge.png"
+    xdmf = tmp_path / "x" / "run.xdmf"
+    xdmf.parent.mkdir()
     out = runner.invoke(main, ["planar", "--wound", "ellipse:4,2", "--mesh-size", "1.5",
                                "--until", "1", "--times", "0,0.5,1", "--json", "--out", str(nc),
-                               "--vtk", str(vtk), "--plot", str(png)])
+                               "--vtk", str(vtk), "--plot", str(png), "--xdmf", str(xdmf)])
     assert out.exit_code == 0, out.output
     data = json.loads(out.output)
     for key in ("times", "area", "equivalent_radius", "semi_axes", "status", "elements",
@@ -36,6 +38,22 @@ def test_planar_json_and_files(runner, tmp_path) -> None:
     assert data["equivalent_radius"][1] == pytest.approx(math.sqrt(data["area"][1] / math.pi))
     assert nc.stat().st_size > 0 and png.stat().st_size > 0
     assert len(list(vtk.glob("*.vtu"))) == 3
+    # the XDMF series: its HDF5 file beside it (not in the working folder), one step per
+    # output, the displacement of the edge's x extreme equal to the JSON's semi-axis
+    import meshio
+    import numpy as np
+
+    assert sorted(q.name for q in xdmf.parent.iterdir()) == ["run.h5", "run.xdmf"]
+    with meshio.xdmf.TimeSeriesReader(str(xdmf)) as rd:
+        pts, _cells = rd.read_points_cells()
+        assert rd.num_steps == 3
+        t0, start, _c0 = rd.read_data(0)
+        t, pdata, cdata = rd.read_data(2)
+    # at t = 0 the intact skin S1: the S0 mesh stretched uniformly, x = s X
+    ratio = start["displacement"][:, :2] / np.where(pts[:, :2] == 0, np.nan, pts[:, :2])
+    assert t0 == 0.0 and np.nanmax(ratio) - np.nanmin(ratio) < 1e-12 < np.nanmin(ratio)
+    assert t == pytest.approx(1.0) and "T_tt" in cdata
+    assert np.all(np.isfinite(pdata["displacement"]))
     import xarray as xr
 
     with xr.open_dataset(nc, engine="h5netcdf") as ds:

@@ -82,6 +82,26 @@ def test_circle_mesh_has_the_symmetry_of_the_square() -> None:
     assert tri == mirrored
 
 
+def test_circle_disc_mesh_seeds_only_mesh_scale_modes() -> None:
+    """The diagonals alternate cell by cell (a checkerboard), so the disc mesh of a circle
+    is mapped onto itself by the rotation through two angular cells: its discretisation
+    error has no Fourier component cos(n theta) below n = 2 nq per quadrant (docs/planar.md,
+    the edge wave the former pattern seeded in mode 4)."""
+    pm = build_mesh(Circle(4.0), 19.0, 1.0, quarter=False)
+    p = pm.mesh.p
+    n_ang = pm.n_angular
+    phi = 2 * (2 * np.pi / n_ang)
+    rot = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]]) @ p
+
+    def tris(q):  # type: ignore[no-untyped-def]
+        return {tuple(sorted(tuple(np.round(q[:, k], 7) + 0.0) for k in t)) for t in pm.mesh.t.T}
+
+    assert tris(rot) == tris(p)
+    phi1 = 2 * np.pi / n_ang  # one cell: not a symmetry (the diagonals alternate)
+    rot1 = np.array([[np.cos(phi1), -np.sin(phi1)], [np.sin(phi1), np.cos(phi1)]]) @ p
+    assert tris(rot1) != tris(p)
+
+
 def test_mesh_size_errors() -> None:
     with pytest.raises(ParameterError) as err:
         build_mesh(Circle(4.0), 19.0, -1.0)

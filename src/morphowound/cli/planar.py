@@ -58,13 +58,16 @@ from .options import (
               help="Write the series, the mesh and the fields to this NetCDF file.")
 @click.option("--vtk", "vtk_dir", type=click.Path(file_okay=False), default=None,
               metavar="DIR", help="Write one VTU file per output time to DIR (ParaView).")
+@click.option("--xdmf", "xdmf", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.xdmf", help="Write every output to one XDMF time series (with its "
+                                        "HDF5 file beside it) for ParaView.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Draw the wound outline at the outputs and the hoop stress at the end.")
 @guard
 def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: float | None,
            until: float, times: str | None, loads: Sequence[str], protocol_file: str | None,
            full: bool, wedge: int | None, tol: float | None, as_json: bool, out: str | None,
-           vtk_dir: str | None, plot: str | None) -> None:
+           vtk_dir: str | None, xdmf: str | None, plot: str | None) -> None:
     """Heal a wound of any of three shapes on the planar finite-element model
     (generalized plane strain, mixed P2/P1 elements; docs/planar.md).
 
@@ -77,6 +80,7 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
 
     check_output(out, "--out", ("nc",))
     check_output(plot, "--plot", IMAGE_FORMATS)
+    check_output(xdmf, "--xdmf", ("xdmf",))
     p = params_of(params_file, sets)
     protocol = protocol_of(protocol_file, loads)
     kwargs: dict[str, Any] = {}
@@ -92,6 +96,8 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
     jobs: list[tuple[str, Callable[[], object]]] = []
     if out:
         jobs.append((out, lambda: res.to_netcdf(out)))
+    if xdmf:
+        jobs.append((xdmf, lambda: res.to_xdmf(xdmf)))
     if plot:
         from ..planar.figures import plot_planar
 

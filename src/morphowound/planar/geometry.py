@@ -319,7 +319,8 @@ class PlanarMesh:
 
 def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool = True,
                stretch: float = 1.0, wedge: int | None = None,
-               cluster: float | None = None, rings: int | None = None) -> PlanarMesh:
+               cluster: float | None = None, rings: int | None = None,
+               pattern: str | None = None) -> PlanarMesh:
     """The graded quadratic mesh around ``shape`` (S1 [mm]) in S0.
 
     Parameters
@@ -339,8 +340,24 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         For a circle only: the wedge of angle 2 pi / ``wedge`` (>= 8) with symmetry
         conditions on both straight edges, which admits no edge wrinkle of mode below
         ``wedge`` / 2: the axisymmetric problem on a planar mesh.
+    pattern : str, optional
+        How each cell of the structured grid is split into two triangles. ``"checker"``
+        (the default for a circle): the diagonals alternate from cell to cell, so the
+        mesh of a circle is mirror-symmetric about every radial grid line and its
+        discretisation error has no Fourier mode longer than two angular cells.
+        ``"mirror"`` (the default for the other shapes, whose skewed cells near the ends
+        the checkerboard can fold): one direction in the first half of the quadrant, the
+        other in the second; on a circle this mesh is symmetric about 45 degrees only, its
+        error carries cos 4 theta, and that seeded an edge wave from day 8
+        (docs/planar.md).
     """
     from skfem import MeshTri1, MeshTri2
+
+    if pattern is None:
+        pattern = "checker" if isinstance(shape, Circle) else "mirror"
+    if pattern not in ("checker", "mirror"):
+        raise ParameterError(f"pattern = {pattern!r} is not a mesh pattern", name="pattern",
+                             value=pattern, valid="'checker' or 'mirror'")
 
     if not (math.isfinite(mesh_size) and mesh_size > 0.0):
         raise ParameterError(f"mesh_size = {mesh_size!r} mm is not valid: it must be in "
@@ -397,16 +414,15 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     xi = np.linspace(0.0, 1.0, nr + 1)
     Ii, J = np.meshgrid(np.arange(nr + 1), np.arange(nq + 1), indexing="ij")
     idx = Ii * (nq + 1) + J
-    # two triangles per cell, the diagonals of the second half of the quadrant mirrored
-    # from the first: on a circle the quadrant mesh is symmetric about 45 degrees too, so
-    # the full mesh has the symmetry of the square (D4) and seeds no cos(n theta) mode
-    # of the edge with n not a multiple of 4 (mode 2 is the first to lose stability,
-    # docs/planar.md)
+    # two triangles per cell (see ``pattern``): with the checkerboard the circle's mesh is
+    # symmetric about every radial grid line, so it seeds no edge mode longer than two
+    # cells (the mirror pattern's flip at 45 degrees seeded cos 4 theta, docs/planar.md)
     tri = []
     for i in range(nr):
         for j in range(nq):
             a, b, c, d = idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]
-            tri += [(a, b, c), (a, c, d)] if 2 * j < nq else [(a, b, d), (b, c, d)]
+            flip = (i + j) % 2 == 1 if pattern == "checker" else 2 * j >= nq
+            tri += [(a, b, d), (b, c, d)] if flip else [(a, b, c), (a, c, d)]
     t = np.array(tri, dtype=np.int64).T
     # parameter coordinates of each node: (xi, quadrant parameter index j)
     pxi = xi[Ii.ravel()]

@@ -183,6 +183,44 @@ class PlanarResult:
         return paths
 
 
+    def to_xdmf(self, path: str | Path) -> Path:
+        """All outputs in one XDMF time series (``path``, ``.xdmf``, with its heavy data in
+        the HDF5 file of the same stem beside it) for ParaView: the S0 mesh once, at every
+        output time the displacement from S0 as point data (``displacement`` [mm]; ParaView's
+        Warp By Vector shows the deformed mesh) and the element fields of :meth:`fields`.
+        Both files are written in a temporary folder and moved into place together."""
+        import contextlib
+        import os
+        import tempfile
+
+        import meshio
+
+        assert self.fe is not None
+        target = Path(path)
+        if target.suffix != ".xdmf":
+            raise ParameterError(f"the XDMF file {str(path)!r} must end in .xdmf",
+                                 name="xdmf", value=str(path), valid="a name ending in .xdmf")
+        folder = (target.parent if str(target.parent) else Path(".")).resolve()
+        folder.mkdir(parents=True, exist_ok=True)
+        mesh: Any = self.fe.pm.mesh
+        X = mesh.p
+        pts = np.column_stack([X[0], X[1], np.zeros(X.shape[1])])
+        cells = [("triangle", mesh.t.T.astype(np.int64))]
+        with tempfile.TemporaryDirectory(dir=folder, prefix=f".{target.stem}-") as tmp:
+            # meshio's writer puts the HDF5 file in the working folder, whatever the path
+            # of the XDMF file: write both from inside the temporary folder
+            with contextlib.chdir(tmp), meshio.xdmf.TimeSeriesWriter(target.name) as w:
+                w.write_points_cells(pts, cells)
+                for i, t in enumerate(self.times):
+                    _X, x = self.nodes(i)
+                    disp = np.column_stack([x[0] - X[0], x[1] - X[1], np.zeros(X.shape[1])])
+                    w.write_data(float(t), point_data={"displacement": disp},
+                                 cell_data={k: [v] for k, v in self.fields(i).items()})
+            for f in sorted(Path(tmp).iterdir(), key=lambda q: q.suffix == ".xdmf"):
+                os.replace(f, folder / f.name)  # the HDF5 file first, the index last
+        return target
+
+
 def _write_vtu(mesh: Any, path: str) -> None:
     import meshio
 

@@ -167,6 +167,7 @@ class PlanarFE:
         self.T = tmat.tocsr()[:, self.free]  # full increment = T @ reduced increment
         self.stats = StepStats()
         self._pattern()
+        self._area0 = self.wound_area(np.zeros(self.ndof))  # S0 [mm^2]
 
     # ------------------------------------------------------------------ sparse pattern
     def _pattern(self) -> None:
@@ -264,6 +265,29 @@ class PlanarFE:
         N = fc["N"]
         cofN = np.stack([F[1, 1] * N[0] - F[1, 0] * N[1], -F[0, 1] * N[0] + F[0, 0] * N[1]])
         return float(-0.5 * np.sum(fc["dx"] * (xq[0] * cofN[0] + xq[1] * cofN[1]))) * self.m
+
+    def closure(self, state: State) -> str:
+        """Why the wound counts as closed in ``state``, or "" while it is open.
+
+        On a quadrant (or the disc) of a wound symmetric about the x axis, the two sides
+        meet on the axis: the wound is closed along the x axis when an edge node off the
+        axis reaches it (y <= 1e-3 mm in the current state), and along the y axis alike; in
+        any case when its area falls below 1e-4 of its area in S0. The model has no
+        contact between the closing sides, so a run stops there (status ``closed``)."""
+        area = self.wound_area(state.U)
+        if area < 1e-4 * self._area0:
+            return f"its area is {area:.3g} mm^2"
+        if self.pm.sectors > 4:
+            return ""
+        d = self.wound_nodes
+        X, x = self.Xn[:, d], self.Xn[:, d] + np.stack([state.U[2 * d], state.U[2 * d + 1]])
+        for k, name in ((1, "x"), (0, "y")):
+            off = np.abs(X[k]) > 1e-9  # the nodes that start off this axis
+            gap = x[k][off] * np.sign(X[k][off])  # > 0 while that side is off the axis
+            if gap.size and float(np.min(gap)) <= 1e-3:
+                j = int(np.argmin(gap))
+                return f"its sides met on the {name} axis at {name} = {x[1 - k][off][j]:.3g} mm"
+        return ""
 
     def wound_points(self, U: Array) -> Array:
         """Current positions (2, n) of the wound-edge nodes [mm]."""
@@ -435,7 +459,9 @@ class PlanarFE:
             lng = lng_new
             area = self.wound_area(U)
             if not area > 0.0:
-                raise SolverError(f"the wound closed at t = {t:g} day")
+                # an iterate (or the predictor) without area: a failed step, retried with
+                # a smaller one by march; a wound that closes is judged on accepted states
+                raise SolverError(f"a Newton iterate lost the wound's area at t = {t:g} day")
             a = math.sqrt(area / math.pi)
             fresh = solve is None
             R, K = self.assemble(U, P, lam, lng, (c0, vel_hist), self.f * a * H, loads,
@@ -629,6 +655,11 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             steps += 1
             t = t + h
             new.t = t
+            closed = fe.closure(new)
+            if closed:
+                stop = SolverError(f"the wound closed at t = {t:.4g} day: {closed}")
+                stop.states = [*out_states, new]  # type: ignore[attr-defined]
+                raise stop
             verr, where = fe.volume_error(new)
             worst = max(worst, verr)
             if verr > volume_limit:
