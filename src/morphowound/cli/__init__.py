@@ -12,6 +12,7 @@ option decorators of :mod:`.options`:
 * :mod:`.figures` - ``figure``, ``figures``;
 * :mod:`.sweeps` - ``sweep``, ``sensitivity``;
 * :mod:`.inference` - ``fit``, ``design``, ``identifiability``;
+* :mod:`.compare` - ``compare``;
 * :mod:`.explore` - ``explore``, ``report``;
 * :mod:`.cite` - ``cite``;
 * :mod:`.stability` - ``stability``;
@@ -21,7 +22,7 @@ option decorators of :mod:`.options`:
 from __future__ import annotations
 
 # importing the command modules registers their commands on main
-from . import cite, explore, figures, inference, planar, run, stability, sweeps  # noqa: F401
+from . import cite, compare, explore, figures, inference, planar, run, stability, sweeps  # noqa: F401
 from .app import main
 
 __all__ = ["main"]

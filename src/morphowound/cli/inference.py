@@ -12,6 +12,9 @@ import click
 
 from .._io import check_output_folder
 from ..errors import ParameterError
+from ..options import SolverOptions
+from ..parameters import Parameters
+from ..protocols import Cut, Protocol
 from .app import main
 from .options import (
     IMAGE_FORMATS,
@@ -60,14 +63,36 @@ from .options import (
                    "FILE.profiles.png (same suffix).")
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"estimates", "intervals", "cost", "status", "reduced_chi2", '
-                   '"p_value", "aic", "bic", ...} as JSON.')
+                   '"p_value", "aic", "bic", ...} as JSON (with --posterior also '
+                   '"posterior", "rhat", "ess", "loo", ...).')
+@click.option("--posterior", "with_posterior", is_flag=True,
+              help="Also sample the posterior (emcee ensemble; docs/bayes.md): means, sds, "
+                   "95 % intervals, R-hat, ESS, PSIS-LOO; needs the sd (a column or --sd).")
+@click.option("--draws", type=int, default=6000, show_default=True,
+              help="With --posterior: draws kept (walkers x steps).")
+@click.option("--tune", type=int, default=150, show_default=True,
+              help="With --posterior: steps of every walker discarded first.")
+@click.option("--walkers", type=int, default=None,
+              help="With --posterior: walkers (default max(16, 4 x free), even).")
+@click.option("--prior", "prior_texts", multiple=True, metavar="NAME=KIND:A,B",
+              help="With --posterior: the prior of a free parameter, KIND uniform:LOW,HIGH, "
+                   "loguniform:LOW,HIGH, normal:MEAN,SD or lognormal:MEDIAN,SIGMA (default: "
+                   "uniform on the search range). Repeatable.")
+@click.option("--chain", "chain_file", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.nc", help="With --posterior: write the chains as ArviZ "
+                                      "InferenceData NetCDF (arviz.from_netcdf reads it).")
+@click.option("--cut", "cut_text", default=None, metavar="RADIUS@DAY",
+              help="With --posterior: how much the radii after a rewounding cut of RADIUS "
+                   "[mm] at DAY would narrow the posterior, and the band of those radii.")
 @solver_options
 @guard
 def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
         sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
         protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
-        no_profile: bool, plot: str | None, as_json: bool, rtol: float | None,
-        nodes: int | None, resolution: str | None, time_limit: float) -> None:
+        no_profile: bool, plot: str | None, as_json: bool, with_posterior: bool, draws: int,
+        tune: int, walkers: int | None, prior_texts: Sequence[str], chain_file: str | None,
+        cut_text: str | None, rtol: float | None, nodes: int | None, resolution: str | None,
+        time_limit: float) -> None:
     """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
     area [mm2], optional sd and wound columns), by weighted least squares from several
     starts, with profile-likelihood intervals (docs/calibration.md).
@@ -85,6 +110,21 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     check_output(plot, "--plot", IMAGE_FORMATS)
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
+    if with_posterior:
+        _fit_posterior(data, names, params_of(params_file, sets), observable, sd,
+                       parse_bounds(bounds) or None, protocol, until, starts, seed, level,
+                       not no_profile, plot, as_json, draws, tune, walkers, prior_texts,
+                       chain_file, cut_text,
+                       solver_options_of(rtol, nodes, resolution, time_limit))
+        return
+    given = [name for name, v in (("--draws", draws != 6000), ("--tune", tune != 150),
+                                  ("--walkers", walkers is not None),
+                                  ("--prior", bool(prior_texts)),
+                                  ("--chain", chain_file is not None),
+                                  ("--cut", cut_text is not None)) if v]
+    if given:
+        raise ParameterError(f"{', '.join(given)} need --posterior", name=given[0],
+                             value=None, valid="with --posterior")
     result = fit_parameters(data, names, base=params_of(params_file, sets),
                             observable=observable, sd=sd, bounds=parse_bounds(bounds) or None,
                             protocol=protocol, until=until, starts=starts, seed=seed,
@@ -114,6 +154,84 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     if result.status == "failed":
         click.echo(f"fit failed: {result.message}", err=True)
         sys.exit(1)
+
+
+def _cut_of(text: str) -> Cut:
+    """``RADIUS@DAY`` -> a Cut of RADIUS [mm] at DAY [day]."""
+    radius, at, day = text.partition("@")
+    try:
+        if not at:
+            raise ValueError
+        return Cut(radius=float(radius), time=float(day))
+    except ValueError:
+        raise ParameterError(f"--cut expects RADIUS@DAY (e.g. 1@25: a 1 mm cut at day 25), "
+                             f"got {text!r}", name="--cut", value=text,
+                             valid="RADIUS@DAY") from None
+
+
+def _fit_posterior(data: str, names: list[str], base: Parameters, observable: str | None,
+                   sd: float | None, bounds: dict[str, tuple[float, float]] | None,
+                   protocol: Protocol | None, until: float | None, starts: int, seed: int,
+                   level: float, profile: bool, plot: str | None, as_json: bool, draws: int,
+                   tune: int, walkers: int | None, prior_texts: Sequence[str],
+                   chain_file: str | None, cut_text: str | None,
+                   options: SolverOptions) -> None:
+    """``fit --posterior``: the fit, the posterior, its files and report."""
+    import warnings
+
+    from ..errors import ConvergenceWarning
+    from ..inference.bayes import parse_priors, plot_posterior, posterior
+
+    check_output(chain_file, "--chain", ("nc",))
+    cut = _cut_of(cut_text) if cut_text is not None else None
+    priors = {k: f"{kind}:{a!r},{b!r}" for k, (kind, a, b) in parse_priors(prior_texts).items()}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        result = posterior(data, names, priors=priors or None, draws=draws, tune=tune,
+                           walkers=walkers, seed=seed, base=base, observable=observable,
+                           sd=sd, bounds=bounds, protocol=protocol, until=until,
+                           starts=starts, profile=profile, level=level, options=options)
+    narrowing = result.cut_narrowing(cut) if cut is not None else None
+    written: list[str] = []
+    if chain_file:
+        result.to_netcdf(chain_file)
+        written.append(chain_file)
+    if plot:
+        from ..figures.calibration import plot_profiles
+
+        save_figure(plot_posterior(result), plot)
+        written.append(plot)
+        if result.fit.profiles:
+            second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
+            save_figure(plot_profiles(result.fit), second)
+            written.append(second)
+    if as_json:
+        out = result.to_json()
+        out["cut_narrowing"] = narrowing.to_json() if narrowing is not None else None
+        out["chain"] = chain_file
+        click.echo(json.dumps(out, allow_nan=False))
+    else:
+        click.echo(result.table())
+        if narrowing is not None:
+            ratio = ", ".join(f"{k} x {v:.3g}" for k, v in narrowing.ratio.items())
+            c = narrowing.cut
+            click.echo(f"\na cut of {c.radius:g} mm at day {c.time:g} (radii on days "
+                       f"+{', +'.join(f'{x:g}' for x in narrowing.after)}, sd "
+                       f"{narrowing.sd:g} mm) would narrow the posterior sd: {ratio} (weights' "
+                       f"ESS {narrowing.weight_ess:.0f} of {narrowing.draws}); the 95 % band "
+                       f"of those radii is {narrowing.spread.min():.3g}-"
+                       f"{narrowing.spread.max():.3g} mm wide")
+        for path in written:
+            click.echo(f"wrote {path}")
+    for w in caught:
+        if issubclass(w.category, ConvergenceWarning):
+            click.echo(f"warning: {w.message}", err=True)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if result.fit.status == "poor_fit":
+        click.echo("warning: the model is rejected by the data "
+                   f"({result.fit.goodness_text()}): the posterior assumes the model is right",
+                   err=True)
 
 
 @main.command("design")

@@ -453,20 +453,32 @@ class PosteriorResult:
         return np.atleast_2d(np.corrcoef(d, rowvar=False))
 
     # -- criteria
+    def _loo(self) -> Any:
+        az = _arviz()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # a high Pareto k: reported below
+            return az.loo(self.inference_data(), pointwise=True)
+
     def loo(self) -> dict[str, float]:
         """PSIS-LOO (Vehtari, Gelman & Gabry 2017) with ArviZ: ``elpd_loo`` (the expected
         log predictive density of a left-out data point, summed) [-], its standard error
         ``se``, the effective number of parameters ``p_loo``, ``looic`` = -2 elpd_loo and
         the largest Pareto shape ``pareto_k_max`` (above 0.7 the estimate is unreliable for
-        that point)."""
-        az = _arviz()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # a high Pareto k: reported below
-            res = az.loo(self.inference_data(), pointwise=True)
+        that point). A row whose log-likelihood is the same for every draw (a day before
+        contraction starts, which the free parameters do not move) leaves exactly its
+        log-likelihood and is left out of ``pareto_k_max`` (its Pareto fit is undefined)."""
+        res = self._loo()
         k = np.asarray(res.pareto_k, dtype=float)
+        ll = self.log_likelihood.reshape(-1, self.log_likelihood.shape[-1])
+        moves = np.ptp(ll, axis=0) > 1e-9 * max(1.0, float(np.abs(ll).max()))
+        k = k[moves]
         return {"elpd_loo": float(res.elpd_loo), "se": float(res.se),
                 "p_loo": float(res.p_loo), "looic": -2.0 * float(res.elpd_loo),
-                "pareto_k_max": float(np.nanmax(k)) if k.size else math.nan}
+                "pareto_k_max": float(np.max(k)) if k.size else 0.0}
+
+    def loo_pointwise(self) -> Array:
+        """The PSIS-LOO elpd of each data row [-] (they sum to ``loo()["elpd_loo"]``)."""
+        return np.asarray(self._loo().loo_i, dtype=float)
 
     def waic(self) -> dict[str, float]:
         """WAIC with ArviZ: ``elpd_waic`` [-], its standard error ``se``, ``p_waic``."""
