@@ -1,9 +1,28 @@
 """Many runs at once, on every core: the batch layer under sweeps and parameter studies.
 
-Each sample is integrated by the compiled kernels of :mod:`morphowound.kernels`,
-which release the GIL, so the samples of a batch run in threads in parallel on all
-cores; each has its own step control, grid refinement and events. A sample that
-fails, closes or is refused never stops the others: its outcome says what happened.
+**The compiled batch.** Every sample runs the driver of a single run
+(:func:`morphowound.simulate`: its protocol's segments, grid refinement, events, retries)
+in a thread of its own, and that driver's calls of the integrator are gathered
+(:func:`morphowound.kernels.gathering`): when every run of a lane waits on one, the lane
+makes them all in one compiled call (:mod:`morphowound.batchkernel`), each call with its
+own step size, events and status; then every run goes on with its own result. A call is
+forwarded unchanged, so a sample's result is bit for bit that of the same run on its own
+(tested), and no sample falls back: what the Python driver does between integrator calls
+it does per sample, as for a single run. The engines (:data:`ENGINES`):
+
+* ``"lanes"`` (default, :data:`ENGINE`): ``workers`` lanes, each making its calls in one
+  compiled call on its own thread (:func:`morphowound.batchkernel.radau_each`, without
+  the GIL), so that one lane's integration overlaps another's Python (the driver between
+  calls, which holds the GIL): measured 1.45x one core on 2 cores, where ``prange`` gave
+  1.06x and ``threads`` 0.98x (docs/numerics.md, "Batches");
+* ``"prange"``: one lane, its calls in one ``prange`` call over ``workers`` threads
+  (:func:`morphowound.batchkernel.radau_batch`): the integration uses every core, but no
+  Python runs meanwhile, and the Python is most of a run;
+* ``"threads"``: the samples on ``workers`` threads, each calling the integrator itself
+  (the batch before the compiled one; kept to measure against).
+
+A sample that fails, closes or is refused never stops the others: its outcome says what
+happened.
 
 * :func:`simulate_many` returns the full :class:`~morphowound.result.Result` of each
   sample;
@@ -15,10 +34,12 @@ fails, closes or is refused never stops the others: its outcome says what happen
 from __future__ import annotations
 
 import math
+import os
+import threading
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -30,9 +51,10 @@ from .protocols import Protocol
 from .result import Result
 from .validation import check_executor, check_integer, check_threads, check_times, default_threads
 
-__all__ = ["SERIES", "Outcome", "Sample", "check_protocol", "check_run_options",
-           "check_workers", "default_workers", "outcome_of", "run_batch", "run_chunk",
-           "run_samples", "simulate_many"]
+__all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
+           "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
+           "make_calls", "map_batched", "outcome_of", "run_batch", "run_chunk", "run_samples",
+           "simulate_many"]
 
 Array = npt.NDArray[np.float64]
 
@@ -51,6 +73,275 @@ Progress = Callable[[int, int], None] | None
 #: processes of a Dask cluster are ``processes`` (:func:`morphowound.sweeps.dask_executor`,
 #: the CLI's ``--workers``).
 default_workers = default_threads
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: The engines of a batch of more than one thread (module docstring).
+ENGINES = ("lanes", "prange", "threads")
+#: The engine of a batch when none is given: ``$MORPHOWOUND_BATCH_ENGINE``, else "lanes",
+#: the fastest measured on 2 cores (docs/numerics.md, "Batches"; benchmarks/bench_sweep.py).
+ENGINE = os.environ.get("MORPHOWOUND_BATCH_ENGINE", "lanes")
+#: Runs in flight per lane: the calls of one compiled call (at most).
+RUNS_PER_LANE = 16
+
+
+@dataclass
+class BatchStats:
+    """What the compiled batch did in this process: compiled calls made (``rounds``), the
+    integrator calls they made (``calls``), the largest round, and the integrator calls
+    made on their own (``direct``: a round of one call, or a call whose argument types
+    differ from its round's). Every call is one of a sample's own runs: no sample leaves
+    the batch for another path."""
+
+    rounds: int = 0
+    calls: int = 0
+    largest: int = 0
+    direct: int = 0
+
+    def reset(self) -> None:
+        """Zero every count."""
+        self.rounds = self.calls = self.largest = self.direct = 0
+
+
+#: The counts of this process (:class:`BatchStats`).
+STATS = BatchStats()
+_STATS_LOCK = threading.Lock()
+
+
+class BatchAborted(RuntimeError):
+    """A batch stopped by an error (or Ctrl-C) elsewhere: the runs still waiting end so."""
+
+
+def _kind(x: Any) -> Any:
+    """What decides the compiled types of a call's argument (a key to group calls by)."""
+    if isinstance(x, tuple):
+        return tuple(_kind(v) for v in x)
+    if isinstance(x, np.ndarray):
+        return (x.dtype.str, x.ndim, bool(x.flags.c_contiguous))
+    return type(x).__name__
+
+
+def _contiguous(kind: Any) -> bool:
+    if isinstance(kind, tuple) and len(kind) == 3 and isinstance(kind[2], bool):
+        return kind[2]
+    return all(_contiguous(k) for k in kind) if isinstance(kind, tuple) else True
+
+
+def make_calls(calls: Sequence[tuple[Any, ...]], threads: int | None = None
+               ) -> list[tuple[float, Array, int, int]]:
+    """Make integrator calls (each the tuple of :func:`morphowound.radau.radau`'s six
+    arguments) in compiled batches: over ``threads`` numba threads (``prange``), or one
+    after another on this thread without the GIL (``threads=None``). Returns radau's
+    (t, y, status, iw) of each call, in order; what a call writes in place is written.
+
+    Calls are grouped by their argument types; a group of one call, or of arguments that
+    are not C-contiguous (they would compile a batch of their own), is made on its own.
+    """
+    K = _kernel_module()
+    out: list[Any] = [None] * len(calls)
+    groups: dict[Any, list[int]] = {}
+    for i, c in enumerate(calls):
+        groups.setdefault(_kind(c), []).append(i)
+    made = direct = 0
+    for kind, index in groups.items():
+        if len(index) == 1 or not _contiguous(kind):
+            for i in index:
+                out[i] = K.radau(*calls[i])
+            direct += len(index)
+            continue
+        batch = K.batch_list(calls[index[0]])
+        for i in index[1:]:
+            K.batch_push(batch, calls[i])
+        m = len(index)
+        width = max(calls[i][1].size for i in index)
+        times, states = np.empty(m), np.empty((m, width))
+        status, iws = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+        if threads is None:
+            K.radau_each(batch, times, states, status, iws)
+        else:
+            import numba
+
+            most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+            numba.set_num_threads(max(1, min(int(threads), most)))
+            K.radau_batch(batch, times, states, status, iws)
+        for k, i in enumerate(index):
+            out[i] = (float(times[k]), states[k, :calls[i][1].size].copy(), int(status[k]),
+                      int(iws[k]))
+        made += 1
+        with _STATS_LOCK:
+            STATS.largest = max(STATS.largest, m)
+    with _STATS_LOCK:
+        STATS.rounds += made
+        STATS.calls += len(calls) - direct
+        STATS.direct += direct
+    return out
+
+
+def _kernel_module() -> Any:
+    from . import kernels
+
+    return kernels.module()
+
+
+class _Lane:
+    """Runs in flight whose integrator calls are made together: when every thread of the
+    lane with a run in flight waits on a call, :meth:`serve` makes them all in one
+    compiled call (:func:`make_calls`)."""
+
+    def __init__(self, threads: int | None) -> None:
+        self._cv = threading.Condition()
+        self._pending: list[tuple[tuple[Any, ...], list[Any]]] = []
+        self._running = 0  # threads of the lane that have not finished
+        self._threads = threads  # numba threads of its compiled call (None: one, no GIL)
+        self._aborted = False
+
+    def call(self, *args: Any) -> Any:
+        """radau's stand-in in the lane's threads: wait for the round that makes the call."""
+        box: list[Any] = []
+        with self._cv:
+            if self._aborted:
+                raise BatchAborted("the batch was stopped")
+            self._pending.append((args, box))
+            self._cv.notify_all()
+            while not box:
+                self._cv.wait()
+        if isinstance(box[0], BaseException):
+            raise box[0]
+        return box[0]
+
+    def join(self) -> None:
+        with self._cv:
+            self._running += 1
+
+    def leave(self) -> None:
+        with self._cv:
+            self._running -= 1
+            self._cv.notify_all()
+
+    def abort(self) -> None:
+        """End every run waiting on a call (with :class:`BatchAborted`), and the serving."""
+        with self._cv:
+            self._aborted = True
+            for _, box in self._pending:
+                box.append(BatchAborted("the batch was stopped"))
+            self._pending = []
+            self._cv.notify_all()
+
+    def serve(self) -> None:
+        """Make the lane's calls round by round until its threads have finished."""
+        while True:
+            with self._cv:
+                self._cv.wait_for(lambda: self._aborted or len(self._pending) >= self._running)
+                if self._aborted or not self._pending:
+                    return
+                batch, self._pending = self._pending, []
+            try:
+                results: list[Any] = make_calls([a for a, _ in batch], self._threads)
+            except BaseException as exc:  # a bug or an interrupt: every run of the round
+                results = [exc] * len(batch)
+            with self._cv:
+                for (_, box), r in zip(batch, results, strict=True):
+                    box.append(r)
+                self._cv.notify_all()
+
+
+def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None = None,
+                engine: str | None = None, progress: Progress = None) -> list[R]:
+    """``[fn(x) for x in items]``, each ``fn(x)`` a driver of runs (e.g. a call of
+    :func:`morphowound.simulate`) whose integrator calls are made in compiled batches
+    (module docstring), on ``workers`` cores (default: every core of this process).
+
+    ``engine`` (:data:`ENGINES`, default :data:`ENGINE`) says how. ``progress(done,
+    total)`` is called from this thread as items finish. An exception of ``fn`` stops the
+    batch and is raised here (``fn`` should turn a refused sample into a value).
+    """
+    import queue
+
+    from . import kernels
+
+    n_workers = check_workers(workers)
+    engine = ENGINE if engine is None else engine
+    if engine not in ENGINES:
+        raise ParameterError(f"engine = {engine!r} is not a batch engine; choose from "
+                             f"{', '.join(ENGINES)}", name="engine", value=engine,
+                             valid=", ".join(ENGINES))
+    items = list(items)
+    n = len(items)
+    results: list[Any] = [None] * n
+    if n_workers == 1 or n <= 1:
+        for i, x in enumerate(items):
+            results[i] = fn(x)
+            if progress is not None:
+                progress(i + 1, n)
+        return results
+    if engine == "threads":
+        done = 0
+        with ThreadPoolExecutor(n_workers) as pool:
+            for i, r in enumerate(pool.map(fn, items)):
+                results[i] = r
+                done += 1
+                if progress is not None:
+                    progress(done, n)
+        return results
+    lanes = [_Lane(n_workers)] if engine == "prange" else [_Lane(None) for _ in
+                                                          range(n_workers)]
+    per_lane = max(1, min(RUNS_PER_LANE, math.ceil(n / len(lanes))))
+    order = iter(range(n))
+    take = threading.Lock()
+    finished: queue.SimpleQueue[int | None] = queue.SimpleQueue()
+    errors: list[BaseException] = []
+
+    def run(lane: _Lane) -> None:
+        try:
+            with kernels.gathering(lane.call):
+                while True:
+                    with take:
+                        k = next(order, None)
+                    if k is None or errors:
+                        return
+                    results[k] = fn(items[k])
+                    finished.put(k)
+        except BaseException as exc:
+            errors.append(exc)
+            for other in lanes:
+                other.abort()
+        finally:
+            lane.leave()
+            finished.put(None)
+
+    threads = []
+    for lane in lanes:
+        for _ in range(per_lane):
+            lane.join()
+            threads.append(threading.Thread(target=run, args=(lane,), daemon=True,
+                                            name="morphowound-batch-run"))
+        threads.append(threading.Thread(target=lane.serve, daemon=True,
+                                        name="morphowound-batch-lane"))
+    for t in threads:
+        t.start()
+    runners = len(lanes) * per_lane
+    done = 0
+    try:
+        while runners:
+            if finished.get() is None:
+                runners -= 1
+                continue
+            done += 1
+            if progress is not None:
+                progress(done, n)
+    except BaseException as exc:  # Ctrl-C (or progress raising): stop every lane
+        errors.append(exc)
+        for lane in lanes:
+            lane.abort()
+        raise
+    finally:
+        for t in threads:
+            t.join()
+    if errors:
+        first = next((e for e in errors if not isinstance(e, BatchAborted)), errors[0])
+        raise first
+    return results
 
 
 @dataclass(frozen=True)
@@ -203,13 +494,16 @@ def _run_one(sample: Sample, t_out: Array, until: float, outputs: Sequence[str],
 def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
                 times: Sequence[float] | Array | None = None,
                 outputs: Sequence[str] = SERIES, workers: int | None = None,
-                progress: Progress = None, **options: Any) -> list[Outcome]:
+                progress: Progress = None, engine: str | None = None,
+                **options: Any) -> list[Outcome]:
     """Run each sample to ``until`` [day] and keep ``outputs`` at ``times`` [day].
 
-    ``workers`` threads (default: every core of this process) integrate the samples
-    in parallel; ``progress(done, total)`` is called as samples finish (from this
+    The samples run in a compiled batch (module docstring; ``engine``: one of
+    :data:`ENGINES`, default :data:`ENGINE`) on ``workers`` cores (default: every core
+    of this process); ``progress(done, total)`` is called as samples finish (from this
     thread). ``options`` are keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
-    The outcomes come back in the order of ``samples``.
+    The outcomes come back in the order of ``samples``, each bit for bit that of the
+    sample run on its own.
     """
     if "throw" in options or "progress" in options:
         raise ParameterError("a batch runs every sample to its end: throw and progress "
@@ -229,20 +523,7 @@ def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
     def one(s: Sample) -> Outcome:
         return _run_one(s, t_out, until, outputs, options)
 
-    done: list[Outcome] = []
-    if n_workers == 1 or len(samples) <= 1:
-        mapped: Any = map(one, samples)
-        for o in mapped:
-            done.append(o)
-            if progress is not None:
-                progress(len(done), len(samples))
-        return done
-    with ThreadPoolExecutor(n_workers) as pool:
-        for o in pool.map(one, samples):
-            done.append(o)
-            if progress is not None:
-                progress(len(done), len(samples))
-    return done
+    return map_batched(one, samples, workers=n_workers, engine=engine, progress=progress)
 
 
 def run_chunk(chunk: Sequence[Sample], options: dict[str, Any]) -> list[Outcome]:
@@ -292,7 +573,7 @@ def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, unti
 def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = None, *,
                   until: float = 25.0, times: Sequence[float] | Array | None = None,
                   workers: int | None = None, executor: Executor | None = None,
-                  chunk_size: int | None = None, **options: Any
+                  chunk_size: int | None = None, engine: str | None = None, **options: Any
                   ) -> list[Result | MorphowoundError]:
     """:func:`morphowound.simulate` for each parameter set, in parallel on all cores.
 
@@ -305,11 +586,14 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
     until, times
         End time [day] and output times [day], as in :func:`morphowound.simulate`.
     workers : int, optional
-        Threads (default: every core of this process).
+        Cores (default: every core of this process): the samples run in a compiled batch
+        (module docstring), each result bit for bit that of the sample run on its own.
     executor : concurrent.futures.Executor, optional
         Run the samples there instead (a process pool, Dask's ``Client.get_executor()``),
         ``chunk_size`` per task (default: at most 8, about 16 tasks); the results come
         back to this process.
+    engine : str, optional
+        How the batch makes its integrator calls (:data:`ENGINES`; default :data:`ENGINE`).
     **options
         Further keywords of :func:`morphowound.simulate` (rtol, nodes, method, ...).
 
@@ -346,7 +630,4 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
         except MorphowoundError as exc:
             return exc
 
-    if n_workers == 1:
-        return [one(p) for p in samples]
-    with ThreadPoolExecutor(n_workers) as pool:
-        return list(pool.map(one, samples))
+    return map_batched(one, samples, workers=n_workers, engine=engine)
