@@ -247,9 +247,10 @@ def parse_priors(texts: Sequence[str]) -> dict[str, tuple[str, float, float]]:
 
 
 def _priors(names: tuple[str, ...], given: Mapping[str, Any] | None,
-            box: Mapping[str, tuple[float, float]]) -> dict[str, Prior]:
+            box: Mapping[str, tuple[float, float]], check_only: bool = False
+            ) -> dict[str, Prior]:
     """A :class:`Prior` per free name: the given ones (truncated to ``box``), uniform on
-    ``box`` for the others."""
+    ``box`` for the others. ``check_only``: check the names and the texts only."""
     spec: dict[str, Any] = {}
     if given:
         keys = resolve_names(list(given), "priors: ")
@@ -261,6 +262,11 @@ def _priors(names: tuple[str, ...], given: Mapping[str, Any] | None,
                                  f"(free: {', '.join(names)})", name="priors", value=extra,
                                  valid=", ".join(names))
     out: dict[str, Prior] = {}
+    if check_only:
+        for k, s in spec.items():
+            if isinstance(s, str):
+                parse_priors([f"{k}={s}"])
+        return out
     for k in names:
         lo, hi = box[k]
         s = spec.get(k)
@@ -912,6 +918,8 @@ def posterior(
                              value=draws, valid=f"walkers x (tune + steps) <= {MAX_EVALUATIONS}")
     n_workers = check_threads(workers)
     base = base if base is not None else load_parameters()
+    if priors:  # the priors' names and texts, before any run
+        _priors(names, priors, {k: (-math.inf, math.inf) for k in names}, check_only=True)
     fitted = fit(wd, names, base=base, observable=observable, sd=sd,
                  bounds=_prior_bounds(names, priors, bounds), protocol=protocol, until=until,
                  starts=starts, seed=seed, level=level, profile=profile, workers=n_workers,

@@ -1,0 +1,89 @@
+"""`morphowound fit --posterior` and `morphowound compare` as a user types them: the JSON
+keys, the chain file, the convergence warning, and bad input (exit 2, the option named)."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from morphowound.cli import main
+
+ROOT = str(Path(__file__).resolve().parents[2])
+HEALING = ROOT + "/examples/data/identifiability/daily_radii_healing.csv"
+FUNG = ROOT + "/examples/data/bayes/daily_radii_fung.csv"
+
+
+def _run(*args: str):  # type: ignore[no-untyped-def]
+    return CliRunner().invoke(main, list(args))
+
+
+@pytest.mark.parametrize("args,says", [
+    (["fit", HEALING, "--free", "k", "--draws", "100"], "--draws need --posterior"),
+    (["fit", HEALING, "--free", "k", "--prior", "k=normal:0.2,0.1"], "--prior need"),
+    (["fit", HEALING, "--free", "k", "--posterior", "--prior", "k=cauchy:0,1"], "cauchy"),
+    (["fit", HEALING, "--free", "k", "--posterior", "--cut", "1at25"], "RADIUS@DAY"),
+    (["fit", HEALING, "--free", "k", "--posterior", "--chain", "x.txt"], "--chain"),
+    (["compare", HEALING, "--model", "free k"], "at least two models"),
+    (["compare", HEALING, "--model", "free k", "--model", "material=fung"],
+     "names no free parameter"),
+    (["compare", HEALING, "--model", "free k", "--model", "material=fung; k f"],
+     "is not NAME=VALUE"),
+    (["compare", HEALING, "--model", "free k", "--model", "material=rubber; free k"],
+     "rubber"),
+])
+def test_bad_input_exits_2_naming_it(args: list[str], says: str) -> None:
+    out = _run(*args)
+    assert out.exit_code == 2, out.output
+    assert says in out.output
+
+
+def test_posterior_without_sd_is_refused(tmp_path: Path) -> None:
+    data = tmp_path / "nosd.csv"
+    data.write_text("day,radius\n5,4.0\n10,3.0\n15,2.0\n")
+    out = _run("fit", str(data), "--free", "k", "--posterior")
+    assert out.exit_code == 2 and "needs the measurement sd" in out.output
+
+
+def test_fit_posterior_json_chain_and_warning(tmp_path: Path) -> None:
+    chain = tmp_path / "chain.nc"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)  # arviz's notice, in the test process
+        out = _run("fit", HEALING, "--free", "f", "--set", "k=0.25", "--posterior",
+                   "--draws", "80", "--tune", "5", "--walkers", "8", "--starts", "1",
+                   "--no-profile", "--json", "--chain", str(chain))
+    assert out.exit_code == 0, out.output
+    got = json.loads(out.stdout)
+    post = got["posterior"]["f"]
+    assert set(post) == {"mean", "sd", "median", "interval"}
+    assert post["interval"][0] < got["estimates"]["f"] < post["interval"][1]
+    assert set(got["rhat"]) == {"f"} and set(got["ess"]) == {"f"}
+    for key in ("aic", "bic", "reduced_chi2", "p_value", "loo", "acceptance"):
+        assert key in got
+    assert got["sampler"]["walkers"] == 8 and got["sampler"]["steps"] == 10
+    assert got["chain"] == str(chain) and chain.stat().st_size > 0
+    # 8 walkers x 10 steps cannot pass the checks: the warning says so on stderr
+    assert not got["converged"]
+    assert "warning: the posterior of f did not converge" in out.stderr
+
+
+def test_compare_ranks_the_generating_law_first(tmp_path: Path) -> None:
+    """Fung data (b = 1.5): neo-Hookean with f free cannot fit them (its recoil at day 1
+    alone is 1.4 sd off), the Fung law with b = 1.5 fixed can: a clear elpd difference."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        out = _run("compare", FUNG, "--set", "k=0.25", "--model", "label=nh; free f",
+                   "--model", "label=fung; material=fung; fung_b=1.5; free f",
+                   "--draws", "160", "--tune", "10", "--walkers", "8", "--starts", "1",
+                   "--json")
+    assert out.exit_code == 0, out.output
+    got = json.loads(out.stdout)
+    assert [m["label"] for m in got["models"]] == ["fung", "nh"]
+    assert got["choice"] == "fung"
+    first, second = got["models"]
+    assert second["elpd_diff"] > 4.0 and first["elpd_diff"] == 0.0
+    assert second["aic"] > first["aic"]
+    assert "favour the first clearly" in got["verdict"]
