@@ -30,16 +30,27 @@ from .sweeps import sweep
 from .wrinkling import stability
 
 if TYPE_CHECKING:
+    from .inference.bayes import posterior
+    from .inference.comparison import compare
     from .planar import simulate_planar
 
 
 def __getattr__(name: str) -> Any:
     """Attributes imported on first use: the planar model (SciPy's sparse solvers and the
-    finite elements cost a third of a second to import, which no other command needs)."""
+    finite elements cost a third of a second to import, which no other command needs), and
+    the posterior and the model comparison (emcee and ArviZ take seconds)."""
     if name == "simulate_planar":
         from .planar import simulate_planar
 
         return simulate_planar
+    if name == "posterior":
+        from .inference.bayes import posterior
+
+        return posterior
+    if name == "compare":
+        from .inference.comparison import compare
+
+        return compare
     raise AttributeError(f"module 'morphowound' has no attribute {name!r}")
 
 
@@ -61,9 +72,11 @@ __all__ = [
     "__version__",
     "available_parameter_sets",
     "check_plausible",
+    "compare",
     "load_parameters",
     "open_run",
     "parameters",
+    "posterior",
     "save_parameters",
     "simulate",
     "simulate_many",

@@ -4,6 +4,11 @@
   the outputs over parameter ranges;
 * :mod:`.calibration` - fits to measured wound radii or areas, with profile-likelihood
   intervals (:func:`.calibration.fit`);
+* :mod:`.bayes` - posterior calibration with emcee's ensemble sampler: posterior
+  intervals, R-hat and ESS, the posterior predictive band, PSIS-LOO
+  (:func:`.bayes.posterior`);
+* :mod:`.comparison` - model comparison of strain energies, growth laws and free sets by
+  AIC, BIC and PSIS-LOO (:func:`.comparison.compare`);
 * :mod:`.identifiability` - the identifiability study of growth against contraction on
   synthetic data (:func:`.identifiability.identifiability_study`);
 * :mod:`.experiment_design` - rating rewounding cuts by the information they add
