@@ -11,8 +11,9 @@ Measures, at the default mesh (h = 0.5 mm) and time tolerance (1e-4 mm):
   planar mesh, the verified case): wall time, elements (of the whole disc), steps, Newton
   iterations, factorisations, time per step, and the largest error in a(t) at the
   outputs against the axisymmetric model;
-* the circle on the quadrant (the default domain) to day 11, before the departure from
-  axisymmetry of docs/planar.md sets in, with the same numbers.
+* the circle on the quadrant (the default domain, checkerboard mesh) to day 13, before the
+  departure from axisymmetry that the model predicts (docs/planar.md), with the same
+  numbers.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import numpy as np
 import morphowound as mw
 from morphowound.planar.model import simulate_planar
 
-TIMES = [0.05, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 11.0, 14.0, 18.0, 25.0]
+TIMES = [0.05, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 11.0, 13.0, 14.0, 18.0, 25.0]
 
 
 def _case(name: str, until: float, **kw: object) -> dict[str, object]:
@@ -53,7 +54,7 @@ def main() -> None:
     args = ap.parse_args()
     mw.simulate(mw.parameters(), until=1.0)  # the axisymmetric kernels compiled first
     rows = [_case("circle, wedge 1/64, 25 days", 25.0, wedge=64),
-            _case("circle, quadrant, 11 days", 11.0)]
+            _case("circle, quadrant, 13 days", 13.0)]
     if args.json:
         print(json.dumps(rows))
         return

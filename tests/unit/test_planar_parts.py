@@ -184,3 +184,30 @@ def test_refused_inputs() -> None:
     with pytest.raises(ParameterError) as err:
         mw.simulate_planar(p, "circle:4", until=2, times=[3.0])
     assert err.value.name == "times"
+
+
+def test_closure_when_the_sides_meet_on_the_axis() -> None:
+    """The wound counts as closed when an edge node that starts off the x axis reaches it
+    (within 1e-3 mm: the two mirror-image sides touch), not before; the message says
+    where. On the intact state of an ellipse it is open."""
+    from morphowound.growth import growth_from_parameters
+    from morphowound.materials import material_from_parameters
+    from morphowound.planar.geometry import Ellipse
+    from morphowound.planar.solver import PlanarFE
+
+    p = mw.parameters()
+    ref = mw.solve_reference_state(p)
+    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
+    fe = PlanarFE(pm, Constitutive(material_from_parameters(p)),
+                  growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
+                  eta=p.eta, lambda_1=ref.lambda_1)
+    st = fe.intact_state(ref.stretch)
+    assert fe.closure(st) == ""
+    d = fe.wound_nodes
+    k = d[np.argmin(np.abs(fe.Xn[1, d] - 1.0))]  # an edge node near y = 1 mm in S0
+    y = fe.Xn[1, k] + st.U[2 * k + 1]
+    st.U[2 * k + 1] -= y - 2e-3  # 2e-3 mm above the axis: still open
+    assert fe.closure(st) == ""
+    st.U[2 * k + 1] -= 1.5e-3  # 5e-4 mm: the sides touch
+    msg = fe.closure(st)
+    assert "x axis" in msg and "x = " in msg

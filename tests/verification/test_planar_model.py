@@ -202,3 +202,27 @@ def test_load_window_matches_axisymmetric() -> None:
     np.testing.assert_allclose(res.axial_stretch, ax.axial_stretch, atol=1e-4)
     np.testing.assert_allclose(res.equivalent_radius, ax.wound_radius, atol=1e-3)
     np.testing.assert_allclose(res.thickness, ax.thickness, atol=1e-5)
+
+
+@pytest.mark.slow
+def test_quadrant_circle_stays_a_circle_to_day_13(axisymmetric) -> None:
+    """On the quadrant (modes 2, 4, 6, ... free) at the defaults the circle follows the
+    axisymmetric a(t) to day 13 within 1e-3 mm (observed 2.7e-4 mm at day 0.5, the
+    time-step error of tol = 1e-4 as on the wedge), and its edge keeps no Fourier mode
+    n = 2 ... 12 above 1e-8 mm: the checkerboard mesh seeds none of them (the former
+    pattern seeded cos 4 theta, 2e-4 mm by day 8; docs/planar.md)."""
+    times = [0.5, 2.0, 5.0, 8.0, 11.0]
+    res = simulate_planar(mw.parameters(), "circle:4", until=13.0, times=[*times, 13.0],
+                          throw=True)
+    for t, a in zip(res.times[:-1], res.equivalent_radius[:-1], strict=True):
+        assert a == pytest.approx(_at(axisymmetric, t), abs=1e-3)
+    fe = res.fe
+    assert fe is not None
+    d = fe.wound_nodes
+    th = np.arctan2(fe.Xn[1, d], fe.Xn[0, d])
+    st = res.states[-1]
+    r = np.hypot(fe.Xn[0, d] + st.U[2 * d], fe.Xn[1, d] + st.U[2 * d + 1])
+    modes = np.arange(2, 4 * (fe.pm.n_angular // 4) + 1, 2)
+    basis = np.column_stack([np.ones_like(th)] + [np.cos(n * th) for n in modes])
+    c = np.linalg.lstsq(basis, r, rcond=None)[0][1:]
+    assert np.max(np.abs(c[modes <= 12])) < 1e-8

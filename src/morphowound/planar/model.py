@@ -287,7 +287,8 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
         axisymmetric problem on the planar discretisation, docs/planar.md).
     volume_limit : float
         Stop the run (status ``failed``) when det F departs from det G by more than this
-        fraction at a quadrature point (default 0.05; docs/planar.md, folding).
+        fraction at a quadrature point (default 0.05; docs/planar.md, the ends of elongated
+        wounds). The run stops with status ``closed`` when the sides of the wound meet.
     """
     t_wall = time.perf_counter()
     if params.start != "intact":
