@@ -53,8 +53,8 @@ from .validation import check_executor, check_integer, check_threads, check_time
 
 __all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
            "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
-           "make_calls", "map_batched", "outcome_of", "run_batch", "run_chunk", "run_samples",
-           "simulate_many"]
+           "for_each_batched", "make_calls", "map_batched", "outcome_of", "run_batch",
+           "run_chunk", "run_samples", "simulate_many", "stream_samples"]
 
 Array = npt.NDArray[np.float64]
 
@@ -256,6 +256,27 @@ def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None
     total)`` is called from this thread as items finish. An exception of ``fn`` stops the
     batch and is raised here (``fn`` should turn a refused sample into a value).
     """
+    items = list(items)
+    results: list[Any] = [None] * len(items)
+    done = [0]
+
+    def keep(i: int, r: R) -> None:
+        results[i] = r
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], len(items))
+
+    for_each_batched(fn, items, keep, workers=workers, engine=engine)
+    return results
+
+
+def for_each_batched(fn: Callable[[T], R], items: Sequence[T],
+                     consume: Callable[[int, R], None], *, workers: int | None = None,
+                     engine: str | None = None) -> None:
+    """As :func:`map_batched`, but each result is handed to ``consume(index, result)`` on
+    this thread as it comes (in the order the items finish) and not kept: a stream of any
+    length in bounded memory (a sweep writes its chunks to its store so). An exception of
+    ``consume`` stops the batch and is raised here."""
     import queue
 
     from . import kernels
@@ -266,30 +287,22 @@ def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None
         raise ParameterError(f"engine = {engine!r} is not a batch engine; choose from "
                              f"{', '.join(ENGINES)}", name="engine", value=engine,
                              valid=", ".join(ENGINES))
-    items = list(items)
     n = len(items)
-    results: list[Any] = [None] * n
     if n_workers == 1 or n <= 1:
         for i, x in enumerate(items):
-            results[i] = fn(x)
-            if progress is not None:
-                progress(i + 1, n)
-        return results
+            consume(i, fn(x))
+        return
     if engine == "threads":
-        done = 0
         with ThreadPoolExecutor(n_workers) as pool:
             for i, r in enumerate(pool.map(fn, items)):
-                results[i] = r
-                done += 1
-                if progress is not None:
-                    progress(done, n)
-        return results
+                consume(i, r)
+        return
     lanes = [_Lane(n_workers)] if engine == "prange" else [_Lane(None) for _ in
                                                           range(n_workers)]
     per_lane = max(1, min(RUNS_PER_LANE, math.ceil(n / len(lanes))))
     order = iter(range(n))
     take = threading.Lock()
-    finished: queue.SimpleQueue[int | None] = queue.SimpleQueue()
+    finished: queue.SimpleQueue[tuple[int, Any] | None] = queue.SimpleQueue()
     errors: list[BaseException] = []
 
     def run(lane: _Lane) -> None:
@@ -300,8 +313,7 @@ def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None
                         k = next(order, None)
                     if k is None or errors:
                         return
-                    results[k] = fn(items[k])
-                    finished.put(k)
+                    finished.put((k, fn(items[k])))
         except BaseException as exc:
             errors.append(exc)
             for other in lanes:
@@ -321,16 +333,14 @@ def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None
     for t in threads:
         t.start()
     runners = len(lanes) * per_lane
-    done = 0
     try:
         while runners:
-            if finished.get() is None:
+            got = finished.get()
+            if got is None:
                 runners -= 1
-                continue
-            done += 1
-            if progress is not None:
-                progress(done, n)
-    except BaseException as exc:  # Ctrl-C (or progress raising): stop every lane
+            elif not errors:
+                consume(*got)
+    except BaseException as exc:  # Ctrl-C, or consume raising: stop every lane
         errors.append(exc)
         for lane in lanes:
             lane.abort()
@@ -339,9 +349,7 @@ def map_batched(fn: Callable[[T], R], items: Sequence[T], *, workers: int | None
         for t in threads:
             t.join()
     if errors:
-        first = next((e for e in errors if not isinstance(e, BatchAborted)), errors[0])
-        raise first
-    return results
+        raise next((e for e in errors if not isinstance(e, BatchAborted)), errors[0])
 
 
 @dataclass(frozen=True)
@@ -505,6 +513,29 @@ def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
     The outcomes come back in the order of ``samples``, each bit for bit that of the
     sample run on its own.
     """
+    if isinstance(samples, (str, bytes)) or not isinstance(samples, Iterable):
+        raise ParameterError(f"samples = {samples!r} must be a list of Sample objects")
+    samples = list(samples)
+    out: list[Any] = [None] * len(samples)
+    done = [0]
+
+    def keep(i: int, o: Outcome) -> None:
+        out[i] = o
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], len(samples))
+
+    stream_samples(samples, keep, until=until, times=times, outputs=outputs, workers=workers,
+                   engine=engine, **options)
+    return out
+
+
+def stream_samples(samples: Sequence[Sample], consume: Callable[[int, Outcome], None], *,
+                   until: float = 25.0, times: Sequence[float] | Array | None = None,
+                   outputs: Sequence[str] = SERIES, workers: int | None = None,
+                   engine: str | None = None, **options: Any) -> None:
+    """As :func:`run_samples`, each outcome handed to ``consume(index, outcome)`` on this
+    thread as its sample finishes, and not kept (:func:`for_each_batched`)."""
     if "throw" in options or "progress" in options:
         raise ParameterError("a batch runs every sample to its end: throw and progress "
                              "are not per-run options here")
@@ -523,7 +554,7 @@ def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
     def one(s: Sample) -> Outcome:
         return _run_one(s, t_out, until, outputs, options)
 
-    return map_batched(one, samples, workers=n_workers, engine=engine, progress=progress)
+    for_each_batched(one, samples, consume, workers=n_workers, engine=engine)
 
 
 def run_chunk(chunk: Sequence[Sample], options: dict[str, Any]) -> list[Outcome]:

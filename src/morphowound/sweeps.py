@@ -11,7 +11,8 @@ one :class:`xarray.Dataset` with dimensions ``sample`` and ``time``:
 * ``status`` (``success``, ``closed``, ``failed``, ``invalid``) and ``message``.
 
 The work is cut into chunks of samples. By default they run in this process, on
-every core (:func:`morphowound.batch.run_samples`); ``executor`` sends them to any
+every core, as one compiled batch (:func:`morphowound.batch.stream_samples`: each chunk
+is stored as soon as its last sample is done); ``executor`` sends them to any
 :class:`concurrent.futures.Executor`, e.g. a Dask ``Client.get_executor()``. With a
 ``store`` each chunk is written to the Zarr store as soon as it is done (its data
 first, then its ``done`` flags), so an interrupted sweep, even a killed process,
@@ -34,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._version import __version__
-from .batch import SERIES, Outcome, Sample, run_chunk, run_samples
+from .batch import SERIES, Outcome, Sample, run_chunk, stream_samples
 from .errors import ParameterError
 from .options import expand
 from .parameters import Parameters, load_parameters
@@ -282,6 +283,7 @@ def sweep(
     chunk_size: int | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    engine: str | None = None,
     **simulate_options: Any,
 ) -> xr.Dataset:
     """Run every sample of a design and collect the series in one Dataset.
@@ -310,6 +312,9 @@ def sweep(
         Samples per chunk (default: about 4 chunks per worker, at most 64 samples).
     progress : callable(done, total), optional
         Called as chunks finish, with the samples done (reused ones included).
+    engine : str, optional
+        How this process's compiled batch makes its integrator calls
+        (:data:`morphowound.batch.ENGINES`; default :data:`morphowound.batch.ENGINE`).
     **simulate_options
         Further keywords of :func:`morphowound.simulate` (rtol, nodes, ...), checked before
         any run. ``time_limit`` [s] is the wall-clock limit of each run (default: that of
@@ -428,9 +433,24 @@ def sweep(
         if progress is not None:
             progress(finished, n)
 
-    if executor is None:
-        for start, chunk in chunks:
-            record(start, run_samples(chunk, workers=n_workers, **options))
+    if executor is None:  # one compiled batch over every sample left, chunks stored as done
+        items = [(start, s) for start, chunk in chunks for s in chunk]
+        parts: dict[int, list[Any]] = {start: [None] * len(chunk) for start, chunk in chunks}
+        left = {start: len(chunk) for start, chunk in chunks}
+
+        first_of: dict[int, int] = {}
+        for i, (start, _) in enumerate(items):
+            first_of.setdefault(start, i)
+
+        def collect(i: int, outcome: Outcome) -> None:
+            start = items[i][0]
+            parts[start][i - first_of[start]] = outcome
+            left[start] -= 1
+            if not left[start]:
+                record(start, parts.pop(start))
+
+        stream_samples([s for _, s in items], collect, workers=n_workers, engine=engine,
+                       **options)
     else:
         futures: dict[Future[list[Outcome]], int] = {
             executor.submit(run_chunk, chunk, options): start for start, chunk in chunks}
