@@ -2,10 +2,10 @@
 
 The command blocks are read from README.md itself, so a command added there is run here.
 The README leaves two input files to the reader (`schedule.toml`, `design.toml`); this test
-writes the ones the docs show (docs/protocols.md, docs/sweeps.md). The three commands that
-take a minute or start a cluster (sensitivity, identifiability, a sweep on 4 Dask workers)
-run in the slow suite; `make demo`/`make test` are this suite itself, and `explore` (a
-server) answers `--help`.
+writes the ones the docs show (docs/protocols.md, docs/sweeps.md). The commands that
+take a minute or start a cluster (sensitivity, identifiability, a sweep on 4 Dask workers,
+a posterior, a model comparison) run in the slow suite; `make demo`/`make test` are this
+suite itself, and `explore` (a server) answers `--help`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from morphowound.cli import main
 
 ROOT = Path(__file__).parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
-SLOW = ("morphowound sensitivity", "morphowound identifiability", "--workers 4")
+SLOW = ("morphowound sensitivity", "morphowound identifiability", "--workers 4", "--posterior",
+        "morphowound compare")
 
 SCHEDULE = """[[step]]
 type = "load"
