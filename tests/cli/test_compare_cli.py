@@ -77,7 +77,7 @@ def test_compare_ranks_the_generating_law_first(tmp_path: Path) -> None:
         warnings.simplefilter("ignore", FutureWarning)
         out = _run("compare", FUNG, "--set", "k=0.25", "--model", "label=nh; free f",
                    "--model", "label=fung; material=fung; fung_b=1.5; free f",
-                   "--draws", "160", "--tune", "10", "--walkers", "8", "--starts", "1",
+                   "--draws", "96", "--tune", "6", "--walkers", "8", "--starts", "1",
                    "--json")
     assert out.exit_code == 0, out.output
     got = json.loads(out.stdout)

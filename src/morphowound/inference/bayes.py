@@ -996,18 +996,21 @@ def _problems(rhat: Mapping[str, float], ess_b: Mapping[str, float],
 
 # -- plot --------------------------------------------------------------------------------
 def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None) -> Figure:
-    """The posterior: (left) the data with the posterior predictive band of the curve
-    and of a new measurement; (right) the joint draws of the first two free parameters
-    with the fit's estimate and profile-likelihood intervals (the marginal histogram for
-    one free parameter)."""
+    """The posterior in three panels: (a) the data with the posterior median curve and
+    its 95 % bands; (b) the same relative to the posterior median (data - median, the
+    band of the curve and the predictive band with noise), where bands a few hundredths
+    of a millimetre wide show; (c) the joint draws of the first two free parameters with
+    the fit's estimate, profile-likelihood and posterior intervals (the marginal
+    histogram for one free parameter)."""
     from matplotlib.figure import Figure
 
     pred = predictive if predictive is not None else result.predictive()
-    fig = Figure(figsize=(10.0, 4.2), layout="constrained")
-    ax, bx = fig.subplots(1, 2)
+    fig = Figure(figsize=(14.0, 4.2), layout="constrained")
+    ax, rx, bx = fig.subplots(1, 3)
     wd = result.data
     rows = [i for i, o in enumerate(wd.observable) if o == pred.observable]
     pct = f"{100 * pred.level:g} %"
+    unit = OBSERVABLES[pred.observable].unit
     ax.fill_between(pred.times, pred.noise_lower, pred.noise_upper, color="C0", alpha=0.15,
                     label=f"{pct} predictive (with noise)")
     ax.fill_between(pred.times, pred.lower, pred.upper, color="C0", alpha=0.4,
@@ -1018,7 +1021,18 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
     ax.set_xlabel("time $t$ [day]")
     ax.set_ylabel(OBSERVABLES[pred.observable].label)
     ax.legend(fontsize=8)
-    ax.set_title("posterior predictive")
+    ax.set_title("(a) posterior predictive", fontsize=10)
+    med_at = np.interp(wd.day[rows], pred.times, pred.median)
+    rx.fill_between(pred.times, pred.noise_lower - pred.median,
+                    pred.noise_upper - pred.median, color="C0", alpha=0.15)
+    rx.fill_between(pred.times, pred.lower - pred.median, pred.upper - pred.median,
+                    color="C0", alpha=0.4)
+    rx.axhline(0.0, color="C0", lw=1)
+    rx.errorbar(wd.day[rows], wd.value[rows] - med_at, yerr=result.fit.sd[rows], fmt="o",
+                ms=3, color="k", lw=0.8)
+    rx.set_xlabel("time $t$ [day]")
+    rx.set_ylabel(f"relative to the posterior median [{unit}]")
+    rx.set_title("(b) the bands and the data, minus the median", fontsize=10)
     names = result.names
     if len(names) >= 2:
         a, b = names[0], names[1]
@@ -1037,12 +1051,12 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
             bx.axhline(v, color="C1", ls="--", lw=1)
         bx.set_xlabel(f"{a} [{parameter_info(a).unit}]")
         bx.set_ylabel(f"{b} [{parameter_info(b).unit}]")
-        bx.set_title(f"joint posterior (red: profile {pct}, orange: posterior {pct})",
-                     fontsize=9)
+        bx.set_title(f"(c) joint posterior (red: profile {pct}, orange: posterior {pct})",
+                     fontsize=10)
         bx.legend(fontsize=8)
     else:
         a = names[0]
         bx.hist(result.chains[a].reshape(-1), bins=50, color="C0", alpha=0.7, density=True)
         bx.set_xlabel(f"{a} [{parameter_info(a).unit}]")
-        bx.set_title("marginal posterior")
+        bx.set_title("(c) marginal posterior", fontsize=10)
     return fig
