@@ -117,11 +117,10 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
                        chain_file, cut_text,
                        solver_options_of(rtol, nodes, resolution, time_limit))
         return
-    given = [name for name, v in (("--draws", draws != 6000), ("--tune", tune != 150),
-                                  ("--walkers", walkers is not None),
-                                  ("--prior", bool(prior_texts)),
-                                  ("--chain", chain_file is not None),
-                                  ("--cut", cut_text is not None)) if v]
+    ctx = click.get_current_context()
+    given = [f"--{name.replace('_texts', '').replace('_file', '').replace('_text', '')}"
+             for name in ("draws", "tune", "walkers", "prior_texts", "chain_file", "cut_text")
+             if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT]
     if given:
         raise ParameterError(f"{', '.join(given)} need --posterior", name=given[0],
                              value=None, valid="with --posterior")

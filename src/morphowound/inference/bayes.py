@@ -112,8 +112,10 @@ PRIOR_KINDS = {
     "normal": ("mean", "sd"),
     "lognormal": ("median", "sigma"),
 }
-#: Runs at most in one posterior (walkers x (tune + steps)).
-MAX_EVALUATIONS = 2_000_000
+#: Runs at most in one posterior (walkers x (tune + steps)): the model's values at every
+#: evaluated point are kept (for the pointwise log-likelihood), 200,000 x 25 rows is 40 MB;
+#: and at ~5 ms a run, 200,000 runs are about 10 min on two cores.
+MAX_EVALUATIONS = 200_000
 _SERIES = "wound_radius"
 
 
@@ -893,7 +895,6 @@ def posterior(
     """
     import emcee
 
-    started = _time.perf_counter()
     wd = _wound_data(data, observable)
     if sd is None and not wd.has_sd:
         raise ParameterError(
@@ -906,7 +907,7 @@ def posterior(
                              value=list(free), valid="parameter names")
     check_integer(draws, "draws", low=1, high=MAX_EVALUATIONS)
     check_integer(tune, "tune", low=0, high=MAX_EVALUATIONS)
-    check_integer(seed, "seed", low=0)
+    check_integer(seed, "seed", low=0, high=2**32 - 1)
     check_number(level, "level", low=0.0, high=1.0, low_open=True, high_open=True)
     n_walk = max(16, 4 * p) if walkers is None else check_integer(
         walkers, "walkers", low=2 * p + 2, high=10_000)
@@ -961,7 +962,6 @@ def posterior(
         warnings.warn(f"the posterior of {', '.join(names)} did not converge: "
                       f"{'; '.join(problems)}; run longer (more draws or tune)",
                       ConvergenceWarning, stacklevel=2)
-    del started
     return result
 
 
