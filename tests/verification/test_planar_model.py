@@ -7,8 +7,8 @@ small-strain solution of an elliptical hole under far-field tension (Inglis); sy
 Tolerances come from the convergence study of docs/planar.md (wedge of a circle, tol the
 local error tolerance of the time steps): the error in a(t) is dominated by the time
 steps at tol = 1e-4 mm (2.7e-4 mm at day 0.5, 4.4e-4 mm at day 0.05, falling as
-tol^(2/3): 6.8e-5 mm at day 0.5 at tol = 1e-5), and by the mesh at tol = 1e-6 (at most
-1.75e-4 mm at h = 1, 2.3e-5 mm at h = 0.5 over days 0-25).
+tol^(2/3): 6.7e-5 mm at day 0.5 at tol = 1e-5), and by the mesh at tol = 1e-6 (at most
+1.8e-4 mm at h = 1, 2.2e-5 mm at h = 0.5 over days 0-25, checkerboard wedges).
 """
 
 from __future__ import annotations
@@ -153,7 +153,7 @@ def test_elliptical_hole_opening_matches_inglis() -> None:
 def test_wedge_mesh_convergence_against_axisymmetric(axisymmetric) -> None:
     """The convergence study of docs/planar.md: on the wedge, tol = 1e-6 mm, the error in
     a(t) at days 0.5, 2, 14, 25 is at most 2.5e-4 mm at h = 1 and 5e-5 mm at h = 0.5
-    (observed 1.75e-4 and 2.3e-5: order 2.9 at day 25, 2.1 at day 0.5)."""
+    (observed 1.8e-4 and 2.2e-5: order 3.0 at day 25, 2.6 at day 0.5)."""
     for h, bound in ((1.0, 2.5e-4), (0.5, 5e-5)):
         res = simulate_planar(mw.parameters(), "circle:4", times=[0.5, 2.0, 14.0, 25.0],
                               mesh_size=h, wedge=64, tol=1e-6, throw=True)
@@ -176,7 +176,7 @@ def test_default_wedge_run_meets_the_target(axisymmetric) -> None:
 def test_wedge_edge_stresses_match_axisymmetric() -> None:
     """The stresses at the wound edge (nodal L2 projection) of the default wedge against
     the axisymmetric model's at the edge, days 5, 14 and 25: T_tt within 1e-3 MPa and
-    T_rr within 3e-3 MPa (observed 4.5e-4 and 1.6e-3 at h = 0.5; 6e-3 and 2.2e-2 at
+    T_rr within 3e-3 MPa (observed 5.3e-4 and 1.4e-3 at h = 0.5; 5.8e-3 and 2.2e-2 at
     h = 1: the traction is imposed weakly and the projection converges with the mesh)."""
     times = [5.0, 14.0, 25.0]
     ax = mw.simulate(mw.parameters(), until=25.0, times=times)
