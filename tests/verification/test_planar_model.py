@@ -226,3 +226,46 @@ def test_quadrant_circle_stays_a_circle_to_day_13(axisymmetric) -> None:
     basis = np.column_stack([np.ones_like(th)] + [np.cos(n * th) for n in modes])
     c = np.linalg.lstsq(basis, r, rcond=None)[0][1:]
     assert np.max(np.abs(c[modes <= 12])) < 1e-8
+
+
+def test_linear_rates_after_the_recoil_and_without_growth() -> None:
+    """The linearisations of morphowound.planar.linear on a coarse quadrant at day 1 (after
+    the recoil, hoop tension at the edge, no growth yet): every frozen-growth relaxation
+    rate is negative (the recoiled state is stable, as mw.stability finds at every mode);
+    with a growth law of zero rates the growth dynamics are exactly zero; a bad output
+    index names the parameter."""
+    from morphowound.errors import ParameterError
+    from morphowound.growth import MechanosensitiveGrowth
+    from morphowound.planar.linear import growth_rates, relaxation_rates
+
+    res = simulate_planar(mw.parameters(), "circle:4", until=1.0, times=[1.0], mesh_size=1.5,
+                          wedge=8, throw=True)
+    rates = relaxation_rates(res, k=4)
+    assert len(rates) == 4 and all(r.rate < 0 for r in rates)
+    assert {r.mode % 4 for r in rates} == {0}  # the 1/8 wedge admits n = 0, 4, 8, ...
+    none = MechanosensitiveGrowth(k=0.0, m=0.0, n=0.0, T_res=0.0)
+    quiet = simulate_planar(mw.parameters(), "circle:4", until=1.0, times=[1.0], mesh_size=1.5,
+                            wedge=8, growth=none, throw=True)
+    assert max(abs(r.rate) for r in growth_rates(quiet, k=3)) < 1e-12
+    with pytest.raises(ParameterError) as err:
+        relaxation_rates(res, 5)
+    assert err.value.name == "i"
+
+
+@pytest.mark.slow
+def test_quadrant_circle_ovalises_where_the_stability_analysis_says() -> None:
+    """The frozen-growth relaxation rate of the planar n = 2 mode changes sign between days
+    13 and 14 (observed -0.09/day at day 13, -0.005 at 13.5, +0.09 at 14 at the default
+    mesh), where the independent stability analysis of the axisymmetric state (spectral in
+    r, modes exact) puts the onset of n = 2 (13.53 days); the modes 4-12 stay stable."""
+    from morphowound.planar.linear import relaxation_rates
+
+    res = simulate_planar(mw.parameters(), "circle:4", until=14.0, times=[13.0, 14.0],
+                          throw=True)
+    before, after = relaxation_rates(res, 0, k=4), relaxation_rates(res, 1, k=4)
+    assert before[0].mode == 2 and before[0].rate < 0
+    assert after[0].mode == 2 and after[0].rate > 0
+    assert all(r.rate < -1.0 for r in after[1:] if r.mode >= 4)
+    run = mw.simulate(mw.parameters(), until=16.0, times=list(np.linspace(12.0, 16.0, 41)))
+    onset = float(mw.stability(run, modes="2:12")["onset_time"])
+    assert 13.0 < onset < 14.0

@@ -8,6 +8,7 @@ on a circle it reproduces the axisymmetric model (docs/planar.md).
 * :mod:`.mechanics` - the law's stress and tangent at the quadrature points;
 * :mod:`.solver` - assembly, Newton, BDF time stepping;
 * :mod:`.model` - :func:`simulate_planar` and :class:`PlanarResult`;
+* :mod:`.linear` - growth rates of perturbations of a state (frozen or active growth);
 * :mod:`.figures` - the outline and a stress field.
 """
 

@@ -58,7 +58,8 @@ class PlanarResult:
     ``semi_axes`` (n, 2): half-extents of the wound along x and y [mm],
     ``axial_stretch`` lambda [-], ``thickness`` lambda L0 [mm], ``outlines``: the wound
     edge (2, k) [mm] at each output; ``states`` the FE states (for fields and files);
-    ``status``/``message``; ``elements`` (of the whole disc), ``seconds``, ``stats``.
+    ``status``/``message``; ``elements`` (of the whole disc), ``seconds``, ``stats``;
+    :mod:`morphowound.planar.linear` takes the growth rates of perturbations of its states.
     """
 
     times: Array
@@ -78,6 +79,8 @@ class PlanarResult:
     reference: ReferenceState
     fe: PlanarFE | None = field(default=None, repr=False)
     states: list[State] = field(default_factory=list, repr=False)
+    #: the protocol as run: (t0 [day], t1 [day], loads) per segment
+    segments: list[tuple[float, float, Loads]] = field(default_factory=list, repr=False)
 
     def as_json(self) -> dict[str, Any]:
         """The JSON object of ``morphowound planar --json``."""
@@ -348,7 +351,7 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
         semi_axes=semi, axial_stretch=lam, thickness=lam * ref.L0, outlines=outl,
         status=status, message=message, wound=shape, elements=pm.elements,
         seconds=time.perf_counter() - t_wall, stats=info, params=params, reference=ref,
-        fe=fe, states=states)
+        fe=fe, states=states, segments=segs)
 
 
 def _half_extents(points: Array, sectors: int) -> tuple[float, float]:
