@@ -27,6 +27,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import importlib.util
+import os
 import sys
 import threading
 import types
@@ -45,6 +46,48 @@ __all__ = ["gathering", "hook_vector", "module", "namespace", "source"]
 _LOCK = threading.Lock()
 _MODULE: list[ModuleType] = []
 _GATHER = threading.local()  # .call: the batch's stand-in for radau in this thread (gathering)
+
+
+#: Set to 1 to keep numba's own loading of cached machine code (see :func:`_lean_cache_loads`).
+FULL_REFRESH_ENV = "MORPHOWOUND_NUMBA_FULL_REFRESH"
+
+
+def _lean_cache_loads() -> None:
+    """Load machine code from numba's disk cache without first setting up numba's CPU
+    target for compiling (issue 19, start-up).
+
+    numba's ``Cache.load_overload`` calls ``target_context.refresh()`` before every load:
+    on the first, that imports and installs every lowering registry numba has (NumPy,
+    random generators, typed containers, jitclass, ...; its BLAS check imports
+    scipy.linalg), 0.2-0.3 s of a process that only loads (``bench_startup.py``,
+    "numba targets"). Loading needs none of it, only numba's runtime (NRT), which is set
+    up here instead; a compile still sets the registries up itself (numba's ``Compiler``
+    refreshes both contexts), so a cache miss or a new law compiles as before. The
+    machine code loaded is the same bytes either way (a(25) bit for bit the same).
+    ``$MORPHOWOUND_NUMBA_FULL_REFRESH=1`` keeps numba's own behaviour.
+    """
+    if os.environ.get(FULL_REFRESH_ENV, "") not in ("", "0"):
+        return
+    try:
+        from numba.core import caching
+        from numba.core.runtime import rtsys
+    except ImportError:  # another numba layout: keep its own loading
+        return
+    cache = getattr(caching, "Cache", None)
+    if cache is None or getattr(cache.load_overload, "_morphowound_lean", False):
+        return
+    if not hasattr(cache, "_load_overload") or not hasattr(
+            cache, "_guard_against_spurious_io_errors"):
+        return
+
+    def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        rtsys.initialize(target_context)  # what running the loaded code needs
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+        return None  # (the guard swallowed an I/O error: a cache miss)
+
+    load_overload._morphowound_lean = True  # type: ignore[attr-defined]
+    cache.load_overload = load_overload
 
 
 def _strip_future(text: str) -> str:
@@ -195,3 +238,6 @@ def _object_hooks(material: Any, growth: Any) -> dict[str, Any]:
     return {"stress_differences": stress_differences,
             "growth_linearisation": growth_linearisation, "growth_log_rates": growth_log_rates,
             "law_domain": law_domain}
+
+
+_lean_cache_loads()
