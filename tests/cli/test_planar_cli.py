@@ -75,3 +75,14 @@ def test_planar_bad_input_exits_2(runner, args, words) -> None:
     assert out.exit_code == 2, out.output
     for w in words:
         assert w in out.output
+
+
+def test_planar_protocol_file_refuses_a_halt(runner, tmp_path) -> None:
+    """A protocol file with a halt (the remodelling step) is refused before any run, with
+    the step named; load windows are what the planar model takes."""
+    f = tmp_path / "halt.toml"
+    f.write_text('[[step]]\ntype = "halt"\ntime = 2.0\n')
+    out = runner.invoke(main, ["planar", "--until", "3", "--protocol", str(f)])
+    assert out.exit_code == 2, out.output
+    assert "does not support the protocol step" in out.output and "halt" in out.output
+    assert "load windows" in out.output
