@@ -12,7 +12,15 @@ from typing import TYPE_CHECKING, Any
 
 from ._version import __version__
 from .batch import simulate_many
-from .errors import MorphowoundError, ParameterError, PlausibilityWarning, SolverError
+from .errors import (
+    AccuracyWarning,
+    MorphowoundError,
+    MorphowoundWarning,
+    ParameterError,
+    PlausibilityWarning,
+    RegimeWarning,
+    SolverError,
+)
 from .options import SolverOptions
 from .parameters import (
     Parameters,
@@ -24,8 +32,8 @@ from .parameters import (
 )
 from .protocols import AxialCondition, Cut, Halt, ParameterChange, Protocol
 from .reference_state import ReferenceState, solve_reference_state
-from .result import Result, Status, open_run
-from .simulation import simulate
+from .result import Result, Status
+from .simulation import open_run, simulate
 from .sweeps import sweep
 from .wrinkling import stability
 
@@ -55,16 +63,19 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "AccuracyWarning",
     "AxialCondition",
     "Cut",
     "Halt",
     "MorphowoundError",
+    "MorphowoundWarning",
     "ParameterChange",
     "ParameterError",
     "Parameters",
     "PlausibilityWarning",
     "Protocol",
     "ReferenceState",
+    "RegimeWarning",
     "Result",
     "SolverError",
     "SolverOptions",

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["ConvergenceWarning", "MorphowoundError", "ParameterError", "PlausibilityWarning",
-           "SolverError"]
+__all__ = ["AccuracyWarning", "ConvergenceWarning", "MorphowoundError", "MorphowoundWarning",
+           "ParameterError", "PlausibilityWarning", "RegimeWarning", "SolverError"]
 
 
 class MorphowoundError(Exception):
@@ -57,7 +57,12 @@ class SolverError(MorphowoundError, RuntimeError):
         self.result = result
 
 
-class PlausibilityWarning(UserWarning):
+class MorphowoundWarning(UserWarning):
+    """Base class of every warning morphowound issues: ``warnings.simplefilter("ignore",
+    MorphowoundWarning)`` silences them all (a run's ``Result.warnings`` keeps them)."""
+
+
+class PlausibilityWarning(MorphowoundWarning):
     """A value the model accepts but the paper does not support: outside its physical
     range (Table 1, Sec 2.5), often a unit slip (kPa typed for MPa, hours for days).
 
@@ -74,7 +79,18 @@ class PlausibilityWarning(UserWarning):
         self.valid = valid
 
 
-class ConvergenceWarning(UserWarning):
+class RegimeWarning(MorphowoundWarning):
+    """A run left the regime the model was made for (``morphowound.simulation.REGIME``,
+    docs/validity.md): elastic or growth stretches, thinning or an opening wound beyond
+    their bounds, found at some accepted step of the integrator."""
+
+
+class AccuracyWarning(MorphowoundWarning):
+    """A run did not reach its accuracy target: the adaptive grid stopped at its finest
+    (160 nodes) with the Chebyshev tail above 10 rtol in some segment."""
+
+
+class ConvergenceWarning(MorphowoundWarning):
     """A sampler's chains failed a convergence check (R-hat above its limit, too few
     effective samples, an acceptance rate out of range): the posterior summaries may be
     wrong. Run longer (more draws or tuning steps); see docs/bayes.md."""

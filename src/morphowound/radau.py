@@ -696,6 +696,31 @@ def _after_step(t, y, model, recompute, mem, Jf, f, rw, ws, counters):  # type: 
     return _finite(f)
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _record(row, t_old, h, rw):  # type: ignore[no-untyped-def]
+    """The accepted step [t_old, t_old + h] as a row of the dense output: t_old, h, y_old
+    and the coefficients of its collocation polynomial (:func:`_dense`)."""
+    n = rw.shape[1]
+    row[0] = t_old
+    row[1] = h
+    row[2:2 + n] = rw[R_YOLD]
+    Qd = rw[R_QD:R_QD + 3]
+    for j in range(3):
+        row[2 + (j + 1) * n:2 + (j + 2) * n] = Qd[j]
+
+
+def dense_states(steps: np.ndarray, ts: np.ndarray) -> np.ndarray:
+    """The states at times ``ts`` (m,) from a record of accepted steps (``steps`` rows as
+    :func:`radau` writes them, in time order): each time on the collocation polynomial of
+    the step that holds it (the first step for a time before it, the last after it)."""
+    n = (steps.shape[1] - 2) // 4
+    k = np.clip(np.searchsorted(steps[:, 0], ts, side="right") - 1, 0, len(steps) - 1)
+    row = steps[k]
+    x = ((ts - row[:, 0]) / row[:, 1])[:, None]
+    q0, q1, q2 = (row[:, 2 + j * n:2 + (j + 1) * n] for j in (1, 2, 3))
+    return row[:, 2:2 + n] + x * (q0 + x * (q1 + x * q2))
+
+
 # ============================================================================ the integrator
 @njit(cache=True, nogil=True, error_model="numpy")
 def radau(model, y0, span, control, memory, output):  # type: ignore[no-untyped-def]
@@ -711,16 +736,20 @@ def radau(model, y0, span, control, memory, output):  # type: ignore[no-untyped-
     1), and the budget of steps (accepted and rejected, counted in ``counters``).
     ``memory = (mem, Jf, Zp, f, counters)``: the step-size state (N_MEM), the fast
     Jacobian (n, 2), the last stages (3, n), f at the current state, the counters.
-    ``output = (t_eval, outs, fields, iw)``: the output times, rows of the state reached
-    for t_eval[iw:] (t_eval[iw] may be t itself) and the model's observations of them
-    (:func:`observe`).
+    ``output = (t_eval, outs, fields, iw, steps)``: the output times, rows of the state
+    reached for t_eval[iw:] (t_eval[iw] may be t itself), the model's observations of
+    them (:func:`observe`), and the record of the accepted steps (the dense output):
+    row k of ``steps`` (cap, 2 + 4 n) is the k-th accepted step of the run (counted in
+    ``counters[C_NSTEPS]``), as t_old, h, y_old and the collocation polynomial's
+    coefficients (:func:`_dense`); a call returns ST_CHUNK when the record is full, to
+    go on with a larger one (cap 0: no record).
 
     Events end the run (model contract, module docstring). Returns (t, y, status, iw).
     """
     t, t1, t_stop = span
     mass, rtol, tol, max_steps = control
     mem, Jf, Zp, f, counters = memory
-    t_eval, outs, fields, iw = output
+    t_eval, outs, fields, iw, steps = output
     n = y0.size
     rw = np.empty((N_R, n))
     ws = workspace(model)
@@ -741,9 +770,13 @@ def radau(model, y0, span, control, memory, output):  # type: ignore[no-untyped-
             return t, y.copy(), status, iw
     events(y, model, g_new, ws)
     status = ST_END
+    record = steps.shape[0] > 0
     while t < t1:
         if counters[C_NSTEPS] + counters[C_NREJECTED] >= max_steps:
             status = ST_MAXSTEPS
+            break
+        if record and counters[C_NSTEPS] >= steps.shape[0]:
+            status = ST_CHUNK  # the record is full: resumed with a larger one
             break
         h, err, n_iter, rate, status = _step(t, t1, y, model, mass, rtol, tol, mem, Jf, Zp,
                                              f, lu, rw, ws, counters)
@@ -751,6 +784,8 @@ def radau(model, y0, span, control, memory, output):  # type: ignore[no-untyped-
             break
         t_old = t
         t, recompute = _accept(t, t1, h, err, n_iter, rate, y, mem, Zp, rw, counters)
+        if record:
+            _record(steps[counters[C_NSTEPS] - 1], t_old, h, rw)
         g_old[:] = g_new
         events(y, model, g_new, ws)
         t_event, k = _earliest_event(t_old, h, t, model, rw, ws, g_old, g_new, g)

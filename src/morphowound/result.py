@@ -34,8 +34,8 @@ if TYPE_CHECKING:
     from .protocols import Protocol
     from .reference_state import ReferenceState
 
-__all__ = ["CONVENTIONS", "FORMAT", "VARIABLES", "Result", "Status", "open_run",
-           "read_result_dataset"]
+__all__ = ["CONVENTIONS", "DENSE_VARIABLE", "FORMAT", "VARIABLES", "Result", "Status",
+           "read_result_dataset", "run_from_dataset"]
 
 #: The format of a saved run (NetCDF attribute ``format``); bumped when the layout changes.
 FORMAT = "morphowound.result/1"
@@ -44,6 +44,8 @@ _FORMAT_NAME, _FORMAT_VERSION = FORMAT.split("/")
 #: and long names on every variable, the global attributes title, history, source and
 #: references of the CF conventions.
 CONVENTIONS = "CF-1.10"
+#: The variable of a saved run that holds its dense output (Result.to_netcdf).
+DENSE_VARIABLE = "dense_steps"
 
 Array = npt.NDArray[np.float64]
 
@@ -115,9 +117,9 @@ class Result:
     Every series (:data:`SERIES_NAMES`, on ``time``) and field (:data:`FIELD_NAMES`, on
     ``time`` and ``node``) is an attribute: ``res.wound_radius`` [mm], ``res.T_rr``
     [MPa]; they are listed by ``dir(res)`` (so tab completion offers them), and a
-    misspelt name is refused with the nearest names. :meth:`fields_at` evaluates the
-    fields at any reference radius of an output time; :func:`open_run` reopens a saved
-    run.
+    misspelt name is refused with the nearest names. :meth:`sol` evaluates the run at any
+    time inside it (the integrator's dense output), :meth:`fields_at` the fields at any
+    reference radius and time; :func:`morphowound.open_run` reopens a saved run.
     """
 
     times: Array
@@ -135,6 +137,9 @@ class Result:
     warnings: list[str] = field(default_factory=list)
     end_time: float = math.nan
     history: str = ""
+    #: the run's dense output (:class:`morphowound.simulation.DenseSolution`; None for a
+    #: run of ``method="bdf"`` or one reopened from a file without it)
+    dense: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # the parameters' values outside the ranges the paper supports (and the residual
@@ -281,23 +286,70 @@ class Result:
         lines.append(f"status: {self.status.value} ({self.message}); {timing}")
         return "\n".join(lines)
 
+    # -- the solution at any time ---------------------------------------------
+    def sol(self, t: float | Sequence[float] | Array) -> xr.Dataset:
+        """The run at any time ``t`` [day] inside it: every series and field, from the
+        integrator's own interpolant (the collocation polynomial of the Radau IIA step
+        that holds t), evaluated as an output at t would be.
+
+        ``t`` is one time (the Dataset's variables are then scalars and fields on
+        ``node``) or several in any order (on ``time``, in the order given); the layout,
+        units and attributes are those of :meth:`to_xarray`, so ``res.sol(7.3)
+        ["wound_radius"]`` [mm] and ``res.sol([2, 7.3]).T_rr`` [MPa] work. At an output
+        time the value is the output's to round-off; between outputs it matches a run
+        with t among its output times to the integrator's accuracy (docs/numerics.md).
+        At a protocol switch it is the left limit, as an output there is.
+
+        Raises ParameterError for a time outside the run (the span is named) or a run
+        without a dense output (``method="bdf"``, or reopened from a file saved without
+        one).
+        """
+        from .errors import ParameterError
+
+        ts = np.asarray(t, dtype=float)
+        scalar = ts.ndim == 0
+        ts = np.atleast_1d(ts)
+        if ts.ndim != 1 or ts.size == 0:
+            raise ParameterError(f"t = {t!r} must be one time or a list of times [day]",
+                                 name="t", value=t, valid="times in day")
+        if self.dense is None:
+            raise ParameterError(
+                "this run has no dense output (a run of method='bdf', or reopened from a "
+                "file saved without it); evaluate it at its output times, or run it again "
+                "with times=... including t", name="t", value=t,
+                valid="a run of method='radau'")
+        t0, t1 = self.dense.span
+        slack = 1e-12 * max(1.0, abs(t1))
+        bad = ts[~((ts >= t0 - slack) & (ts <= t1 + slack))]
+        if bad.size:
+            raise ParameterError(
+                f"t = {float(bad[0])!r} day lies outside the run (from {t0:g} to {t1:.6g} "
+                "day)", name="t", value=float(bad[0]), valid=f"[{t0:g}, {t1:.6g}] day")
+        order = np.argsort(ts, kind="stable")
+        _, series, fields, grids = self.dense(np.clip(ts[order], t0, t1))
+        part = dataclasses.replace(self, times=ts[order], series=series, fields=fields,
+                                   solver={**self.solver, "grids": grids}, warnings=[])
+        ds = part.to_xarray().isel(time=np.argsort(order))
+        return ds.isel(time=0) if scalar else ds
+
     # -- fields anywhere in the tissue ---------------------------------------
     def fields_at(self, R0: float | Sequence[float] | Array,
                   time: float | Sequence[float] | Array | None = None) -> xr.Dataset:
-        """The fields at reference radii ``R0`` [mm] of output times ``time`` [day], by the
-        spectral interpolation of the output's grid
+        """The fields at reference radii ``R0`` [mm] at times ``time`` [day], by the
+        spectral interpolation of the grid at that time
         (:meth:`~morphowound.grid.Grid.interpolate`: the Chebyshev interpolant of the nodal
         values in the grid's mapped coordinate, as accurate as the run's spatial
         resolution).
 
         Returns a Dataset on (``time``, ``R0``) with ``r`` [mm], ``gamma_r``,
         ``gamma_theta``, ``gamma_z`` [-] and ``T_rr``, ``T_tt``, ``T_zz`` [MPa], units and
-        long names as in :meth:`to_xarray`. ``time``: one output time, several, or None
-        (every output). A radius outside an output's tissue (cut away by a rewounding
-        ``Cut``) is NaN at that output.
+        long names as in :meth:`to_xarray`. ``time``: one time, several, or None (every
+        output); a time between outputs is evaluated by the dense output (:meth:`sol`).
+        A radius outside the tissue at a time (cut away by a rewounding ``Cut``) is NaN
+        there.
 
-        Raises ParameterError for a time that is not an output time (the nearest are
-        named; dense output in time is not available from a saved run), or a radius
+        Raises ParameterError for a time outside the run, or, in a run without a dense
+        output, one that is not an output time (the nearest are named); or for a radius
         outside the tissue at every requested time (the range is named).
         """
         import xarray as xr
@@ -308,6 +360,15 @@ class Result:
         if radii.ndim != 1 or radii.size == 0 or not np.all(np.isfinite(radii)):
             raise ParameterError(f"R0 = {R0!r} must be one or more finite radii [mm]",
                                  name="R0", value=R0, valid="finite radii in mm")
+        if time is not None and self.dense is not None:
+            wanted = np.atleast_1d(np.asarray(time, dtype=float))
+            if not np.all(np.isin(wanted, self.times)):  # between outputs: the dense output
+                ds = self.sol(wanted)
+                part = dataclasses.replace(
+                    self, times=ds.time.values, series={}, warnings=[], dense=None,
+                    fields={k: ds[k].values for k in FIELD_NAMES},
+                    solver={**self.solver, "grids": json.loads(ds.attrs["solver"])["grids"]})
+                return part.fields_at(radii, part.times)
         if time is None:
             rows = list(range(self.times.size))
         else:
@@ -368,7 +429,7 @@ class Result:
         ``parameter_<symbol>`` with ``parameter_<symbol>_units``, and the options as
         ``option_<name>``; beside them the JSON provenance of the run (``parameters``,
         ``options``, ``reference_state``, ``protocol``, ``segments``, ``solver``,
-        ``solver_stats``, ``warnings``) that :func:`open_run` reads back.
+        ``solver_stats``, ``warnings``) that :func:`morphowound.open_run` reads back.
         """
         import xarray as xr
 
@@ -433,8 +494,18 @@ class Result:
         return ds
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
-        """Write the Dataset to NetCDF-4 atomically (a temporary file, then a rename)."""
+        """Write the Dataset to NetCDF-4 atomically (a temporary file, then a rename), with
+        the run's dense output (the variable ``dense_steps`` and the attribute ``dense``)
+        so that :func:`morphowound.open_run` can evaluate it at any time again (not for
+        laws passed to simulate, which a file cannot rebuild)."""
         ds = self.to_xarray()
+        record = self.dense.record() if self.dense is not None else None
+        if record is not None:
+            rows, meta = record
+            ds[DENSE_VARIABLE] = (("dense_step", "dense_column"), rows, {
+                "units": "1", "long_name": "the accepted integrator steps: t_old [day], "
+                "h [day], the state and its collocation polynomial (see the attribute dense)"})
+            ds.attrs["dense"] = json.dumps(meta)
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
 
@@ -499,22 +570,15 @@ def _by_radius(ds: xr.Dataset) -> xr.Dataset:
     return out
 
 
-def open_run(path: str | os.PathLike[str]) -> Result:
-    """Reopen a saved run (:meth:`Result.to_netcdf`, ``morphowound heal --out``) as the
-    :class:`Result` that was saved: its times [day], series and fields, status, message,
-    parameters, reference state, protocol, statistics, solver record (with the grids
-    that :meth:`Result.fields_at` interpolates on), segments, warnings, steady-state and
-    end times [day] and history.
-
-    The file is checked first (:func:`read_result_dataset`); a ParameterError names the
-    file and what is wrong with it.
-    """
+def run_from_dataset(ds: xr.Dataset, path: str | os.PathLike[str] = "") -> Result:
+    """The :class:`Result` a checked saved run (:func:`read_result_dataset`) holds, without
+    its dense output (:func:`morphowound.open_run` adds it); ``path`` names the file in
+    errors."""
     from .errors import ParameterError
     from .parameters import Parameters
     from .protocols import Protocol
     from .reference_state import ReferenceState
 
-    ds = read_result_dataset(path)
     attrs = ds.attrs
 
     def parsed(name: str, default: Any) -> Any:

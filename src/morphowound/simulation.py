@@ -15,7 +15,9 @@ finer, more clustered grid (docs/numerics.md); later segments go on from there.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 import sys
 import time as _time
 import warnings
@@ -28,7 +30,13 @@ import numpy as np
 import numpy.typing as npt
 
 from .contraction import contraction_from_parameters
-from .errors import ParameterError, SolverError
+from .errors import (
+    AccuracyWarning,
+    ParameterError,
+    PlausibilityWarning,
+    RegimeWarning,
+    SolverError,
+)
 from .grid import Grid
 from .growth import GrowthLaw, growth_from_parameters
 from .lawgen import LawTraceError, LawWarning, kernel_laws, law_fields, law_values
@@ -37,10 +45,19 @@ from .options import DEFAULT_CLUSTER, DEFAULT_TIME_LIMIT, MAX_NODES, SolverOptio
 from .parameters import Parameters, check_parameters
 from .protocols import Protocol, Segment, compile_protocol
 from .reference_state import ReferenceState, solve_reference_state
-from .result import FIELD_NAMES, SERIES_NAMES, Result, Status
+from .result import (
+    DENSE_VARIABLE,
+    FIELD_NAMES,
+    SERIES_NAMES,
+    Result,
+    Status,
+    read_result_dataset,
+    run_from_dataset,
+)
 from .validation import check_times
 
-__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "check_options", "simulate"]
+__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "DenseSolution", "check_options", "open_run",
+           "simulate"]
 
 Array = npt.NDArray[np.float64]
 
@@ -56,6 +73,7 @@ PROGRESS_CHUNKS = 100  # the integrator reports back this often per run (steps u
 #: the slowest run of the paper's figures (a century of remodelling: about a second);
 #: stiff extremes far outside the model (q = 1e3, k = 1e3) reach it instead of running on
 _DEFAULTS = SolverOptions().as_dict()
+DENSE_ROWS = 256  # the dense output's first record of steps (doubled when full)
 MIN_SPAN = 1e-9  # day (86 us): a segment this short is not integrated (its state is kept)
 
 ProgressCallback = Callable[[float, float], None]
@@ -83,6 +101,7 @@ class _Setup:
     compiling_since: float | None = None  # perf_counter() when its kernel's compile began
     deadline: float = math.inf  # time.perf_counter() by which the run must end [s]
     stats: dict[str, float] = field(default_factory=dict)
+    dense: bool = True  # keep the accepted steps (the dense output, Result.sol)
     _P_by_values: dict[tuple[tuple[str, float], ...], Array] = field(default_factory=dict)
 
     def laws(self, seg: Segment) -> tuple[StrainEnergy, GrowthLaw]:
@@ -140,6 +159,7 @@ class _SegmentRun:
     steady_time: float
     tail: float = math.inf
     fields: Array | None = None  # (rows, 4, N): T_rr, r, T_tt - T_rr, T_zz - T_rr
+    steps: Array | None = None  # the accepted steps (radau's dense-output record)
 
 
 def _kernels() -> Any:
@@ -304,6 +324,7 @@ def simulate(
     resolution: str = "adaptive",
     time_limit: float | None = DEFAULT_TIME_LIMIT,
     options: SolverOptions | None = None,
+    warn: bool = True,
 ) -> Result:
     """Simulate healing and the experiments of ``protocol`` from t = 0 to ``until`` [day].
 
@@ -364,6 +385,19 @@ def simulate(
         All of rtol, atol, nodes, cluster, method, backend, resolution and time_limit in
         one validated object (:class:`morphowound.options.SolverOptions`), as the study
         commands pass it on; then none of them may be given as a keyword.
+    warn : bool
+        Also issue the run's warnings (``Result.warnings``) through Python's
+        :mod:`warnings`, at the caller (default): a parameter outside the range the
+        paper supports (:class:`~morphowound.errors.PlausibilityWarning`), the regime
+        left at some step (:class:`~morphowound.errors.RegimeWarning`), a grid not
+        resolved (:class:`~morphowound.errors.AccuracyWarning`). False: only in
+        ``Result.warnings`` (for batches, whose results hold them).
+
+    Returns
+    -------
+    Result
+        The outputs, with the run's dense output (:meth:`Result.sol
+        <morphowound.result.Result.sol>`: any time of the run) for ``method="radau"``.
     """
     if options is not None:
         kw = expand({"options": options, **{
@@ -378,7 +412,7 @@ def simulate(
     check_options(params, protocol, rtol=rtol, atol=atol, nodes=nodes, cluster=cluster,
                   growth=growth, material=material, progress=progress, method=method,
                   backend=backend, resolution=resolution, time_limit=time_limit,
-                  n_times=t_out.size)
+                  n_times=t_out.size, warn=warn)
     if nodes is None:
         nodes = starting_nodes(float(rtol))
     segments = compile_protocol(params, protocol, until)
@@ -445,10 +479,27 @@ def simulate(
         result.solver["warning"] = (f"Chebyshev tail above {tail_tolerance(rtol):g} at the finest "
                                     f"grid ({MAX_NODES} nodes) in some segment")
         result.warnings.append(f"not fully resolved: {result.solver['warning']}")
-    result.warnings.extend(regime_warnings(result))
+    regime = regime_warnings(result)
+    result.warnings.extend(regime)
+    if warn:
+        _warn(result, regime)
     if throw and result.status is not Status.SUCCESS:
         raise SolverError(result.message, result=result)
     return result
+
+
+def _warn(result: Result, regime: list[str]) -> None:
+    """The run's warnings through Python's ``warnings`` (at the caller of simulate): the
+    implausible parameters, the regime left, an unresolved grid."""
+    from .parameters._plausible import plausibility
+
+    for f in plausibility(result.params, result.reference.T_res):
+        warnings.warn(PlausibilityWarning(f.message, f.name, f.value, f.range), stacklevel=3)
+    for text in regime:
+        warnings.warn(text, RegimeWarning, stacklevel=3)
+    if "warning" in result.solver:
+        warnings.warn(f"not fully resolved: {result.solver['warning']}", AccuracyWarning,
+                      stacklevel=3)
 
 
 #: The regime the model was made for (docs/validity.md): elastic principal stretches of a
@@ -461,42 +512,77 @@ REGIME: dict[str, Any] = {"elastic_stretch": (0.5, 2.0), "growth": (0.1, 10.0),
 
 def regime_warnings(result: Result) -> list[str]:
     """Where a run left :data:`REGIME`: one sentence per bound, with the extreme value and
-    the first output time [day] at which it was passed."""
-    if result.times.size == 0:
+    the first time [day] at which it was passed, looked for at every accepted step of the
+    integrator (its dense output) and at every output, so that the warnings do not
+    depend on the output times."""
+    blocks = _regime_blocks(result)
+    if not blocks:
         return []
     out: list[str] = []
-    t = result.times
-    gr, gt, gz = result.fields["gamma_r"], result.fields["gamma_theta"], result.fields["gamma_z"]
-    r, R0 = result.fields["r"], result.fields["R0"]
-    lam = result.series["axial_stretch"][:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a_t = r / (gt * R0)
-        a_z = lam / gz
-        a_r = 1.0 / (a_t * a_z)
-    for what, values, key, why in (
-            ("elastic stretches", np.stack([a_r, a_t, a_z]), "elastic_stretch",
-             ", where a neo-Hookean dermis is a fair model"),
-            ("growth stretches", np.stack([gr, gt, gz]), "growth", "")):
+    tests = [("elastic stretches", "elastic_stretch",
+              ", where a neo-Hookean dermis is a fair model"), ("growth stretches", "growth", "")]
+    for what, key, why in tests:
         lo, hi = REGIME[key]
-        bad = np.any((values < lo) | (values > hi), axis=(0, 2))
-        if np.any(bad):
-            i = int(np.argmax(bad))
-            out.append(f"{what} reach {np.nanmin(values):.3g}-{np.nanmax(values):.3g} (from "
-                       f"t = {t[i]:g} day), beyond [{lo:g}, {hi:g}]{why}")
-    a = result.series["wound_radius"]
-    opened = a > REGIME["opening"] * result.reference.a_R
-    if np.any(opened):
-        i = int(np.argmax(opened))
-        out.append(f"the wound opens to {np.nanmax(a):.3g} mm, more than {REGIME['opening']:g}x "
-                   f"its recoiled radius a_R = {result.reference.a_R:g} mm (from t = {t[i]:g} "
-                   "day): it does not heal in this regime")
-    frac = result.series["thickness"] / result.reference.L0
-    bad = frac < REGIME["thickness_fraction"]
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        out.append(f"the dermis thins to {np.nanmin(frac):.3g} of its thickness L0 (from t = "
-                   f"{t[i]:g} day)")
+        first, low, high = math.inf, math.inf, -math.inf
+        for b in blocks:
+            values = b[key]  # (3, rows, nodes)
+            bad = np.any((values < lo) | (values > hi), axis=(0, 2))
+            if np.any(bad):
+                first = min(first, float(b["t"][np.argmax(bad)]))
+            low, high = min(low, float(np.nanmin(values))), max(high, float(np.nanmax(values)))
+        if math.isfinite(first):
+            out.append(f"{what} reach {low:.3g}-{high:.3g} (from t = {first:g} day), beyond "
+                       f"[{lo:g}, {hi:g}]{why}")
+    a_R = result.reference.a_R
+    for b in blocks:
+        b["opened"] = b["a"] > REGIME["opening"] * a_R
+        b["thin"] = b["lam"] < REGIME["thickness_fraction"]
+    opened = [float(b["t"][np.argmax(b["opened"])]) for b in blocks if np.any(b["opened"])]
+    if opened:
+        widest = max(float(np.nanmax(b["a"])) for b in blocks)
+        out.append(f"the wound opens to {widest:.3g} mm, more than {REGIME['opening']:g}x its "
+                   f"recoiled radius a_R = {a_R:g} mm (from t = {min(opened):g} day): it does "
+                   "not heal in this regime")
+    thin = [float(b["t"][np.argmax(b["thin"])]) for b in blocks if np.any(b["thin"])]
+    if thin:
+        least = min(float(np.nanmin(b["lam"])) for b in blocks)
+        out.append(f"the dermis thins to {least:.3g} of its thickness L0 (from t = "
+                   f"{min(thin):g} day)")
     return out
+
+
+def _regime_blocks(result: Result) -> list[dict[str, Array]]:
+    """What :func:`regime_warnings` looks at, by block: the times [day], the elastic and
+    growth stretches (3, rows, nodes), the wound radius a [mm] and the thickness fraction
+    l / L0 = lambda (rows): of the outputs, and of every accepted step of the dense output."""
+    blocks = []
+    if result.times.size:
+        f = result.fields
+        blocks.append(_stretches(result.times, np.stack([f["gamma_r"], f["gamma_theta"],
+                                                          f["gamma_z"]]), f["r"], f["R0"],
+                                 result.series["axial_stretch"], result.series["wound_radius"]))
+    if result.dense is not None:
+        for piece, (ts, Y) in zip(result.dense.pieces, result.dense.states(), strict=True):
+            n = piece.grid.n
+            gamma = np.exp(Y[:, :3 * n].reshape(len(Y), 3, n)).transpose(1, 0, 2)
+            with np.errstate(invalid="ignore"):
+                r = np.sqrt(_current_radius_squared(piece.grid, Y))
+            blocks.append(_stretches(ts, gamma, r, np.broadcast_to(piece.grid.R0, r.shape),
+                                     Y[:, 3 * n + 1], Y[:, 3 * n]))
+    return blocks
+
+
+def _stretches(t: Array, gamma: Array, r: Array, R0: Array, lam: Array, a: Array
+               ) -> dict[str, Array]:
+    """A block of :func:`_regime_blocks`: the elastic stretches of F = A G (Eq 4: the
+    hoop stretch r / (gamma_theta R0), the axial lambda / gamma_z, the radial one by
+    incompressibility)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a_t = r / (gamma[1] * R0)
+        a_z = lam[:, None] / gamma[2]
+        a_r = 1.0 / (a_t * a_z)
+    return {"t": t, "elastic_stretch": np.stack([a_r, a_t, a_z]), "growth": gamma, "a": a,
+            "lam": lam}
 
 
 def _check_arguments(params: Any, protocol: Any, growth: Any, material: Any) -> None:
@@ -514,12 +600,16 @@ def check_options(params: Any, protocol: Any = None, *, rtol: Any = 1e-6, atol: 
                   nodes: Any = None, cluster: Any = DEFAULT_CLUSTER, growth: Any = None,
                   material: Any = None, progress: Any = None, method: Any = "radau",
                   backend: Any = "auto", resolution: Any = "adaptive",
-                  time_limit: Any = DEFAULT_TIME_LIMIT, n_times: int = 0) -> None:
+                  time_limit: Any = DEFAULT_TIME_LIMIT, n_times: int = 0,
+                  warn: Any = True) -> None:
     """Every check of :func:`simulate`'s options that needs no run, in one place (simulate
     and the batches of :mod:`morphowound.batch` call it before any work): types and ranges,
     the choices of method, backend and resolution, and the memory of ``n_times`` outputs.
     Raises :class:`~morphowound.ParameterError` naming the option."""
     _check_arguments(params, protocol, growth, material)
+    if not isinstance(warn, bool):
+        raise ParameterError(f"warn = {warn!r} must be True or False", name="warn", value=warn,
+                             valid="True or False")
     SolverOptions(rtol=rtol, atol=atol, nodes=nodes, cluster=cluster, method=method,
                   backend=backend, resolution=resolution, time_limit=time_limit)
     if progress is not None and not _takes_two(progress):
@@ -779,13 +869,20 @@ def _tail(setup: _Setup, run: _SegmentRun) -> float:
         return math.inf
     grid = run.grid
     n = grid.n
-    # r from the kinematics alone (Eq 4): r^2 = a^2 + (2 / lambda) int g R dR
-    g = np.exp(Y[:, :n] + Y[:, n:2 * n] + Y[:, 2 * n:3 * n])
-    with np.errstate(invalid="ignore", over="ignore"):
-        r2 = Y[:, 3 * n, None] ** 2 + 2.0 * grid.cumulative(g * grid.R0) / Y[:, 3 * n + 1, None]
+    r2 = _current_radius_squared(grid, Y)
     if not (np.all(np.isfinite(r2)) and np.all(r2 > 0.0)):
         return math.inf
     return grid.coefficient_tail(np.concatenate([Y[:, :2 * n].reshape(-1, n), np.sqrt(r2)]))
+
+
+def _current_radius_squared(grid: Grid, Y: Array) -> Array:
+    """r^2 [mm^2] at the nodes of states Y (rows) from the kinematics alone (Eq 4):
+    r^2 = a^2 + (2 / lambda) int_A0^R0 det G R dR."""
+    n = grid.n
+    g = np.exp(Y[:, :n] + Y[:, n:2 * n] + Y[:, 2 * n:3 * n])
+    with np.errstate(invalid="ignore", over="ignore"):
+        return Y[:, 3 * n, None] ** 2 + 2.0 * grid.cumulative(g * grid.R0) / Y[:, 3 * n + 1,
+                                                                                 None]
 
 
 def _edge_layer(run: _SegmentRun) -> float:
@@ -824,6 +921,7 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
     model = setup.model(seg, grid)
     status = K.ST_CHUNK
     tol = _tolerances(setup, n, seg)
+    steps = np.empty((DENSE_ROWS if setup.dense else 0, 2 + 4 * n))  # the dense output
     # (non-finite values fail a step; on the interpreted backend NumPy would also warn)
     with np.errstate(all="ignore"):
         if np.any(mass == 0.0) and not setup.ns["project_algebraic"](
@@ -833,7 +931,9 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
         # a sliver of a segment (e.g. until = 1e-300): the state cannot change measurably
         # (|dy/dt| MIN_SPAN < atol), and a Radau step that short would divide by ~0
         return _SegmentRun(grid, seg, sel.copy(), np.repeat(y[None], sel.size, axis=0),
-                           float(seg.t1), y.copy(), K.ST_END, math.nan)
+                           float(seg.t1), y.copy(), K.ST_END, math.nan,
+                           steps=_constant_step(float(seg.t0), float(seg.t1), y)
+                           if setup.dense else None)
     while status == K.ST_CHUNK:
         # chunks only to report progress (every 1/100 of the run, and every STEP_CHUNK
         # steps, so that a long piece reports in wall-clock time and Ctrl-C acts at once):
@@ -850,9 +950,12 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
         with np.errstate(all="ignore"):
             t, y, status, iw = radau(model, y, (t, float(seg.t1), t_stop),
                                      (mass, setup.rtol, tol, budget),
-                                     (mem, Jf, Zp, f, counters), (sel, outs, fields, iw))
+                                     (mem, Jf, Zp, f, counters),
+                                     (sel, outs, fields, iw, steps))
         if status == K.ST_MAXSTEPS and budget < MAX_STEPS:
             status = K.ST_CHUNK
+        if setup.dense and counters[K.C_NSTEPS] >= steps.shape[0]:  # the record is full
+            steps = np.concatenate([steps, np.empty_like(steps)])
         if status == K.ST_CHUNK and _time.perf_counter() > setup.deadline:
             status = ST_TIMEOUT
         if setup.progress is not None:
@@ -863,7 +966,16 @@ def _integrate(setup: _Setup, seg: Segment, grid: Grid, y0: Array, t_out: Array,
                           strict=True):
         setup.stats[key] += int(value)
     return _SegmentRun(grid, seg, sel[:iw].copy(), outs[:iw].copy(), float(t), y.copy(),
-                       int(status), float(mem[K.M_MONITOR_T]), fields=fields[:iw].copy())
+                       int(status), float(mem[K.M_MONITOR_T]), fields=fields[:iw].copy(),
+                       steps=steps[:counters[K.C_NSTEPS]].copy() if setup.dense else None)
+
+
+def _constant_step(t0: float, t1: float, y: Array) -> Array:
+    """A record of one step on which the state is ``y`` throughout (a sliver of a segment)."""
+    row = np.zeros((1, 2 + 4 * y.size))
+    row[0, :2] = t0, max(t1 - t0, MIN_SPAN)
+    row[0, 2:2 + y.size] = y
+    return row
 
 
 def _tolerances(setup: _Setup, n: int, seg: Segment) -> Array:
@@ -1006,11 +1118,50 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
                   steady_time: float, history: list[dict[str, Any]], segments: list[Segment],
                   protocol: Protocol | None) -> Result:
     """Every output variable, evaluated from the states at the output times."""
-    K = _K()
     blocks = [(r.grid, r.segment, r.times, r.states, r.fields) for r in runs if r.times.size]
     if initial is not None:
         g0, s0, y0 = initial
         blocks.insert(0, (g0, s0, np.zeros(1), y0[None], None))
+    times, series, fields, grids = _observables(setup, blocks)
+    solver = {"method": setup.method, "backend": setup.backend, "rtol": setup.rtol,
+              "atol": setup.atol, "nodes": max((r.grid.n for r in runs), default=0),
+              "resolution": history, "grids": grids,
+              "laws": {"material": dict(describe_law(setup.material),
+                                        chosen_by="simulate(material=...)"
+                                        if setup.user_material else "parameters"),
+                       "growth": dict(describe_law(setup.law),
+                                      chosen_by="simulate(growth=...)"
+                                      if setup.user_law else "parameters"),
+                       "contraction": dict(describe_law(
+                           contraction_from_parameters(setup.params)), chosen_by="parameters"),
+                       "by_segment": [{"t0": s.t0, **{k: describe_law(v) for k, v in zip(
+                           ("material", "growth"), setup.laws(s), strict=True)}}
+                           for s in segments if s.values]}}
+    dense = None
+    if setup.dense and runs and all(r.steps is not None for r in runs):
+        # (runs[i] ran segments[i]: the loop of simulate stops at the first that ends)
+        pieces = [_Piece(r.grid, r.segment, r.steps, float(r.segment.t0), float(r.t_end), i)
+                  for i, r in enumerate(runs) if r.steps is not None and r.steps.size]
+        if initial is not None:  # the state at t = 0 before the first segment maps it
+            g0, s0, y0 = initial
+            pieces.insert(0, _Piece(g0, s0, _constant_step(0.0, 0.0, y0), 0.0, 0.0, 0))
+        dense = DenseSolution(setup, pieces) if pieces else None
+    return Result(times=times, series=series, fields=fields, status=status, message=message,
+                  params=setup.params, reference=setup.reference,
+                  protocol=(protocol or Protocol()).resolved(setup.params),
+                  stats=dict(setup.stats), solver=solver,
+                  segments=[_describe(s) for s in segments], steady_state_time=steady_time,
+                  dense=dense)
+
+
+Block = tuple[Grid, Segment, Array, Array, "Array | None"]
+
+
+def _observables(setup: _Setup, blocks: list[Block]
+                 ) -> tuple[Array, dict[str, Array], dict[str, Array], list[dict[str, Any]]]:
+    """The times, series, fields (on one node axis: the finest grid's) and the grids'
+    rows of blocks of states (grid, segment, times, states, fields or None)."""
+    K = _K()
     width = max((b[0].n for b in blocks), default=1)
     fld: dict[str, list[Array]] = {k: [] for k in FIELD_NAMES}
     ser: dict[str, list[Array]] = {k: [] for k in SERIES_NAMES}
@@ -1080,25 +1231,154 @@ def _build_result(setup: _Setup, runs: list[_SegmentRun],
     times = (np.concatenate([b[2] for b in blocks]) if blocks else np.zeros(0))
     fields = {k: np.concatenate(v) if v else np.zeros((0, 0)) for k, v in fld.items()}
     series = {k: np.concatenate(v) if v else np.zeros(0) for k, v in ser.items()}
-    solver = {"method": setup.method, "backend": setup.backend, "rtol": setup.rtol,
-              "atol": setup.atol, "nodes": max((r.grid.n for r in runs), default=0),
-              "resolution": history, "grids": grids,
-              "laws": {"material": dict(describe_law(setup.material),
-                                        chosen_by="simulate(material=...)"
-                                        if setup.user_material else "parameters"),
-                       "growth": dict(describe_law(setup.law),
-                                      chosen_by="simulate(growth=...)"
-                                      if setup.user_law else "parameters"),
-                       "contraction": dict(describe_law(
-                           contraction_from_parameters(setup.params)), chosen_by="parameters"),
-                       "by_segment": [{"t0": s.t0, **{k: describe_law(v) for k, v in zip(
-                           ("material", "growth"), setup.laws(s), strict=True)}}
-                           for s in segments if s.values]}}
-    return Result(times=times, series=series, fields=fields, status=status, message=message,
-                  params=setup.params, reference=ref,
-                  protocol=(protocol or Protocol()).resolved(setup.params),
-                  stats=dict(setup.stats), solver=solver,
-                  segments=[_describe(s) for s in segments], steady_state_time=steady_time)
+    return times, series, fields, grids
+
+
+def open_run(path: str | os.PathLike[str]) -> Result:
+    """Reopen a saved run (:meth:`Result.to_netcdf`, ``morphowound heal --out``) as the
+    :class:`~morphowound.result.Result` that was saved: its times [day], series and
+    fields, status, message, parameters, reference state, protocol, statistics, solver
+    record (with the grids :meth:`~morphowound.result.Result.fields_at` interpolates on),
+    segments, warnings, steady-state and end times [day], history, and its dense output
+    (:meth:`~morphowound.result.Result.sol` at any time of the run) when the file holds
+    it (every run of the built-in laws saved by this version).
+
+    The file is checked first (:func:`~morphowound.result.read_result_dataset`); a
+    ParameterError names the file and what is wrong with it.
+    """
+    ds = read_result_dataset(path)
+    result = run_from_dataset(ds, path)
+    if DENSE_VARIABLE not in ds.variables or "dense" not in ds.attrs:
+        return result
+    try:
+        meta = json.loads(ds.attrs["dense"])
+        rows = np.asarray(ds[DENSE_VARIABLE].values, dtype=float)
+        dense = DenseSolution.from_record(result, rows, meta)
+    except (ParameterError, KeyError, TypeError, ValueError, IndexError) as exc:
+        raise ParameterError(f"{path}: the run's dense output does not read back "
+                             f"({type(exc).__name__}: {exc})") from None
+    return replace(result, dense=dense)
+
+
+def radau_dense_states(steps: Array, ts: Array) -> Array:
+    """:func:`morphowound.radau.dense_states` (imported on use: it imports numba)."""
+    from .radau import dense_states
+
+    return dense_states(steps, ts)
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """A stretch of a run on one grid and segment, from t0 to t1 [day], with its steps."""
+
+    grid: Grid
+    segment: Segment
+    steps: Array  # radau's record of the accepted steps (radau.dense_states)
+    t0: float
+    t1: float
+    index: int  # of the segment in the run's compiled protocol
+
+
+class DenseSolution:
+    """A run's solution at any time within it, from the integrator's own interpolant.
+
+    Every accepted Radau IIA step of the run is kept with its collocation polynomial
+    (degree 3, the method's continuous extension, of the step's order 3 in time between
+    the nodes); a state at time t is that of the step holding t, on the step's grid and
+    segment, and the series and fields are evaluated from it exactly as an output at t
+    would be (the same kernel and code). At a protocol switch the state is the left
+    limit, as an output there is. Made by :func:`simulate` (``Result.dense``) and used by
+    :meth:`Result.sol` and :meth:`Result.fields_at`; not made for ``method="bdf"``.
+    """
+
+    def __init__(self, setup: _Setup, pieces: list[_Piece]) -> None:
+        self._setup: _Setup | None = setup
+        self._rebuild: tuple[Any, ...] = ()
+        self.pieces = pieces
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """The times the solution covers: from the first step to the run's end [day]."""
+        return self.pieces[0].t0, self.pieces[-1].t1
+
+    def states(self) -> list[tuple[Array, Array]]:
+        """The accepted states of every piece: (times [day], states), the step starts and
+        the piece's end (what the regime check looks at)."""
+        out = []
+        for p in self.pieces:
+            n = (p.steps.shape[1] - 2) // 4
+            end = radau_dense_states(p.steps[-1:], np.array([p.t1]))
+            out.append((np.append(p.steps[:, 0], p.t1),
+                        np.vstack([p.steps[:, 2:2 + n], end])))
+        return out
+
+    def __call__(self, times: Array) -> tuple[Array, dict[str, Array], dict[str, Array],
+                                               list[dict[str, Any]]]:
+        """(times, series, fields, grids) at increasing ``times`` [day] inside :attr:`span`
+        (as a run's outputs: see ``_observables``)."""
+        ends = np.array([p.t1 for p in self.pieces])
+        which = np.searchsorted(ends, times, side="left").clip(0, len(self.pieces) - 1)
+        blocks: list[Block] = []
+        for i in np.unique(which):
+            p = self.pieces[int(i)]
+            ts = np.ascontiguousarray(times[which == i])
+            blocks.append((p.grid, p.segment, ts, radau_dense_states(p.steps, ts), None))
+        return _observables(self.setup, blocks)
+
+    @property
+    def setup(self) -> _Setup:
+        if self._setup is None:  # unpickled: the kernels are bound again in this process
+            self._setup = _setup(*self._rebuild)
+        return self._setup
+
+    def record(self) -> tuple[Array, dict[str, Any]] | None:
+        """The steps of every piece as one array (rows; NaN-padded to the widest state)
+        and what :meth:`from_record` needs besides (JSON values); None when the laws were
+        passed to simulate (a file cannot rebuild them)."""
+        s = self.setup
+        if s.user_material or s.user_law:
+            return None
+        width = max(p.steps.shape[1] for p in self.pieces)
+        rows = np.full((sum(len(p.steps) for p in self.pieces), width), np.nan)
+        meta: dict[str, Any] = {"until": s.until, "backend": s.backend, "rtol": s.rtol,
+                                "atol": s.atol, "pieces": []}
+        at = 0
+        for p in self.pieces:
+            rows[at:at + len(p.steps), :p.steps.shape[1]] = p.steps
+            meta["pieces"].append({"rows": [at, at + len(p.steps)], "columns": p.steps.shape[1],
+                                   "t0": p.t0, "t1": p.t1, "segment": p.index,
+                                   "grid": {"nodes": p.grid.n, "A0": p.grid.A0,
+                                            "B0": p.grid.B0, "cluster_mm": p.grid.cluster}})
+            at += len(p.steps)
+        return rows, meta
+
+    @classmethod
+    def from_record(cls, result: Result, rows: Array, meta: dict[str, Any]) -> DenseSolution:
+        """The dense output of a reopened run from :meth:`record`'s array and values (the
+        segments compiled again from the run's parameters and protocol)."""
+        segments = compile_protocol(result.params, result.protocol, float(meta["until"]))
+        pieces = []
+        for d in meta["pieces"]:
+            g = d["grid"]
+            steps = np.ascontiguousarray(rows[d["rows"][0]:d["rows"][1], :d["columns"]])
+            pieces.append(_Piece(Grid(int(g["nodes"]), g["A0"], g["B0"], g["cluster_mm"]),
+                                 segments[int(d["segment"])], steps, float(d["t0"]),
+                                 float(d["t1"]), int(d["segment"])))
+        dense = cls.__new__(cls)
+        dense.__setstate__({"pieces": pieces, "_setup": None, "_rebuild": (
+            result.params, None, None, meta["backend"], "radau", float(meta["rtol"]),
+            float(meta["atol"]), float(meta["until"]), None)})
+        return dense
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    def __getstate__(self) -> dict[str, Any]:
+        s = self.setup
+        rebuild = (s.params, s.material if s.user_material else None,
+                   s.law if s.user_law else None, s.backend, s.method, s.rtol, s.atol,
+                   s.until, None)
+        return {"pieces": self.pieces, "_rebuild": rebuild, "_setup": None}
 
 
 @lru_cache(maxsize=256)

@@ -553,7 +553,7 @@ def test_sweep_time_limit_reaches_every_run(runner, tmp_path):
     design = tmp_path / "s.csv"
     design.write_text("q,k\n1000,0.2\n0.001,0.2\n")
     store = tmp_path / "s.zarr"
-    out = runner.invoke(main, ["sweep", str(design), "--out", str(store), "--until", "5",
+    out = runner.invoke(main, ["sweep", str(design), "--store", str(store), "--until", "5",
                                "--time-limit", "1", "--json"])
     assert out.exit_code == 0, out.output
     ds = xr.open_zarr(store, consolidated=False).load()

@@ -45,12 +45,12 @@ def _refused(tmp_path: Path, args: list[str], words: list[str],
 
 
 def test_cli_sweep_until_nan_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "nan"], ["until"],
+    _refused(tmp_path, ["sweep", "s.csv", "--store", "s.zarr", "--until", "nan"], ["until"],
              {"s.csv": "k,f\n0.2,0.2\n0.3,0.25\n"})
 
 
 def test_cli_sweep_toml_of_1e12_samples_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.toml", "--out", "s.zarr", "--until", "3"],
+    _refused(tmp_path, ["sweep", "s.toml", "--store", "s.zarr", "--until", "3"],
              ["1,000,000"],
              {"s.toml": "method = \"random\"\nnumber = 1000000000000\n[ranges]\nk = [0.1, 0.3]\n"})
 
@@ -64,21 +64,21 @@ def test_cli_sensitivity_huge_n_exits_2(tmp_path):
 
 def test_cli_sweep_bogus_scheduler_exits_2(tmp_path):
     pytest.importorskip("distributed")
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3", "--scheduler",
+    _refused(tmp_path, ["sweep", "s.csv", "--store", "s.zarr", "--until", "3", "--scheduler",
                         "bogus://x"], ["scheduler"], {"s.csv": "k\n0.2\n"})
 
 
 def test_cli_resume_with_another_until_exits_2(tmp_path):
     files = {"s.csv": "k\n0.2\n0.3\n"}
-    code, out, _, _ = _cli(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "2"],
+    code, out, _, _ = _cli(tmp_path, ["sweep", "s.csv", "--store", "s.zarr", "--until", "2"],
                            files)
     assert code == 0, out
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3"],
+    _refused(tmp_path, ["sweep", "s.csv", "--store", "s.zarr", "--until", "3"],
              ["another sweep"])
 
 
 def test_cli_sweep_protocol_after_until_exits_2(tmp_path):
-    _refused(tmp_path, ["sweep", "s.csv", "--out", "s.zarr", "--until", "3", "--protocol",
+    _refused(tmp_path, ["sweep", "s.csv", "--store", "s.zarr", "--until", "3", "--protocol",
                         "p.toml"], ["Halt", "until"],
              {"s.csv": "k\n0.2\n", "p.toml": HALT_LATE})
 

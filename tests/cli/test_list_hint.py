@@ -13,7 +13,7 @@ from morphowound.cli import main
     (["heal", "--times", "2", "14", "25"], "--times takes one value: give the list with "
                                            "commas, --times 2,14,25"),
     (["heal", "--set", "k=0.3", "--times", "2", "14"], "--times 2,14"),
-    (["sweep", "d.csv", "--out", "s.zarr", "--times", "5", "25"], "--times 5,25"),
+    (["sweep", "d.csv", "--store", "s.zarr", "--times", "5", "25"], "--times 5,25"),
 ])
 def test_a_list_given_with_spaces_gets_the_comma_form(args, hint):
     out = CliRunner().invoke(main, args)

@@ -43,7 +43,7 @@ def test_a_sweep_passes_the_flags_to_every_run_and_records_them(tmp_path):
     csv = tmp_path / "d.csv"
     csv.write_text("k\n0.2\n0.3\n", encoding="utf-8")
     store = tmp_path / "s.zarr"
-    out = CliRunner().invoke(main, ["sweep", str(csv), "--out", str(store), "--times", "25",
+    out = CliRunner().invoke(main, ["sweep", str(csv), "--store", str(store), "--times", "25",
                                     "--rtol", "1e-7", "--nodes", "24", "--json"])
     assert out.exit_code == 0, out.output
     with xr.open_zarr(store, consolidated=False) as ds:
@@ -59,7 +59,7 @@ def test_a_sweep_passes_the_flags_to_every_run_and_records_them(tmp_path):
 def test_a_bad_solver_flag_is_refused_naming_it(command, tmp_path):
     csv = tmp_path / "d.csv"
     csv.write_text("k\n0.2\n", encoding="utf-8")
-    args = {"heal": ["heal"], "sweep": ["sweep", str(csv), "--out", str(tmp_path / "s.zarr")]}
+    args = {"heal": ["heal"], "sweep": ["sweep", str(csv), "--store", str(tmp_path / "s.zarr")]}
     out = CliRunner().invoke(main, [*args[command], "--rtol", "1"])
     assert out.exit_code == 2, out.output
     assert "rtol = 1.0 must lie in [1e-13, 1e-2]" in out.output

@@ -34,7 +34,7 @@ def test_a_killed_sweep_resumes_without_recomputing_finished_chunks(tmp_path):
     design = Design.latin_hypercube(60, {"k": (0.1, 0.3), "mu": (0.15, 0.3)}, seed=11)
     csv = design.to_csv(tmp_path / "d.csv")
     store = tmp_path / "k.zarr"
-    cmd = [sys.executable, "-m", "morphowound", "sweep", str(csv), "--out", str(store),
+    cmd = [sys.executable, "-m", "morphowound", "sweep", str(csv), "--store", str(store),
            "--times", "5,25", "--chunk-size", "4", "--json"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
@@ -59,7 +59,7 @@ def test_cli_sweep_json_and_bad_input(tmp_path):
     runner = CliRunner()
     csv = tmp_path / "d.csv"
     csv.write_text("k,shear_modulus\n0.2,0.2\n0.25,0.3\n")
-    out = runner.invoke(main, ["sweep", str(csv), "--out", str(tmp_path / "s.zarr"),
+    out = runner.invoke(main, ["sweep", str(csv), "--store", str(tmp_path / "s.zarr"),
                                "--times", "5,25", "--json", "--export", str(tmp_path / "s.nc")])
     assert out.exit_code == 0, out.output
     data = json.loads(out.output)
@@ -70,11 +70,11 @@ def test_cli_sweep_json_and_bad_input(tmp_path):
         np.testing.assert_array_equal(ds.wound_radius.values[1], expected.wound_radius)
     bad_col = tmp_path / "bad.csv"
     bad_col.write_text("k,nonsense\n0.2,1\n")
-    for args, word in ((["sweep", str(tmp_path / "none.csv"), "--out", "x.zarr"], "none.csv"),
-                       (["sweep", str(bad_col), "--out", "x.zarr"], "nonsense"),
-                       (["sweep", str(csv), "--out", "x.zarr", "--workers", "2", "--scheduler",
+    for args, word in ((["sweep", str(tmp_path / "none.csv"), "--store", "x.zarr"], "none.csv"),
+                       (["sweep", str(bad_col), "--store", "x.zarr"], "nonsense"),
+                       (["sweep", str(csv), "--store", "x.zarr", "--workers", "2", "--scheduler",
                          "tcp://x:1"], "not both"),
-                       (["sweep", str(csv), "--out", "x.zarr", "--outputs", "colour"], "colour")):
+                       (["sweep", str(csv), "--store", "x.zarr", "--outputs", "colour"], "colour")):
         bad = runner.invoke(main, args)
         assert bad.exit_code == 2, (args, bad.output)
         assert word in bad.output and "Traceback" not in bad.output
@@ -85,7 +85,7 @@ def test_cli_workers_runs_on_a_local_dask_cluster_with_the_same_numbers(tmp_path
     pytest.importorskip("distributed")
     csv = tmp_path / "d.csv"
     csv.write_text("k,mu\n0.2,0.2\n0.3,0.25\n0.15,0.3\n")
-    out = subprocess.run([sys.executable, "-m", "morphowound", "sweep", str(csv), "--out",
+    out = subprocess.run([sys.executable, "-m", "morphowound", "sweep", str(csv), "--store",
                           str(tmp_path / "w.zarr"), "--times", "5,25", "--workers", "2",
                           "--chunk-size", "1", "--json"], capture_output=True, text=True,
                          timeout=300)
@@ -102,7 +102,7 @@ def test_workers_and_scheduler_are_checked_once_with_the_option_names(tmp_path):
     --workers with --scheduler are refused before any work by sweeps.check_cluster."""
     csv = tmp_path / "d.csv"
     csv.write_text("k\n0.2\n")
-    for command in (["sweep", str(csv), "--out", str(tmp_path / "s.zarr")],
+    for command in (["sweep", str(csv), "--store", str(tmp_path / "s.zarr")],
                     ["sensitivity", str(tmp_path / "none.toml")]):
         out = CliRunner().invoke(main, [*command, "--workers", "0"])
         assert out.exit_code == 2 and "--workers must be an integer >= 1, got 0" in out.output

@@ -33,16 +33,16 @@ def test_a_clashing_store_is_refused_before_a_cluster_starts(tmp_path, monkeypat
     csv = tmp_path / "d.csv"
     csv.write_text("k\n0.2\n0.3\n", encoding="utf-8")
     store = str(tmp_path / "s.zarr")
-    run = CliRunner().invoke(main, ["sweep", str(csv), "--out", store, "--times", "25",
+    run = CliRunner().invoke(main, ["sweep", str(csv), "--store", store, "--times", "25",
                                     "--workers", "2", "--json"])
     assert run.exit_code == 0, run.output
     assert started == [(2, None)]  # the first sweep ran on the (stand-in) cluster
-    again = CliRunner().invoke(main, ["sweep", str(csv), "--out", store, "--times", "5,25",
+    again = CliRunner().invoke(main, ["sweep", str(csv), "--store", store, "--times", "5,25",
                                       "--workers", "2"])
     assert again.exit_code == 2, again.output
     assert "output times differ" in again.output
     assert started == [(2, None)]  # refused before a second cluster started
-    done = CliRunner().invoke(main, ["sweep", str(csv), "--out", store, "--times", "25",
+    done = CliRunner().invoke(main, ["sweep", str(csv), "--store", store, "--times", "25",
                                      "--workers", "2", "--json"])
     assert done.exit_code == 0, done.output
     assert started == [(2, None)]  # every sample was done: nothing to start a cluster for

@@ -167,8 +167,8 @@ def test_fields_at_every_output_and_radii_cut_away(cut_run) -> None:
 
 
 def test_fields_at_refuses_what_it_cannot_give(run) -> None:
-    with pytest.raises(mw.ParameterError, match=r"time = 7.3 day is not an output time.*5, 10"):
-        run.fields_at(5.0, time=7.3)
+    with pytest.raises(mw.ParameterError, match=r"t = 30.0 day lies outside the run"):
+        run.fields_at(5.0, time=30.0)
     with pytest.raises(mw.ParameterError, match=r"R0 = 30.0 mm lies outside the tissue"):
         run.fields_at([5.0, 30.0], time=5.0)
     with pytest.raises(mw.ParameterError, match="R0"):

@@ -35,22 +35,50 @@ __all__ = [
     "params_of",
     "params_option",
     "parse_times",
+    "plausible",
     "protocol_of",
     "protocol_path",
+    "renamed",
+    "renamed_value",
     "save_figure",
     "set_option",
     "solver_options",
     "solver_options_of",
+    "strict_option",
     "time_limit_of",
     "time_limit_option",
     "write_all",
 ]
 
 IMAGE_FORMATS = ("png", "pdf", "svg")
+#: Options renamed for one vocabulary across commands (docs/cli.md), by command:
+#: old spelling -> new. The old spelling still works in this release, with a deprecation
+#: message, and goes in the next.
+RENAMED: dict[str, dict[str, str]] = {"sweep": {"--out": "--store"}}
 #: The CLI's names of a Dask cluster's worker processes and scheduler (the library calls
 #: them processes and scheduler: :func:`morphowound.sweeps.dask_executor`; its
 #: ``workers`` are threads in one process).
 CLUSTER_NAMES = ("--workers", "--scheduler")
+
+
+def renamed(command: str, old: str, **kwargs: Any) -> Callable[..., Any]:
+    """The old spelling ``old`` of an option of ``command`` (:data:`RENAMED`), hidden from
+    ``--help``, into the parameter ``deprecated_<name>``: :func:`renamed_value` reads it."""
+    return click.option(old, "deprecated_" + old.lstrip("-").replace("-", "_"), hidden=True,
+                        default=None, **kwargs)
+
+
+def renamed_value(command: str, old: str, old_value: Any, new_value: Any) -> Any:
+    """The value of a renamed option: the new spelling's, or the old one's with a
+    deprecation message on stderr; both given is refused (a UsageError naming both)."""
+    new = RENAMED[command][old]
+    if old_value is None:
+        return new_value
+    if new_value is not None:
+        raise click.UsageError(f"{old} is the old spelling of {new}: give {new} only")
+    click.echo(f"warning: {command} {old} is deprecated: use {new} (the same value; {old} "
+               "goes in the next release)", err=True)
+    return old_value
 
 
 # -- errors ------------------------------------------------------------------------------
@@ -88,8 +116,14 @@ def guard(fn: Callable[..., None]) -> Callable[..., None]:
 # -- options shared by several commands ------------------------------------------------------
 params_option = click.option(
     "--params", "params_file", metavar="FILE|NAME", default=None,
-    help=f"Parameter set: a TOML file or a shipped set ({', '.join(available_parameter_sets())}).",
+    help=f"Parameter set: a TOML file (docs/heal.md; `morphowound params NAME --toml` writes "
+         f"one) or a shipped set ({', '.join(available_parameter_sets())}) "
+         "[default: bowden2016].",
 )
+strict_option = click.option(
+    "--strict", is_flag=True,
+    help="Refuse a parameter outside the physical range the paper supports (Table 1, Sec "
+         "2.5; e.g. mu=200, kPa typed for MPa) instead of running it with a warning.")
 set_option = click.option(
     "--set", "sets", multiple=True, metavar="NAME=VALUE",
     help="Override a parameter or option by paper symbol or name, e.g. --set mu=0.3 "
@@ -174,6 +208,23 @@ def params_of(params_file: str | None, sets: Sequence[str],
     else:
         base = default if default is not None else load_parameters()
     return base.with_values(**overrides(sets))
+
+
+def plausible(p: Parameters, strict: bool) -> list[str]:
+    """Check ``p`` against the ranges the paper supports before any run
+    (:func:`morphowound.parameters.check_plausible`): each value outside is said on
+    stderr, once, as ``warning: ...``; with ``strict`` the first is refused (a
+    ParameterError, exit status 2). Returns what was said."""
+    import warnings
+
+    from ..parameters import check_plausible
+
+    with warnings.catch_warnings():  # said here, as the runs' other warnings are
+        warnings.simplefilter("ignore")
+        told = check_plausible(p, strict=strict)
+    for text in told:
+        click.echo(f"warning: {text}", err=True)
+    return told
 
 
 def time_limit_of(seconds: float) -> float | None:

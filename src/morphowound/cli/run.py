@@ -25,12 +25,14 @@ from .options import (
     params_of,
     params_option,
     parse_times,
+    plausible,
     protocol_of,
     protocol_path,
     save_figure,
     set_option,
     solver_options,
     solver_options_of,
+    strict_option,
     write_all,
 )
 
@@ -39,15 +41,19 @@ from .options import (
 @params_option
 @set_option
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@strict_option
 @guard
-def reference(params_file: str | None, sets: Sequence[str], as_json: bool) -> None:
+def reference(params_file: str | None, sets: Sequence[str], as_json: bool,
+              strict: bool) -> None:
     """Stress-free reference state and residual tension from the recoil (Secs 2.3-2.5).
 
     Prints A0, B0, L0 [mm], lambda_1, lambda_2 [-], a_R, b_R [mm] and T_res [MPa].
     """
     from ..reference_state import solve_reference_state
 
-    rs = solve_reference_state(params_of(params_file, sets))
+    p = params_of(params_file, sets)
+    plausible(p, strict)
+    rs = solve_reference_state(p)
     if as_json:
         click.echo(json.dumps(rs.as_dict()))
     else:
@@ -126,10 +132,7 @@ def params(name: str | None, sets: Sequence[str], as_toml: bool, out: str | None
 @click.option("--stability", "with_stability", is_flag=True,
               help="Also analyse the run's stability to edge wrinkles, modes 2-120 "
                    "(morphowound stability; docs/stability.md).")
-@click.option("--strict", is_flag=True,
-              help="Refuse a parameter outside the physical range the paper supports "
-                   "(Table 1, Sec 2.5; e.g. mu=200, kPa typed for MPa) instead of running "
-                   "it with a warning.")
+@strict_option
 @solver_options
 @guard
 def heal(params_file: str | None, sets: Sequence[str], until: float, times: str | None,
@@ -147,9 +150,6 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     supports is named, with its range and the likely unit slip, before the run (a
     warning; with --strict, refused with status 2).
     """
-    import warnings
-
-    from ..parameters import check_plausible
     from ..simulation import simulate
 
     check_output(out, "--out", ("nc",))
@@ -157,11 +157,7 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
     p = params_of(params_file, sets)
     t_out = parse_times(times)
     protocol = protocol_of(protocol_file, loads, cuts, halt_at, reheal, changes)
-    with warnings.catch_warnings():  # said here, once, as the run's other warnings are
-        warnings.simplefilter("ignore")
-        told = check_plausible(p, strict=strict)
-    for text in told:
-        click.echo(f"warning: {text}", err=True)
+    told = plausible(p, strict)
     options = solver_options_of(rtol, nodes, resolution, time_limit)
     kwargs: dict[str, Any] = {"options": options}
     startup = _load_kernels(p, options)
@@ -177,9 +173,9 @@ def heal(params_file: str | None, sets: Sequence[str], until: float, times: str 
                     state["done"] = new
 
             result = simulate(p, protocol, until=until, times=t_out, progress=progress,
-                              throw=False, **kwargs)
+                              throw=False, warn=False, **kwargs)
     else:  # a callback all the same: the run returns to Python often, so Ctrl-C acts at once
-        result = simulate(p, protocol, until=until, times=t_out, throw=False,
+        result = simulate(p, protocol, until=until, times=t_out, throw=False, warn=False,
                           progress=lambda t, end: None, **kwargs)
     result.stats["startup_s"] = startup
     result = dataclasses.replace(result, history=command_line())
@@ -239,7 +235,7 @@ def _load_kernels(p: Parameters, options: SolverOptions) -> float:
         warnings.simplefilter("ignore")
         with contextlib.suppress(MorphowoundError):
             simulate(p, until=0.01, times=[0.0, 0.01], throw=False, options=short,
-                     progress=lambda t, end: None)
+                     progress=lambda t, end: None, warn=False)
     return time.perf_counter() - started
 
 

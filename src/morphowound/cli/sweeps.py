@@ -21,19 +21,24 @@ from .options import (
     params_of,
     params_option,
     parse_times,
+    plausible,
     protocol_of,
+    renamed,
+    renamed_value,
     save_figure,
     set_option,
     solver_options,
     solver_options_of,
+    strict_option,
 )
 
 
 @main.command("sweep")
 @click.argument("samples", type=click.Path(dir_okay=False))
-@click.option("--out", required=True, type=click.Path(), metavar="PATH.zarr",
+@click.option("--store", type=click.Path(), default=None, metavar="PATH.zarr",
               help="Zarr store, written as chunks finish; the same command resumes an "
-                   "interrupted sweep.")
+                   "interrupted sweep (required; formerly --out).")
+@renamed("sweep", "--out", type=click.Path())
 @params_option
 @set_option
 @click.option("--until", type=float, default=25.0, show_default=True, help="End time [day].")
@@ -53,12 +58,14 @@ from .options import (
 @click.option("--export", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
               help="Also write the finished sweep to a NetCDF file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@strict_option
 @solver_options
 @guard
-def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequence[str],
+def sweep_command(samples: str, store: str | None, deprecated_out: str | None,
+                  params_file: str | None, sets: Sequence[str],
                   until: float, times: str | None, protocol_file: str | None,
                   outputs: str | None, workers: int | None, scheduler: str | None,
-                  chunk_size: int | None, export: str | None, as_json: bool,
+                  chunk_size: int | None, export: str | None, as_json: bool, strict: bool,
                   rtol: float | None, nodes: int | None, resolution: str | None,
                   time_limit: float) -> None:
     """Run every sample of SAMPLES (a CSV of parameter values, one row per sample, or a
@@ -74,12 +81,16 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
     from ..designs import read_design
     from ..sweeps import sweep
 
+    out = renamed_value("sweep", "--out", deprecated_out, store)
+    if out is None:
+        raise click.UsageError("Missing option '--store' (the Zarr store of the sweep).")
     check_output(export, "--export", ("nc",))
-    check_store(out, "--out")
+    check_store(out, "--store")
     start = _time.perf_counter()
     check_cluster(workers, scheduler, names=CLUSTER_NAMES)
     design = read_design(samples)
     base = params_of(params_file, sets)
+    plausible(base, strict)  # (of the base set: a sample's own values are its run's)
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     names = tuple(x.strip() for x in outputs.split(",") if x.strip()) if outputs else SERIES
     kwargs: dict[str, Any] = dict(base=base, until=until, times=parse_times(times),
@@ -142,12 +153,13 @@ def sweep_command(samples: str, out: str, params_file: str | None, sets: Sequenc
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@strict_option
 @solver_options
 @guard
 def sensitivity_command(spec: str, method: str | None, out: str | None, plot: str | None,
                         store: str | None, params_file: str | None, sets: Sequence[str],
                         workers: int | None, scheduler: str | None, as_json: bool,
-                        rtol: float | None, nodes: int | None, resolution: str | None,
+                        strict: bool, rtol: float | None, nodes: int | None, resolution: str | None,
                         time_limit: float) -> None:
     """Global sensitivity of a(t) (or other outputs) over parameter ranges: Sobol'
     indices S1, ST, S2 or Morris mu*, sigma, through SALib (docs/sensitivity.md).
@@ -169,6 +181,8 @@ def sensitivity_command(spec: str, method: str | None, out: str | None, plot: st
         kwargs["method"] = method
     if params_file is not None or sets:
         kwargs["base"] = params_of(params_file, sets, default=kwargs.get("base"))
+    if kwargs.get("base") is not None:
+        plausible(kwargs["base"], strict)  # (of the base set: the samples' are their runs')
     if store is not None:
         kwargs["store"] = store
     # the spec's own solver options, then the flags given (one SolverOptions for every run;

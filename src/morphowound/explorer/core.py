@@ -371,7 +371,7 @@ def execute(prepared: Prepared, progress: Callable[[float, float], None] | None 
     start = time.perf_counter()
     try:
         result = simulate(prepared.params, prepared.protocol, until=prepared.until,
-                          progress=report, throw=False)
+                          progress=report, throw=False, warn=False)  # (shown from .warnings)
     except Cancelled:
         return Outcome(cancelled=True, seconds=time.perf_counter() - start)
     except ParameterError as exc:
