@@ -64,9 +64,13 @@ def stability_text(st: xr.Dataset) -> str:
                    "onset.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None, metavar="ST.nc",
               help="Write the analysis (margin(time, mode), ...) to this NetCDF file.")
+@click.option("--every", type=float, default=None, metavar="DAYS",
+              help="Analyse the run every DAYS from its dense output (it was saved with the "
+                   "run), not only at its outputs: a short unstable window between outputs "
+                   "is then found (default: the output times).")
 @guard
 def stability_command(run: str, modes: str, load: str, density: float, as_json: bool,
-                      plot: str | None, out: str | None) -> None:
+                      plot: str | None, out: str | None, every: float | None) -> None:
     """Linear stability of a saved run (morphowound heal --out RUN.nc) to wrinkles of the
     wound edge, cos(n theta): plane perturbations, axial stretch held, growth frozen
     (docs/stability.md). The margin is the lowest eigenvalue of the incremental energy
@@ -76,7 +80,7 @@ def stability_command(run: str, modes: str, load: str, density: float, as_json: 
 
     check_output(plot, "--plot", IMAGE_FORMATS)
     check_output(out, "--out", ("nc",))
-    st = stability(run, modes, load=load, density=density)
+    st = stability(run, modes, every=every, load=load, density=density)
     jobs: list[tuple[str, Callable[[], object]]] = []
     if plot:
         fig = plot_stability(st)

@@ -703,6 +703,43 @@ def _as_dataset(result: Any) -> xr.Dataset:
                          value=type(result).__name__, valid="Result, xarray.Dataset or path")
 
 
+def _dense_dataset(result: Any, times: Any, every: float | None) -> xr.Dataset:
+    """The run at ``times`` [day], or every ``every`` days, from its dense output, laid out
+    as a saved run."""
+    import xarray as xr
+
+    from ..result import Result
+    from ..validation import check_number
+
+    if times is not None and every is not None:
+        raise ParameterError("give times or every, not both", name="every", value=every,
+                             valid="times or every")
+
+    if isinstance(result, (str, os.PathLike)):
+        from ..simulation import open_run
+
+        result = open_run(result)
+    if isinstance(result, xr.Dataset) or not isinstance(result, Result):
+        raise ParameterError("times: a Dataset holds only its outputs; give the Result or "
+                             "the saved run (.nc) to analyse other times from its dense "
+                             "output", name="times", value=times,
+                             valid="with a Result or a saved run")
+    if result.dense is None:
+        raise ParameterError("times/every: this run has no dense output (a run of "
+                             "method='bdf', or saved from laws passed to simulate); analyse "
+                             "its outputs", name="times", value=times if every is None
+                             else every, valid="a run with a dense output")
+    if every is not None:
+        every = check_number(every, "every", low=1e-3, unit="day")
+        t0, t1 = result.dense.span
+        times = np.append(np.arange(t0, t1, every), t1)
+    ts = np.atleast_1d(np.asarray(times, dtype=float))
+    if ts.ndim != 1 or ts.size == 0 or not np.all(np.isfinite(ts)):
+        raise ParameterError(f"times = {times!r} must be one or more finite times [day]",
+                             name="times", value=times, valid="finite times in day")
+    return result.sol(np.unique(ts))
+
+
 def _crossing(t: Array, y: Array, i: int) -> float:
     """The root of the cubic through the outputs around [t_i, t_i+1] (y_i > 0 >= y_i+1)."""
     from scipy.optimize import brentq
@@ -720,7 +757,8 @@ def _crossing(t: Array, y: Array, i: int) -> float:
 
 
 def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any = None, *,
-              load: str = "follower", density: float = 1.0,
+              times: Any = None, every: float | None = None, load: str = "follower",
+              density: float = 1.0,
               material: StrainEnergy | None = None) -> xr.Dataset:
     r"""Stability of each output of a run to edge wrinkles :math:`\cos n\theta`.
 
@@ -730,6 +768,14 @@ def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any =
         A run (:func:`morphowound.simulate`), its Dataset, or a saved run (NetCDF).
     modes : str, int or sequence of int, optional
         The modes n (default 2 ... 120): ``"2:120"``, ``"2,4,8"``, ``120`` (2 ... 120).
+    times : sequence of float, optional
+        The times to analyse [day], from the run's dense output (:meth:`Result.sol
+        <morphowound.result.Result.sol>`; a Result or a saved run, not a Dataset): e.g.
+        ``numpy.arange(0, 25, 0.05)`` to catch a short unstable window that the outputs
+        straddle. Default: the run's output times.
+    every : float, optional
+        Analyse every ``every`` days of the run [day] from its dense output, its end
+        included (instead of ``times``).
     load : {"follower", "dead"}
         How the edge loads (Eq 27 at the wound edge, T_res outside) act on a wrinkled
         edge; default ``follower`` (see the module text).
@@ -761,7 +807,8 @@ def stability(result: Result | xr.Dataset | str | os.PathLike[str], modes: Any =
         raise ParameterError(f"load = {load!r} is not one of {', '.join(LOADS)}",
                              name="load", value=load, valid=", ".join(LOADS))
     density = check_number(density, "density", low=0.25, high=64.0)
-    ds = _as_dataset(result)
+    dense = times is not None or every is not None
+    ds = _dense_dataset(result, times, every) if dense else _as_dataset(result)
     times = np.asarray(ds.time.values, dtype=float)
     law_at = _laws_of(ds, material)
     grids = _grids(ds)
