@@ -102,6 +102,25 @@ def test_circle_disc_mesh_seeds_only_mesh_scale_modes() -> None:
     assert tris(rot1) != tris(p)
 
 
+@pytest.mark.parametrize("pattern", ["checker", "mirror"])
+def test_disc_mesh_mid_edge_nodes(pattern) -> None:
+    """Every mid-edge node of the disc mesh lies near the middle of its straight edge (the
+    quadratic map is close to affine: within 5 % of the edge length at h = 1) and the
+    nodes are symmetric about both axes, whichever end of an edge across theta = 0 comes
+    first (the unwrapping of the angle there once shifted some to the far side)."""
+    pm = build_mesh(Circle(4.0), 19.0, 1.0, quarter=False, pattern=pattern)
+    m = pm.mesh
+    X = m.doflocs
+    nv = int(m.t.max()) + 1
+    f = m.facets
+    straight = 0.5 * (X[:, f[0]] + X[:, f[1]])
+    length = np.hypot(*(X[:, f[0]] - X[:, f[1]]))
+    assert np.max(np.hypot(*(X[:, nv:] - straight)) / length) < 0.05
+    key = {tuple(np.round(v, 7) + 0.0) for v in X.T}
+    for flip in (np.array([1.0, -1.0]), np.array([-1.0, 1.0])):
+        assert {tuple(np.round(v * flip, 7) + 0.0) for v in X.T} == key
+
+
 def test_mesh_size_errors() -> None:
     with pytest.raises(ParameterError) as err:
         build_mesh(Circle(4.0), 19.0, -1.0)

@@ -463,8 +463,10 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     if sectors == 1:
         n_ang = 4 * nq
         wrap = np.abs(a_j - b_j) > n_ang / 2
-        b_j = np.where(wrap & (b_j < a_j), b_j + n_ang, b_j)
-        a_j = np.where(wrap & (a_j < b_j), a_j + n_ang, a_j)
+        # unwrap the end with the smaller index (both masks taken before either changes)
+        a_low, b_low = wrap & (a_j < b_j), wrap & (b_j < a_j)
+        a_j = np.where(a_low, a_j + n_ang, a_j)
+        b_j = np.where(b_low, b_j + n_ang, b_j)
         mid = _full_points(param_to_x, 0.5 * (a_xi + b_xi), np.mod(0.5 * (a_j + b_j), n_ang), nq)
     else:
         mid = param_to_x(0.5 * (a_xi + b_xi), 0.5 * (a_j + b_j))
