@@ -54,7 +54,7 @@ from .validation import check_executor, check_integer, check_threads, check_time
 __all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
            "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
            "for_each_batched", "make_calls", "map_batched", "outcome_of", "run_batch",
-           "run_chunk", "run_samples", "simulate_many", "stream_samples"]
+           "run_chunk", "run_sample", "run_samples", "simulate_many", "stream_samples"]
 
 Array = npt.NDArray[np.float64]
 
@@ -485,8 +485,11 @@ def _nan_outcome(status: str, message: str, outputs: Sequence[str], n: int) -> O
     return Outcome(status, message, {k: np.full(n, np.nan) for k in outputs})
 
 
-def _run_one(sample: Sample, t_out: Array, until: float, outputs: Sequence[str],
-             options: dict[str, Any]) -> Outcome:
+def run_sample(sample: Sample, t_out: Array, until: float, outputs: Sequence[str],
+               options: dict[str, Any]) -> Outcome:
+    """One sample's run to ``until`` [day] reduced to ``outputs`` at ``t_out`` [day] (what
+    :func:`run_samples` does per sample; ``options``: keywords of simulate, checked before
+    by :func:`check_run_options`). A sample refused when it runs is a ``failed`` outcome."""
     from .simulation import simulate
 
     if sample.params is None:
@@ -497,6 +500,9 @@ def _run_one(sample: Sample, t_out: Array, until: float, outputs: Sequence[str],
     except MorphowoundError as exc:  # refused when it ran (e.g. a cut outside the tissue)
         return _nan_outcome("failed", str(exc), outputs, t_out.size)
     return outcome_of(res, t_out, outputs)
+
+
+_run_one = run_sample  # (the name before run_sample was public)
 
 
 def run_samples(samples: Sequence[Sample], *, until: float = 25.0,
@@ -552,7 +558,7 @@ def stream_samples(samples: Sequence[Sample], consume: Callable[[int, Outcome], 
     outputs = tuple(outputs)
 
     def one(s: Sample) -> Outcome:
-        return _run_one(s, t_out, until, outputs, options)
+        return run_sample(s, t_out, until, outputs, options)
 
     for_each_batched(one, samples, consume, workers=n_workers, engine=engine)
 

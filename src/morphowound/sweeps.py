@@ -24,9 +24,11 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import itertools
 import json
 import math
 import time as _time
+import typing
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future
 from pathlib import Path
@@ -35,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._version import __version__
-from .batch import SERIES, Outcome, Sample, run_chunk, stream_samples
+from .batch import SERIES, Outcome, Sample, run_chunk
 from .errors import ParameterError
 from .options import expand
 from .parameters import Parameters, load_parameters
@@ -70,20 +72,6 @@ def _design_of(samples: Design | Sequence[Parameters | Mapping[str, Any]]) -> De
         return Design.from_list(list(samples))  # type: ignore[arg-type]
     raise ParameterError("samples: a list must hold only {name: value} rows (a Design); "
                          "for Parameters objects use the params= list of sweep()")
-
-
-def _samples(design: Design | None, base: Parameters, params: Sequence[Parameters] | None,
-             protocol: Protocol | None) -> list[Sample]:
-    if params is not None:
-        return [Sample(p, protocol) for p in params]
-    assert design is not None
-    out = []
-    for p in design.to_parameters(base):
-        if isinstance(p, Parameters):
-            out.append(Sample(p, protocol))
-        else:
-            out.append(Sample(None, invalid=str(p)))
-    return out
 
 
 def _effective_options(options: Mapping[str, Any]) -> dict[str, Any]:
@@ -169,18 +157,16 @@ def _template(n: int, t_out: np.ndarray, outputs: Sequence[str], with_steady: bo
     return ds
 
 
-def _chunk_dataset(outcomes: list[Outcome], outputs: Sequence[str], with_steady: bool,
-                   n_times: int) -> xr.Dataset:
-    import xarray as xr
-
-    part = xr.Dataset()
-    for name in outputs:
-        part[name] = (("sample", "time"), np.array([o.series[name] for o in outcomes])
-                      .reshape(len(outcomes), n_times))
+def _chunk_arrays(outcomes: list[Outcome], outputs: Sequence[str], with_steady: bool,
+                  n_times: int) -> dict[str, np.ndarray]:
+    """A chunk's outcomes as the store's variables over its samples."""
+    part = {name: np.array([o.series[name] for o in outcomes], dtype=float)
+            .reshape(len(outcomes), n_times) for name in outputs}
     if with_steady:
-        part["steady_state_time"] = ("sample", [o.steady_state_time for o in outcomes])
-    part["status"] = ("sample", np.array([o.status for o in outcomes], dtype=object))
-    part["message"] = ("sample", np.array([o.message for o in outcomes], dtype=object))
+        part["steady_state_time"] = np.array([o.steady_state_time for o in outcomes],
+                                             dtype=float)
+    part["status"] = np.array([o.status for o in outcomes], dtype=object)
+    part["message"] = np.array([o.message for o in outcomes], dtype=object)
     return part
 
 
@@ -191,6 +177,7 @@ class _Store:
         import xarray as xr
 
         self.path = path
+        self._zarr: Any = None  # the store's arrays by name, opened at the first write
         fp = template.attrs["sweep_fingerprint"]
         if path.exists():
             from .validation import sweep_store_difference
@@ -220,19 +207,54 @@ class _Store:
         else:
             encoding = {v: {"chunks": (chunk, *template[v].shape[1:])}
                         for v in template.data_vars}
-            template.to_zarr(path, mode="w", encoding=encoding, consolidated=False)
+            # the numeric variables as dask arrays of their fill values: only their
+            # metadata is written (an unwritten chunk reads as its fill value), so a store
+            # of any size is made at once
+            import dask.array as da
+
+            lazy = template.copy()
+            for v in template.data_vars:
+                if template[v].dtype == object:  # strings: written (dask cannot type them)
+                    continue
+                lazy[v] = template[v].copy(data=da.from_array(
+                    template[v].values, chunks=(chunk, *template[v].shape[1:])))
+            lazy.to_zarr(path, mode="w", encoding=encoding, consolidated=False,
+                         compute=False)
             self.done = np.zeros(template.sizes["sample"], dtype=bool)
 
-    def write(self, start: int, part: xr.Dataset) -> None:
-        """The chunk's data first, then its ``done`` flags: a kill between the two leaves the
-        chunk marked undone, so it is recomputed on resume."""
-        import xarray as xr
+    def write(self, start: int, part: dict[str, np.ndarray]) -> None:
+        """Samples from ``start`` on: their data first, then their ``done`` flags (a kill
+        between the two leaves them marked undone, so they are recomputed on resume).
 
-        region = {"sample": slice(start, start + part.sizes["sample"])}
-        part.to_zarr(self.path, region=region, mode="r+", consolidated=False)
-        flags = xr.Dataset({"done": ("sample", np.ones(part.sizes["sample"], dtype=bool))})
-        flags.to_zarr(self.path, region=region, mode="r+", consolidated=False)
-        self.done[region["sample"]] = True
+        The variables are written at once, through Zarr's asynchronous arrays (4-5 ms a
+        chunk of 64 samples, against about 100 ms through xarray's region writes)."""
+        region = slice(start, start + len(part["status"]))
+        arrays = self._arrays(part)
+        try:
+            from zarr.core.sync import sync
+
+            async def put() -> None:
+                import asyncio
+
+                await asyncio.gather(*(arrays[name]._async_array.setitem(region, values)
+                                       for name, values in part.items()))
+                await arrays["done"]._async_array.setitem(
+                    region, np.ones(region.stop - region.start, dtype=bool))
+
+            sync(put())
+        except (ImportError, AttributeError):  # another zarr layout: one array at a time
+            for name, values in part.items():
+                arrays[name][region] = values
+            arrays["done"][region] = np.ones(region.stop - region.start, dtype=bool)
+        self.done[region] = True
+
+    def _arrays(self, part: dict[str, np.ndarray]) -> dict[str, Any]:
+        if self._zarr is None:
+            import zarr
+
+            group = zarr.open_group(str(self.path), mode="r+")
+            self._zarr = {name: group[name] for name in (*part, "done")}
+        return self._zarr  # type: ignore[no-any-return]
 
     def load(self) -> xr.Dataset:
         import xarray as xr
@@ -241,6 +263,137 @@ class _Store:
         # client left as the process's default, even a closed one, would otherwise run it)
         with xr.open_zarr(self.path, consolidated=False, chunks=None) as ds:
             return ds.load()
+
+
+class _LazySamples(Sequence[Sample]):
+    """The samples of a sweep, each made when asked for (a design of any size in bounded
+    memory: a Parameters object is about 4 kB)."""
+
+    def __init__(self, design: Design | None, base: Parameters,
+                 params: Sequence[Parameters] | None, protocol: Protocol | None) -> None:
+        self._design, self._base, self._params, self._protocol = design, base, params, protocol
+
+    def __len__(self) -> int:
+        return len(self._params) if self._params is not None else len(self._design or ())
+
+    @typing.overload
+    def __getitem__(self, i: int) -> Sample: ...
+
+    @typing.overload
+    def __getitem__(self, i: slice) -> list[Sample]: ...
+
+    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        if self._params is not None:
+            return Sample(self._params[i], self._protocol)
+        assert self._design is not None
+        try:
+            return Sample(self._base.with_values(**self._design.sample(i)), self._protocol)
+        except ParameterError as exc:
+            return Sample(None, invalid=str(exc))
+
+
+class _Span(Sequence[Sample]):
+    """The samples of some chunks (start, stop) of a sweep, in order, made when asked for."""
+
+    def __init__(self, chunks: Sequence[tuple[int, int]], samples: _LazySamples) -> None:
+        self.positions = [i for a, b in chunks for i in range(a, b)]
+        self._samples = samples
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+    @typing.overload
+    def __getitem__(self, k: int) -> Sample: ...
+
+    @typing.overload
+    def __getitem__(self, k: slice) -> list[Sample]: ...
+
+    def __getitem__(self, k: int | slice) -> Sample | list[Sample]:
+        if isinstance(k, slice):
+            return [self[j] for j in range(*k.indices(len(self)))]
+        return self._samples[self.positions[k]]
+
+
+def _run_here(chunks: list[tuple[int, int]], samples: _LazySamples,
+              record: Callable[[int, list[Outcome]], None], options: dict[str, Any],
+              workers: int, engine: str | None) -> None:
+    """Every sample of ``chunks`` in one compiled batch of this process; each chunk
+    recorded as soon as its last sample is done."""
+    from .batch import for_each_batched, run_sample
+
+    span = _Span(chunks, samples)
+    start_of = {i: a for a, b in chunks for i in range(a, b)}
+    parts: dict[int, list[Any]] = {a: [None] * (b - a) for a, b in chunks}
+    left = {a: b - a for a, b in chunks}
+    opts = dict(options)
+    until, t_out, outputs = opts.pop("until"), opts.pop("times"), opts.pop("outputs")
+
+    def one(sample: Sample) -> Outcome:
+        return run_sample(sample, t_out, until, outputs, opts)
+
+    def collect(k: int, outcome: Outcome) -> None:
+        i = span.positions[k]
+        start = start_of[i]
+        parts[start][i - start] = outcome
+        left[start] -= 1
+        if not left[start]:
+            del left[start]
+            record(start, parts.pop(start))
+
+    for_each_batched(one, span, collect, workers=workers, engine=engine)
+
+
+#: Chunks in flight on an executor per worker it has (more wait in this process, unmade:
+#: a sweep of any size holds a bounded number of tasks).
+IN_FLIGHT_PER_WORKER = 3
+
+
+def _run_on(executor: Executor, chunks: list[tuple[int, int]], samples: _LazySamples,
+            record: Callable[[int, list[Outcome]], None], options: dict[str, Any]) -> None:
+    """The chunks as tasks of ``executor`` (:func:`morphowound.batch.run_chunk`), a
+    bounded number in flight, each recorded as it finishes."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    workers = _executor_workers(executor)
+    todo = iter(chunks)
+    futures: dict[Future[list[Outcome]], int] = {}
+
+    def submit() -> bool:
+        chunk = next(todo, None)
+        if chunk is None:
+            return False
+        a, b = chunk
+        futures[executor.submit(run_chunk, samples[a:b], options)] = a
+        return True
+
+    try:
+        while len(futures) < IN_FLIGHT_PER_WORKER * workers and submit():
+            pass
+        while futures:
+            finished, _ = wait(list(futures), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                start = futures.pop(fut)
+                record(start, fut.result())
+                submit()
+    finally:
+        for fut in futures:
+            fut.cancel()
+
+
+def _executor_workers(executor: Executor) -> int:
+    """How many tasks ``executor`` runs at once, as far as it says (Dask's executor: its
+    cluster's threads; a pool: its max_workers), else 8."""
+    client = getattr(executor, "_client", None)
+    if client is not None:
+        with contextlib.suppress(Exception):
+            return max(1, sum(client.nthreads().values()))
+    for attr in ("_max_workers", "max_workers"):
+        value = getattr(executor, attr, None)
+        if isinstance(value, int) and value > 0:
+            return value
+    return 8
 
 
 def _coords(design: Design | None, params: Sequence[Parameters] | None
@@ -384,9 +537,10 @@ def sweep(
         raise ParameterError("the sweep has no samples")
     _check_size(n, t_out.size, len(outputs))
     check_run_options(simulate_options, t_out, base)
-    all_samples = _samples(design, base, params, protocol)
-    valid = [s.params for s in all_samples if s.params is not None]
-    check_protocol(protocol, valid or [base], until, "sample of the sweep")
+    lazy = _LazySamples(design, base, params, protocol)
+    if protocol is not None:
+        valid = (s.params for s in lazy if s.params is not None)
+        check_protocol(protocol, itertools.chain(valid, [base]), until, "sample of the sweep")
     if chunk_size is None:
         chunk_size = max(1, min(64, math.ceil(n / (4 * n_workers))))
     chunk_size = int(chunk_size)
@@ -412,7 +566,7 @@ def sweep(
     zstore = _Store(store_path, template, chunk_size) if store_path is not None else None
     done = zstore.done.copy() if zstore is not None else np.zeros(n, dtype=bool)
     reused = int(done.sum())
-    chunks = [(i, all_samples[i:i + chunk_size]) for i in range(0, n, chunk_size)
+    chunks = [(i, min(n, i + chunk_size)) for i in range(0, n, chunk_size)
               if not done[i:i + chunk_size].all()]
     options: dict[str, Any] = dict(simulate_options, until=until, times=t_out, outputs=outputs)
     result = template.copy(deep=True) if zstore is None else None
@@ -420,48 +574,23 @@ def sweep(
 
     def record(start: int, outcomes: list[Outcome]) -> None:
         nonlocal finished
-        part = _chunk_dataset(outcomes, outputs, with_steady, t_out.size)
+        part = _chunk_arrays(outcomes, outputs, with_steady, t_out.size)
         if zstore is not None:
             zstore.write(start, part)
         else:
             assert result is not None
             sl = slice(start, start + len(outcomes))
-            for name in part.data_vars:
-                result[name][sl] = part[name].values
-            result["done"][sl] = True
+            for name, values in part.items():
+                result[name].values[sl] = values
+            result["done"].values[sl] = True
         finished += len(outcomes)
         if progress is not None:
             progress(finished, n)
 
-    if executor is None:  # one compiled batch over every sample left, chunks stored as done
-        items = [(start, s) for start, chunk in chunks for s in chunk]
-        parts: dict[int, list[Any]] = {start: [None] * len(chunk) for start, chunk in chunks}
-        left = {start: len(chunk) for start, chunk in chunks}
-
-        first_of: dict[int, int] = {}
-        for i, (start, _) in enumerate(items):
-            first_of.setdefault(start, i)
-
-        def collect(i: int, outcome: Outcome) -> None:
-            start = items[i][0]
-            parts[start][i - first_of[start]] = outcome
-            left[start] -= 1
-            if not left[start]:
-                record(start, parts.pop(start))
-
-        stream_samples([s for _, s in items], collect, workers=n_workers, engine=engine,
-                       **options)
+    if executor is None:  # one compiled batch over every sample left, chunks stored
+        _run_here(chunks, lazy, record, options, n_workers, engine)
     else:
-        futures: dict[Future[list[Outcome]], int] = {
-            executor.submit(run_chunk, chunk, options): start for start, chunk in chunks}
-        from concurrent.futures import as_completed
-
-        try:
-            for fut in as_completed(futures):
-                record(futures[fut], fut.result())
-        finally:
-            for fut in futures:
-                fut.cancel()
+        _run_on(executor, chunks, lazy, record, options)
     out = zstore.load() if zstore is not None else result
     assert out is not None
     out.attrs.update(samples_computed=n - reused, samples_reused=reused,
