@@ -55,3 +55,13 @@ def test_the_cli_says_each_warning_once() -> None:
     assert len(lines) == len(set(lines))
     assert any("mu (shear modulus) = 200" in line for line in lines)
     assert not any("Warning" in line for line in out.output.splitlines())
+
+
+def test_the_cli_shows_our_warnings_as_its_own_lines(capsys) -> None:
+    from morphowound.cli.app import _show_warning
+
+    _show_warning(RegimeWarning("the wound opens to 9 mm"), RegimeWarning, "x.py", 1)
+    _show_warning(UserWarning("other"), UserWarning, "x.py", 7)
+    err = capsys.readouterr().err
+    assert err.startswith("warning: the wound opens to 9 mm\n")
+    assert "x.py:7: UserWarning: other" in err

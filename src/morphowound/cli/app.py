@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import sys
+import warnings
+from typing import TextIO
+
 import click
 
 from .._version import __version__
@@ -20,12 +24,26 @@ class _Group(click.Group):
 
     def invoke(self, ctx: click.Context) -> object:
         try:
-            return super().invoke(ctx)
+            with warnings.catch_warnings():
+                warnings.showwarning = _show_warning  # ours as the commands' own lines
+                return super().invoke(ctx)
         except click.UsageError as exc:
             hint = _list_hint(exc.message, ctx.meta.get(_ARGV, []))
             if not hint:
                 raise
             raise click.UsageError(f"{exc.message}. {hint}", ctx=exc.ctx) from None
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str,
+                  lineno: int, file: TextIO | None = None, line: str | None = None) -> None:
+    """A morphowound warning on stderr as ``warning: ...`` (the commands' own form, without
+    Python's source line); any other warning as Python shows it."""
+    from ..errors import MorphowoundWarning
+
+    if issubclass(category, MorphowoundWarning):
+        click.echo(f"warning: {message}", err=True)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 def _list_hint(message: str, argv: list[str]) -> str:
