@@ -333,10 +333,11 @@ class Result:
         return ds.isel(time=0) if scalar else ds
 
     # -- fields anywhere in the tissue ---------------------------------------
-    def fields_at(self, R0: float | Sequence[float] | Array,
-                  time: float | Sequence[float] | Array | None = None) -> xr.Dataset:
-        """The fields at reference radii ``R0`` [mm] at times ``time`` [day], by the
-        spectral interpolation of the grid at that time
+    def fields_at(self, R0: float | Sequence[float] | Array | None = None,
+                  time: float | Sequence[float] | Array | None = None, *,
+                  r: float | Sequence[float] | Array | None = None) -> xr.Dataset:
+        """The fields at reference radii ``R0`` [mm] (or current radii ``r`` [mm]) at times
+        ``time`` [day], by the spectral interpolation of the grid at that time
         (:meth:`~morphowound.grid.Grid.interpolate`: the Chebyshev interpolant of the nodal
         values in the grid's mapped coordinate, as accurate as the run's spatial
         resolution).
@@ -348,6 +349,11 @@ class Result:
         A radius outside the tissue at a time (cut away by a rewounding ``Cut``) is NaN
         there.
 
+        With ``r`` instead of ``R0`` the Dataset is on (``time``, ``r``), the current
+        radius, and holds ``R0`` [mm] too: the material point at r at that time, found by
+        bisection on the interpolant of r(R0) (monotone), to 1e-12 mm. A current radius
+        outside the tissue at a time (inside the wound, or beyond b) is NaN there.
+
         Raises ParameterError for a time outside the run, or, in a run without a dense
         output, one that is not an output time (the nearest are named); or for a radius
         outside the tissue at every requested time (the range is named).
@@ -356,10 +362,16 @@ class Result:
 
         from .errors import ParameterError
 
-        radii = np.atleast_1d(np.asarray(R0, dtype=float))
+        if (R0 is None) == (r is None):
+            raise ParameterError("fields_at: give the reference radii R0 or the current radii "
+                                 "r [mm], one of them", name="R0", value=R0,
+                                 valid="R0 or r")
+        name = "R0" if r is None else "r"
+        given = R0 if r is None else r
+        radii = np.atleast_1d(np.asarray(given, dtype=float))
         if radii.ndim != 1 or radii.size == 0 or not np.all(np.isfinite(radii)):
-            raise ParameterError(f"R0 = {R0!r} must be one or more finite radii [mm]",
-                                 name="R0", value=R0, valid="finite radii in mm")
+            raise ParameterError(f"{name} = {given!r} must be one or more finite radii [mm]",
+                                 name=name, value=given, valid="finite radii in mm")
         if time is not None and self.dense is not None:
             wanted = np.atleast_1d(np.asarray(time, dtype=float))
             if not np.all(np.isin(wanted, self.times)):  # between outputs: the dense output
@@ -368,7 +380,8 @@ class Result:
                     self, times=ds.time.values, series={}, warnings=[], dense=None,
                     fields={k: ds[k].values for k in FIELD_NAMES},
                     solver={**self.solver, "grids": json.loads(ds.attrs["solver"])["grids"]})
-                return part.fields_at(radii, part.times)
+                return part.fields_at(None if r is not None else radii, part.times,
+                                      r=radii if r is not None else None)
         if time is None:
             rows = list(range(self.times.size))
         else:
@@ -383,6 +396,8 @@ class Result:
                         "evaluates the outputs (give the time to simulate(times=...))",
                         name="time", value=t, valid="an output time of the run")
                 rows.append(int(hit[0]))
+        if r is not None:
+            return self._at_current_radii(radii, rows)
         r0 = self.fields["R0"]
         lo, hi = r0[rows, 0], r0[rows, -1]
         inside = (radii[None, :] >= lo[:, None] * (1 - 1e-12)) & (
@@ -409,6 +424,39 @@ class Result:
         for name, values in out.items():
             units, long = VARIABLES[name]
             ds[name] = (("time", "R0"), values, {"units": units, "long_name": long})
+        return ds
+
+    def _at_current_radii(self, radii: Array, rows: list[int]) -> xr.Dataset:
+        """:meth:`fields_at` at current radii: R0(r) by bisection at each output row."""
+        import xarray as xr
+
+        out = {name: np.full((len(rows), radii.size), np.nan) for name in FIELD_NAMES}
+        for k, i in enumerate(rows):
+            grid = self.grid(i)
+            r_nodes = self.fields["r"][i]
+            cols = (radii >= r_nodes[0]) & (radii <= r_nodes[-1])
+            if not cols.any():
+                continue
+            lo = np.full(int(cols.sum()), grid.A0)
+            hi = np.full(lo.size, grid.B0)
+            for _ in range(60):  # r(R0) increases: halve [lo, hi] to ~1e-17 of B0 - A0
+                mid = 0.5 * (lo + hi)
+                below = grid.interpolate(r_nodes, mid) < radii[cols]
+                lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+                if np.max(hi - lo) < 1e-13:
+                    break
+            at = 0.5 * (lo + hi)
+            out["R0"][k, cols] = at
+            for name, values in out.items():
+                if name != "R0":
+                    values[k, cols] = grid.interpolate(self.fields[name][i], at)
+        ds = xr.Dataset(coords={
+            "time": ("time", self.times[rows], {"units": "day", "long_name": "time"}),
+            "r": ("r", radii, {"units": "mm", "long_name": VARIABLES["r"][1]})})
+        for name, values in out.items():
+            if name != "r":
+                units, long = VARIABLES[name]
+                ds[name] = (("time", "r"), values, {"units": units, "long_name": long})
         return ds
 
     # -- export -------------------------------------------------------------

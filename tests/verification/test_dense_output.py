@@ -119,3 +119,18 @@ def test_a_run_saved_without_it_reopens_without_it(run, tmp_path) -> None:
         plain.sol(7.3)
     with pytest.raises(mw.ParameterError, match=r"time = 7.3 day is not an output time"):
         plain.fields_at(5.0, 7.3)
+
+
+def test_fields_at_current_radii_invert_r_of_R0(run) -> None:
+    a14 = float(run.sol(14.0).wound_radius)
+    ds = run.fields_at(r=[a14, 6.0, 12.0, 300.0], time=[14.0, 7.3])
+    assert ds.T_tt.dims == ("time", "r") and ds.R0.attrs["units"] == "mm"
+    assert ds.R0.values[0, 0] == pytest.approx(run.fields["R0"][0, 0], abs=1e-10)  # the edge
+    assert np.isnan(ds.R0.values[:, 3]).all()  # beyond the outer edge b
+    back = run.fields_at(ds.R0.values[0, 1:3], time=14.0)  # and back: r(R0(r)) = r
+    np.testing.assert_allclose(back.r.values[0], [6.0, 12.0], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(back.T_tt.values[0], ds.T_tt.values[0, 1:3], rtol=1e-10)
+    with pytest.raises(mw.ParameterError, match="give the reference radii R0 or the current"):
+        run.fields_at([5.0], time=14.0, r=[6.0])
+    with pytest.raises(mw.ParameterError, match="give the reference radii R0 or the current"):
+        run.fields_at(time=14.0)
