@@ -71,8 +71,9 @@ def test_fit_posterior_json_chain_and_warning(tmp_path: Path) -> None:
 
 
 def test_compare_ranks_the_generating_law_first(tmp_path: Path) -> None:
-    """Fung data (b = 1.5): neo-Hookean with f free cannot fit them (its recoil at day 1
-    alone is 1.4 sd off), the Fung law with b = 1.5 fixed can: a clear elpd difference."""
+    """Fung data (b = 1.5): neo-Hookean with f free cannot fit them (at the same k and f
+    the Fung curve is 0.16 mm = 16 sd wider at day 10), the Fung law with b = 1.5 fixed
+    can: a clear elpd difference."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
         out = _run("compare", FUNG, "--set", "k=0.25", "--model", "label=nh; free f",
