@@ -1,95 +1,169 @@
-"""Benchmark: a 1,000-sample Latin-hypercube sweep of the 25-day run, in-process and on Dask.
+"""Benchmark: the issue-19 sweep, a 1,000-sample Latin hypercube over eleven parameters.
 
 Run from the repository root after ``make venv``:
 
-    .venv/bin/python benchmarks/bench_sweep.py              # about a minute
-    .venv/bin/python benchmarks/bench_sweep.py --samples 200 --json
+    .venv/bin/python benchmarks/bench_sweep.py                    # a few minutes
+    .venv/bin/python benchmarks/bench_sweep.py --dask-samples 10000 --json
 
-The design varies k, m, n, f and mu by +-50 % around the bowden2016 set, with outputs at
-days 5, 10, 15, 20, 25 (issue 8). Measured in this run: the sweep in this process on all
-cores, streamed to a Zarr store; the same on a 2-worker local Dask cluster; the same
-samples one after another with mw.simulate (the baseline); peak resident memory of a
-whole `morphowound sweep` process. Goals: <= 5 s in-process, peak RSS <= 2 GB.
+The design varies k, m, n, f, mu, t_c, t_m, q, A, a_R and B by +-50 % around the
+bowden2016 set (seed 2026), outputs on days 5, 10, 15, 20, 25; samples whose parameters
+are invalid (a_R <= A, ...) are recorded as such, as a sweep does. Everything is measured
+in this run, interleaved, medians of ``--rounds`` with the load average:
+
+* **the baseline**: one run of the paper's method made as fast as it fairly can be
+  (:func:`morphowound.paper_method.simulate_paper`, bvp4c's default tolerance 1e-3,
+  warm-started; its error in a(25) is printed beside it);
+* **the in-process batch** (``mw.sweep``, no store): on one core (``workers=1``, the
+  single-run path one sample after another) and on every core with each engine of
+  :mod:`morphowound.batch` (lanes, prange, and the thread pool before the compiled batch);
+  goal: >= 1.8x one core;
+* **the ``morphowound sweep`` process** to a Zarr store, start-up included; goal <= 2 s,
+  about 1.3 paper-method runs;
+* **Dask** (``--dask-samples``, default 10,000): the same design, larger, on a
+  LocalCluster of 2 single-threaded worker processes against this process on one core
+  and on every core; goal >= 1.6x one process; peak RSS of the workers and of this
+  process.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
+import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 TIMES = [5.0, 10.0, 15.0, 20.0, 25.0]
+NAMES = ("k", "m", "n", "f", "mu", "t_c", "t_m", "q", "A", "a_R", "B")
+
+
+def _design(n: int) -> Any:
+    import morphowound as mw
+    from morphowound.designs import Design
+
+    base = mw.parameters()
+    return Design.latin_hypercube(n, {k: (0.5 * base[k], 1.5 * base[k]) for k in NAMES},
+                                  seed=2026)
+
+
+def _timed(fn: Any) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=1000)
-    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--dask-samples", type=int, default=10000)
     ap.add_argument("--no-dask", action="store_true")
+    ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
-    import morphowound as mw
-    from morphowound.designs import Design
+    import warnings
 
-    base = mw.parameters()
-    ranges = {k: (0.5 * base[k], 1.5 * base[k]) for k in ("k", "m", "n", "f", "mu")}
-    design = Design.latin_hypercube(args.samples, ranges, seed=2026)
-    mw.simulate(base, times=TIMES)  # warm the kernels
-    report: dict[str, float | int | None] = {"samples": args.samples}
+    warnings.simplefilter("ignore")  # plausibility warnings of the +-50 % samples
+    import morphowound as mw
+    from morphowound.paper_method import simulate_paper
+
+    design = _design(args.samples)
+    mw.simulate(mw.parameters(), times=TIMES)
+    mw.sweep(_design(40), times=TIMES, engine="lanes")  # the batch's compiled calls loaded
+    mw.sweep(_design(40), times=TIMES, engine="prange")
+    p = mw.parameters()
+    ref = mw.simulate(p, times=[25.0], rtol=1e-9, nodes=40).wound_radius[-1]
+    configs: dict[str, dict[str, Any]] = {
+        "one core": dict(workers=1), "lanes": dict(workers=2, engine="lanes"),
+        "prange": dict(workers=2, engine="prange"),
+        "threads": dict(workers=2, engine="threads")}
+    times: dict[str, list[float]] = {k: [] for k in (*configs, "paper method",
+                                                     "sweep process")}
+    loads = [os.getloadavg()[0]]
+    paper_err = float("nan")
     with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
-        ds = mw.sweep(design, times=TIMES, store=Path(tmp) / "s.zarr")
-        report["in_process_s"] = time.perf_counter() - start
-        report["failed"] = int((ds.status.values != "success").sum())
         csv = design.to_csv(Path(tmp) / "d.csv")
         exe = Path(sys.executable).with_name("morphowound")
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        start = time.perf_counter()
-        subprocess.run([str(exe), "sweep", str(csv), "--out", str(Path(tmp) / "c.zarr"),
-                        "--times", ",".join(map(str, TIMES)), "--json"], check=True,
-                       capture_output=True)
-        report["cli_process_s"] = time.perf_counter() - start
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        report["cli_peak_rss_mb"] = max(peak, before) / 1024.0
-        if not args.no_dask:
-            from distributed import Client, LocalCluster
-
-            with LocalCluster(n_workers=2, threads_per_worker=1,
-                              dashboard_address=None) as cluster, Client(cluster) as client:
-                client.run(lambda: __import__("morphowound").simulate(
-                    __import__("morphowound").parameters(), times=[25.0]))  # warm workers
-                start = time.perf_counter()
-                mw.sweep(design, times=TIMES, executor=client.get_executor(),
-                         store=Path(tmp) / "d.zarr")
-                report["dask_2_workers_s"] = time.perf_counter() - start
-    n_base = min(args.samples, 200)
-    start = time.perf_counter()
-    for i in range(n_base):
-        with contextlib.suppress(mw.ParameterError):
-            mw.simulate(base.with_values(**design.sample(i)), times=TIMES, throw=False)
-    per_run = (time.perf_counter() - start) / n_base
-    report["serial_ms_per_run"] = 1e3 * per_run
-    report["serial_estimate_s"] = per_run * args.samples
-    report["speedup_in_process"] = report["serial_estimate_s"] / report["in_process_s"]
+        for r in range(args.rounds):
+            start = time.perf_counter()
+            fair = simulate_paper(p, times=[25.0], bvp_tol=1e-3)
+            times["paper method"].append(time.perf_counter() - start)
+            paper_err = abs(float(fair.wound_radius[-1]) - float(ref))
+            for name, kw in configs.items():
+                times[name].append(_timed(lambda kw=kw: mw.sweep(design, times=TIMES, **kw)))
+            out = Path(tmp) / f"c{r}.zarr"
+            times["sweep process"].append(_timed(lambda out=out: subprocess.run(
+                [str(exe), "sweep", str(csv), "--store", str(out), "--times",
+                 ",".join(map(str, TIMES)), "--json"], check=True, capture_output=True)))
+            loads.append(os.getloadavg()[0])
+        ds = mw.sweep(design, times=TIMES)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    statuses = {s: int((ds.status.values == s).sum()) for s in set(ds.status.values)}
+    report: dict[str, Any] = {
+        "samples": args.samples, "statuses": statuses, "rounds": args.rounds,
+        "median_s": med, "load_average": [min(loads), max(loads)],
+        "paper_method_error_a25_mm": paper_err,
+        "speedup_vs_one_core": {k: med["one core"] / med[k] for k in configs},
+        "sweep_process_in_paper_runs": med["sweep process"] / med["paper method"]}
+    if not args.no_dask:
+        report["dask"] = _dask(args.dask_samples)
     if args.json:
         print(json.dumps(report))
         return
-    print(f"{args.samples}-sample LHS sweep of the 25-day run (k, m, n, f, mu +-50 %):")
-    print(f"  in process, all cores, to Zarr: {report['in_process_s']:.2f} s "
-          f"(goal 5 s; {report['failed']} samples did not succeed)")
-    print(f"  baseline, one after another:    {report['serial_estimate_s']:.2f} s "
-          f"({report['serial_ms_per_run']:.1f} ms per run; speed-up "
-          f"{report['speedup_in_process']:.2f}x)")
-    print(f"  `morphowound sweep` process:    {report['cli_process_s']:.2f} s, peak RSS "
-          f"{report['cli_peak_rss_mb']:.0f} MB (goal 2 GB)")
-    if "dask_2_workers_s" in report:
-        print(f"  2-worker local Dask cluster:    {report['dask_2_workers_s']:.2f} s")
+    print(f"{args.samples}-sample LHS over {len(NAMES)} parameters (+-50 %), outputs on days "
+          f"5-25; {statuses}; median of {args.rounds} interleaved rounds, load average "
+          f"{min(loads):.1f}-{max(loads):.1f}:")
+    print(f"  baseline, one paper-method run (bvp4c default tolerance 1e-3, warm-started): "
+          f"{med['paper method']:.2f} s, error in a(25) {paper_err:.1e} mm")
+    for name in configs:
+        print(f"  in-process sweep, {name:<9} {med[name]:6.2f} s  "
+              f"{med['one core'] / med[name]:4.2f}x one core  "
+              f"{med[name] / med['paper method']:4.2f} paper-method runs")
+    print(f"  `morphowound sweep` process to Zarr: {med['sweep process']:.2f} s = "
+          f"{report['sweep_process_in_paper_runs']:.2f} paper-method runs (goal 2 s)")
+    if "dask" in report:
+        d = report["dask"]
+        print(f"  Dask, {d['samples']} samples: one process one core {d['one_core_s']:.1f} s, "
+              f"one process all cores {d['one_process_s']:.1f} s, 2-process LocalCluster "
+              f"{d['cluster_s']:.1f} s = {d['speedup_vs_one_core']:.2f}x one core, "
+              f"{d['speedup_vs_one_process']:.2f}x one process (goal 1.6x); peak RSS "
+              f"workers {d['worker_peak_mb']} MB, this process {d['client_peak_mb']:.0f} MB")
+
+
+def _dask(n: int) -> dict[str, Any]:
+    from distributed import Client, LocalCluster
+
+    import morphowound as mw
+
+    design = _design(n)
+    with tempfile.TemporaryDirectory() as tmp:
+        one_core = _timed(lambda: mw.sweep(design, times=TIMES, workers=1,
+                                           store=Path(tmp) / "a.zarr"))
+        one_process = _timed(lambda: mw.sweep(design, times=TIMES, store=Path(tmp) / "b.zarr"))
+        with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
+                          processes=True) as cluster, Client(cluster) as client:
+            client.run(lambda: __import__("morphowound").simulate(
+                __import__("morphowound").parameters(), times=[25.0]))  # warm the workers
+            cluster_s = _timed(lambda: mw.sweep(design, times=TIMES,
+                                                executor=client.get_executor(),
+                                                store=Path(tmp) / "c.zarr", chunk_size=64))
+            peaks = client.run(lambda: __import__("resource").getrusage(
+                __import__("resource").RUSAGE_SELF).ru_maxrss / 1024.0)
+    return {"samples": n, "one_core_s": one_core, "one_process_s": one_process,
+            "cluster_s": cluster_s, "speedup_vs_one_core": one_core / cluster_s,
+            "speedup_vs_one_process": one_process / cluster_s,
+            "worker_peak_mb": [round(v) for v in peaks.values()],
+            "client_peak_mb": _peak_mb()}
 
 
 if __name__ == "__main__":
