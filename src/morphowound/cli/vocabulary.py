@@ -77,7 +77,10 @@ def options_markdown() -> str:
              "file, `--plot` an image, `--store` a Zarr store, `--json` one JSON object on",
              "stdout, and `--rtol`, `--nodes`, `--resolution`, `--time-limit` how every run",
              "is solved. An option renamed for this keeps its old spelling for one release,",
-             "with a deprecation message: `sweep --out` is now `sweep --store`.", ""]
+             "with a deprecation message: `sweep --out` is now `sweep --store`. The",
+             "commands that draw the paper's figures and run the identifiability study",
+             "(`figure`, `figures`, `identifiability`) run at the settings their numbers",
+             "are verified with, so they take no solver flags.", ""]
     for command in sorted({r.command for r in rows}):
         lines += [f"## `morphowound {command}`", "", "| option | value | default | meaning |",
                   "| --- | --- | --- | --- |"]
