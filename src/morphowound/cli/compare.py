@@ -9,8 +9,8 @@ from collections.abc import Sequence
 
 import click
 
-from ..errors import ConvergenceWarning
 from .app import main
+from .inference import report_warnings
 from .options import (
     guard,
     params_of,
@@ -73,7 +73,7 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
     specs = [ModelSpec.parse(text, base) for text in models]
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ConvergenceWarning)
+        warnings.simplefilter("always")
         result = compare(data, specs, observable=observable, sd=sd, protocol=protocol,
                          until=until, draws=draws, tune=tune, walkers=walkers, seed=seed,
                          starts=starts, options=solver_options_of(rtol, nodes, resolution,
@@ -82,8 +82,4 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
         click.echo(json.dumps(result.to_json(), allow_nan=False))
     else:
         click.echo(result.table())
-    for w in caught:
-        if issubclass(w.category, ConvergenceWarning):
-            click.echo(f"warning: {w.message}", err=True)
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    report_warnings(caught)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -155,6 +156,19 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
         sys.exit(1)
 
 
+def report_warnings(caught: Sequence[warnings.WarningMessage]) -> None:
+    """Print the warnings of a posterior or a comparison on stderr, ``warning: ...``,
+    once per category with the count of the others (a draw beyond the model's regime
+    warns in each of its runs)."""
+    kinds: dict[type[Warning], list[str]] = {}
+    for w in caught:
+        kinds.setdefault(w.category, []).append(str(w.message))
+    for messages in kinds.values():
+        for text in dict.fromkeys(messages[:1] if len(messages) > 3 else messages):
+            more = f" (and {len(messages) - 1} more like it)" if len(messages) > 3 else ""
+            click.echo(f"warning: {text}{more}", err=True)
+
+
 def _cut_of(text: str) -> Cut:
     """``RADIUS@DAY`` -> a Cut of RADIUS [mm] at DAY [day]."""
     radius, at, day = text.partition("@")
@@ -176,34 +190,31 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                    chain_file: str | None, cut_text: str | None,
                    options: SolverOptions) -> None:
     """``fit --posterior``: the fit, the posterior, its files and report."""
-    import warnings
-
-    from ..errors import ConvergenceWarning
     from ..inference.bayes import parse_priors, plot_posterior, posterior
 
     check_output(chain_file, "--chain", ("nc",))
     cut = _cut_of(cut_text) if cut_text is not None else None
     priors = {k: f"{kind}:{a!r},{b!r}" for k, (kind, a, b) in parse_priors(prior_texts).items()}
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ConvergenceWarning)
+        warnings.simplefilter("always")
         result = posterior(data, names, priors=priors or None, draws=draws, tune=tune,
                            walkers=walkers, seed=seed, base=base, observable=observable,
                            sd=sd, bounds=bounds, protocol=protocol, until=until,
                            starts=starts, profile=profile, level=level, options=options)
-    narrowing = result.cut_narrowing(cut) if cut is not None else None
-    written: list[str] = []
-    if chain_file:
-        result.to_netcdf(chain_file)
-        written.append(chain_file)
-    if plot:
-        from ..figures.calibration import plot_profiles
+        narrowing = result.cut_narrowing(cut) if cut is not None else None
+        written: list[str] = []
+        if chain_file:
+            result.to_netcdf(chain_file)
+            written.append(chain_file)
+        if plot:
+            from ..figures.calibration import plot_profiles
 
-        save_figure(plot_posterior(result), plot)
-        written.append(plot)
-        if result.fit.profiles:
-            second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
-            save_figure(plot_profiles(result.fit), second)
-            written.append(second)
+            save_figure(plot_posterior(result), plot)
+            written.append(plot)
+            if result.fit.profiles:
+                second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
+                save_figure(plot_profiles(result.fit), second)
+                written.append(second)
     if as_json:
         out = result.to_json()
         out["cut_narrowing"] = narrowing.to_json() if narrowing is not None else None
@@ -222,11 +233,7 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                        f"{narrowing.spread.max():.3g} mm wide")
         for path in written:
             click.echo(f"wrote {path}")
-    for w in caught:
-        if issubclass(w.category, ConvergenceWarning):
-            click.echo(f"warning: {w.message}", err=True)
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    report_warnings(caught)
     if result.fit.status == "poor_fit":
         click.echo("warning: the model is rejected by the data "
                    f"({result.fit.goodness_text()}): the posterior assumes the model is right",

@@ -892,6 +892,14 @@ def posterior(
     ParameterError
         Bad data or options (as :func:`~.calibration.fit`), no sd, a bad prior, walkers
         or draws out of range.
+
+    Warns
+    -----
+    ConvergenceWarning
+        A convergence check failed (with ``check``).
+    Warning
+        The runs' own warnings (a draw beyond the model's regime, say), once per category
+        with their count.
     """
     import emcee
 
@@ -921,20 +929,24 @@ def posterior(
     base = base if base is not None else load_parameters()
     if priors:  # the priors' names and texts, before any run
         _priors(names, priors, {k: (-math.inf, math.inf) for k in names}, check_only=True)
-    fitted = fit(wd, names, base=base, observable=observable, sd=sd,
-                 bounds=_prior_bounds(names, priors, bounds), protocol=protocol, until=until,
-                 starts=starts, seed=seed, level=level, profile=profile, workers=n_workers,
-                 executor=executor, **options)
-    prior = _priors(names, priors, fitted.bounds)
-    model = ForwardModel.of_fit(fitted, executor)
-    target = _Target(model, [prior[k] for k in names], n_workers)
-    rng = np.random.default_rng([seed, 0])
-    x0 = _initial(fitted, [prior[k] for k in names], n_walk, rng)
-    sampler = emcee.EnsembleSampler(n_walk, p, target, vectorize=True,
-                                    moves=emcee.moves.DEMove())
-    sampler.random_state = np.random.RandomState(seed).get_state()
-    t0 = _time.perf_counter()
-    sampler.run_mcmc(x0, int(tune) + steps, progress=False)
+    # the runs' own warnings (a draw beyond the model's regime, an implausible value): one
+    # summary per kind, not one per run of thousands
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fitted = fit(wd, names, base=base, observable=observable, sd=sd,
+                     bounds=_prior_bounds(names, priors, bounds), protocol=protocol, until=until,
+                     starts=starts, seed=seed, level=level, profile=profile, workers=n_workers,
+                     executor=executor, **options)
+        prior = _priors(names, priors, fitted.bounds)
+        model = ForwardModel.of_fit(fitted, executor)
+        target = _Target(model, [prior[k] for k in names], n_workers)
+        rng = np.random.default_rng([seed, 0])
+        x0 = _initial(fitted, [prior[k] for k in names], n_walk, rng)
+        sampler = emcee.EnsembleSampler(n_walk, p, target, vectorize=True,
+                                        moves=emcee.moves.DEMove())
+        sampler.random_state = np.random.RandomState(seed).get_state()
+        t0 = _time.perf_counter()
+        sampler.run_mcmc(x0, int(tune) + steps, progress=False)
     seconds = _time.perf_counter() - t0
     chain = np.asarray(sampler.get_chain(discard=int(tune)), dtype=float)  # (step, walker, p)
     chain = np.transpose(chain, (1, 0, 2))  # (walker, step, p)
@@ -958,11 +970,24 @@ def posterior(
         tune=int(tune), steps=steps, evaluations=target.evaluations,
         failed_evaluations=target.failed, seconds=seconds, seed=int(seed), level=float(level),
         executor=executor)
+    _summarise(caught, target.evaluations + fitted.runs)
     if check and problems:
         warnings.warn(f"the posterior of {', '.join(names)} did not converge: "
                       f"{'; '.join(problems)}; run longer (more draws or tune)",
                       ConvergenceWarning, stacklevel=2)
     return result
+
+
+def _summarise(caught: Sequence[warnings.WarningMessage], runs: int) -> None:
+    """Warn once per category of the warnings the runs gave, with their count and the
+    first message."""
+    kinds: dict[type[Warning], list[str]] = {}
+    for w in caught:
+        kinds.setdefault(w.category, []).append(str(w.message))
+    for category, messages in kinds.items():
+        more = (f" (and {len(messages) - 1} more such warnings in {runs} runs)"
+                if len(messages) > 1 else "")
+        warnings.warn(f"{messages[0]}{more}", category, stacklevel=3)
 
 
 def _diagnostics(chains: Mapping[str, Array]
