@@ -453,7 +453,8 @@ def sweep(
     base : Parameters, optional
         What the design's values override (default: the ``bowden2016`` set).
     until, times
-        End time [day] and output times [day] (default: every day).
+        End time [day] and output times [day] (default: as a single run's, every 0.25
+        day; 401 outputs past 100 days).
     outputs : sequence of str
         Series to record (default: :data:`morphowound.batch.SERIES`).
     executor : concurrent.futures.Executor, optional
@@ -494,8 +495,7 @@ def sweep(
     start_clock = _time.perf_counter()
     store_path = check_store(store)
     check_until(until)  # until first: finite, > 0, within validation.MAX_UNTIL
-    t_out = check_times(np.arange(0.0, math.floor(until) + 1.0) if times is None else times,
-                         until)
+    t_out = check_times(times, until)  # (the default of every run: every 0.25 day)
     if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
         raise ParameterError(f"outputs = {outputs!r} must be a list of series names; choose "
                              f"from {', '.join(AVAILABLE)}")

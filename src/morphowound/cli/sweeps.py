@@ -43,7 +43,8 @@ from .options import (
 @set_option
 @click.option("--until", type=float, default=25.0, show_default=True, help="End time [day].")
 @click.option("--times", default=None, metavar="T1,T2,...",
-              help="Output times [day] (default: every day).")
+              help="Output times [day] (default: every 0.25 day; 401 outputs past 100 "
+                   "days, as heal).")
 @click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.toml", help="The experiments of every run (docs/protocols.md).")
 @click.option("--outputs", default=None, metavar="NAME,...",
