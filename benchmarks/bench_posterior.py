@@ -11,8 +11,9 @@ examples/data/identifiability/daily_radii_healing.csv (days 1-25, sd 0.01 mm): 1
 of emcee's ensemble, ``evaluations / 16`` steps of which the first 150 are discarded, every
 step's proposals one batch of runs through morphowound.batch (threads over the compiled
 kernels). It reports the wall time of the sampling alone (the least-squares fit the walkers
-start from is timed apart), the runs made, the time per run and the diagnostics. The
-target is under 60 s for 20,000 evaluations on a 2-core machine.
+start from is timed apart), the runs made, the time per run, the CPU time of the whole
+(on a machine shared with other work the wall time says more about the others) and the
+diagnostics. The target is under 60 s for 20,000 evaluations on a 2-core machine.
 """
 
 from __future__ import annotations
@@ -31,20 +32,26 @@ def main() -> None:
                     help="likelihood evaluations (walkers x steps, tuning included)")
     ap.add_argument("--walkers", type=int, default=16)
     ap.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    ap.add_argument("--rtol", type=float, default=None,
+                    help="the integrator's rtol (default 1e-6; 1e-5 costs a third less and "
+                         "moves a(t) by ~1e-6 mm, 1e-4 of the data's sd)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
     from morphowound.errors import ConvergenceWarning
     from morphowound.inference.bayes import posterior
+    from morphowound.options import SolverOptions
 
+    options = ({} if args.rtol is None else
+               {"options": SolverOptions(rtol=args.rtol, atol=args.rtol * 1e-2)})
     steps = args.evaluations // args.walkers
     tune = min(150, steps // 4)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         r = posterior(DATA, ["k", "f"], walkers=args.walkers, draws=(steps - tune) * args.walkers,
-                      tune=tune, profile=False, workers=args.workers)
-    total = time.perf_counter() - t0
+                      tune=tune, profile=False, workers=args.workers, **options)
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = r.summary()
     out = {
         "evaluations": r.evaluations,
@@ -52,7 +59,8 @@ def main() -> None:
         "total_seconds": round(total, 2),
         "fit_seconds": round(r.fit.seconds, 2),
         "ms_per_evaluation": round(1e3 * r.seconds / max(r.evaluations, 1), 3),
-        "walkers": r.walkers, "steps": r.steps, "tune": r.tune,
+        "walkers": r.walkers, "steps": r.steps, "tune": r.tune, "rtol": args.rtol or 1e-6,
+        "cpu_seconds": round(cpu, 2),
         "rhat": {k: round(v, 4) for k, v in r.rhat.items()},
         "ess_bulk": {k: round(v) for k, v in r.ess_bulk.items()},
         "acceptance": round(r.acceptance, 3),
