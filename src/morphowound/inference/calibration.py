@@ -560,8 +560,9 @@ class ForwardModel:
     row] weights the residuals. :func:`fit` builds one; :meth:`of_fit` builds the same
     model from a :class:`FitResult` (the posterior of :mod:`.bayes` samples on it).
 
-    ``runs`` and ``failed`` count the runs made and those that failed or were refused;
-    ``failures`` keeps the first few ``(x, reason)``.
+    ``groups`` lists ``(protocol, rows)`` for each distinct protocol (one run per vector
+    each); ``runs`` and ``failed`` count the runs made and those that failed or were
+    refused; ``failures`` keeps the first few ``(x, reason)``.
     """
 
     def __init__(self, data: WoundData, names: tuple[str, ...], base: Parameters,
@@ -650,6 +651,10 @@ class ForwardModel:
             r[bad] = self.penalty[bad]
             out.append((r, bool(bad.any())))
         return out
+
+
+#: The forward model's former private name (kept for tests/unit/test_calibration.py).
+_Model = ForwardModel
 
 
 @dataclass
