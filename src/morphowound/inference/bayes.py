@@ -94,7 +94,7 @@ Array = npt.NDArray[np.float64]
 #: 1.01 of independent chains; the walkers of an ensemble are not independent (each moves
 #: along differences of the others), and on a Gaussian of the k-f posterior's shape
 #: (correlation -0.88) 16 converged walkers of 500 DE steps reach R-hat up to 1.018 (five
-#: seeds; 1.08 at 250 steps), so the limit lies between Vehtari's 1.01 and the older 1.1
+#: seeds; 1.041 at 250 steps), so the limit lies between Vehtari's 1.01 and the older 1.1
 #: (Gelman et al., Bayesian Data Analysis, 3rd ed., Sec 11.4).
 RHAT_MAX = 1.05
 #: The smallest bulk and tail effective sample size [-] that passes (Vehtari et al. 2021:
