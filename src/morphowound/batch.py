@@ -489,14 +489,16 @@ def run_sample(sample: Sample, t_out: Array, until: float, outputs: Sequence[str
                options: dict[str, Any]) -> Outcome:
     """One sample's run to ``until`` [day] reduced to ``outputs`` at ``t_out`` [day] (what
     :func:`run_samples` does per sample; ``options``: keywords of simulate, checked before
-    by :func:`check_run_options`). A sample refused when it runs is a ``failed`` outcome."""
+    by :func:`check_run_options`). A sample refused when it runs is a ``failed`` outcome.
+    The run's warnings are not issued through Python's :mod:`warnings` (``warn=False``,
+    unless ``options`` says otherwise): a batch of thousands would print thousands."""
     from .simulation import simulate
 
     if sample.params is None:
         return _nan_outcome("invalid", str(sample.invalid), outputs, t_out.size)
     try:
         res = simulate(sample.params, sample.protocol, until=until, times=t_out, throw=False,
-                       **options)
+                       **{"warn": False, **options})
     except MorphowoundError as exc:  # refused when it ran (e.g. a cut outside the tissue)
         return _nan_outcome("failed", str(exc), outputs, t_out.size)
     return outcome_of(res, t_out, outputs)
@@ -662,8 +664,9 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
         return [r for fut in futures for r in fut.result()]
 
     def one(p: Parameters) -> Result | MorphowoundError:
-        try:
-            return simulate(p, protocol, until=until, times=t_out, throw=False, **options)
+        try:  # (each result holds its warnings; warn=True issues them as well)
+            return simulate(p, protocol, until=until, times=t_out, throw=False,
+                            **{"warn": False, **options})
         except MorphowoundError as exc:
             return exc
 
