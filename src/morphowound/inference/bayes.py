@@ -647,8 +647,12 @@ class PosteriorResult:
                 samples.append(Sample(p, protocol))
             except ParameterError as exc:
                 samples.append(Sample(None, invalid=str(exc)))
-        outs = run_batch(samples, executor=self.executor, until=float(t[-1]), times=t,
-                         outputs=(_SERIES,), workers=check_threads(workers), **self.fit.options)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            outs = run_batch(samples, executor=self.executor, until=float(t[-1]), times=t,
+                             outputs=(_SERIES,), workers=check_threads(workers),
+                             **self.fit.options)
+        _summarise(caught, len(samples))
         out = np.full((len(samples), t.size), np.nan)
         failed = 0
         for i, o in enumerate(outs):
