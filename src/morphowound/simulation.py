@@ -30,13 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .contraction import contraction_from_parameters
-from .errors import (
-    AccuracyWarning,
-    ParameterError,
-    PlausibilityWarning,
-    RegimeWarning,
-    SolverError,
-)
+from .errors import AccuracyWarning, ParameterError, RegimeWarning, SolverError
 from .grid import Grid
 from .growth import GrowthLaw, growth_from_parameters
 from .lawgen import LawTraceError, LawWarning, kernel_laws, law_fields, law_values
@@ -491,10 +485,9 @@ def simulate(
 def _warn(result: Result, regime: list[str]) -> None:
     """The run's warnings through Python's ``warnings`` (at the caller of simulate): the
     implausible parameters, the regime left, an unresolved grid."""
-    from .parameters._plausible import plausibility
+    from .parameters import check_plausible
 
-    for f in plausibility(result.params, result.reference.T_res):
-        warnings.warn(PlausibilityWarning(f.message, f.name, f.value, f.range), stacklevel=3)
+    check_plausible(result.params, T_res=result.reference.T_res, stacklevel=4)
     for text in regime:
         warnings.warn(text, RegimeWarning, stacklevel=3)
     if "warning" in result.solver:
