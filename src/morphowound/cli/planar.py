@@ -20,9 +20,11 @@ from .options import (
     params_of,
     params_option,
     parse_times,
+    plausible,
     protocol_of,
     save_figure,
     set_option,
+    strict_option,
     write_all,
 )
 
@@ -63,11 +65,12 @@ from .options import (
                                         "HDF5 file beside it) for ParaView.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Draw the wound outline at the outputs and the hoop stress at the end.")
+@strict_option
 @guard
 def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: float | None,
            until: float, times: str | None, loads: Sequence[str], protocol_file: str | None,
            full: bool, wedge: int | None, tol: float | None, as_json: bool, out: str | None,
-           vtk_dir: str | None, xdmf: str | None, plot: str | None) -> None:
+           vtk_dir: str | None, xdmf: str | None, plot: str | None, strict: bool) -> None:
     """Heal a wound of any of three shapes on the planar finite-element model
     (generalized plane strain, mixed P2/P1 elements; docs/planar.md).
 
@@ -82,6 +85,7 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
     check_output(plot, "--plot", IMAGE_FORMATS)
     check_output(xdmf, "--xdmf", ("xdmf",))
     p = params_of(params_file, sets)
+    plausible(p, strict)
     protocol = protocol_of(protocol_file, loads)
     kwargs: dict[str, Any] = {}
     if times is not None:
