@@ -7,10 +7,11 @@ r"""Posterior calibration: the distribution of the free parameters given wound d
 
 for the free parameters :math:`\theta` (symbols of the parameter table, e.g. k [MPa⁻¹
 day⁻¹] and f [MPa mm⁻¹]), the data :math:`y_i` (wound radius [mm] or area [mm²], as in
-:mod:`.calibration`) with known standard deviations :math:`s_i` (an ``sd`` column or
-``sd``), and a prior :math:`p(\theta)` (:class:`Prior`; by default uniform on the range a
-fit searches, :func:`~.calibration.fit_bounds`: the physical range of Table 1, an open upper
-end capped at 10 times the base value).
+:mod:`~morphowound.inference.calibration`) with known standard deviations :math:`s_i`
+(an ``sd`` column or ``sd``), and a prior :math:`p(\theta)` (:class:`Prior`; by default
+uniform on the range a fit searches,
+:func:`~morphowound.inference.calibration.fit_bounds`: the physical range of Table 1, an
+open upper end capped at 10 times the base value).
 
 The sampler is emcee's ensemble (Foreman-Mackey et al. 2013) with the differential-evolution
 move (ter Braak 2006; Nelson et al. 2014): it needs no gradients, which the model gives
@@ -24,19 +25,20 @@ proposals are one batch of runs (:func:`morphowound.batch.run_batch`, threads ov
 compiled kernels): every likelihood evaluation is batched.
 
 The walkers start from the Laplace approximation (the least-squares estimate of
-:func:`~.calibration.fit` and its covariance), truncated to the prior's support; the
-first ``tune`` steps are discarded. The chains are checked: the rank-normalised split
-R-hat (Vehtari et al. 2021) of every parameter at most :data:`RHAT_MAX`, the bulk and tail
-effective sample sizes at least :data:`ESS_MIN`, the mean acceptance fraction within
-:data:`ACCEPTANCE_RANGE`; a failed check warns (:class:`~morphowound.errors.
-ConvergenceWarning`). R-hat and ESS treat each walker as a chain (as ArviZ's emcee
-converter does).
+:func:`~morphowound.inference.calibration.fit` and its covariance), truncated to the
+prior's support; the first ``tune`` steps are discarded. The chains are checked: the
+rank-normalised split R-hat (Vehtari et al. 2021) of every parameter at most
+:data:`RHAT_MAX`, the bulk and tail effective sample sizes at least :data:`ESS_MIN`, the
+mean acceptance fraction within :data:`ACCEPTANCE_RANGE`; a failed check warns
+(:class:`~morphowound.errors.ConvergenceWarning`). R-hat and ESS treat each walker as a
+chain (as ArviZ's emcee converter does).
 
 The result (:class:`PosteriorResult`) gives the posterior means, sds and equal-tailed
-intervals, the posterior predictive band of the healing curve (:meth:`PosteriorResult.
-predictive`), what a rewounding cut would add (:meth:`PosteriorResult.cut_narrowing`),
-PSIS-LOO (:meth:`PosteriorResult.loo`) for model comparison (:mod:`.comparison`), and the
-chains as an ArviZ ``InferenceData`` NetCDF file (:meth:`PosteriorResult.to_netcdf`).
+intervals, the posterior predictive band of the healing curve
+(:meth:`PosteriorResult.predictive`), what a rewounding cut would add
+(:meth:`PosteriorResult.cut_narrowing`), PSIS-LOO (:meth:`PosteriorResult.loo`) for model
+comparison (:mod:`~morphowound.inference.comparison`), and the chains as an ArviZ
+``InferenceData`` NetCDF file (:meth:`PosteriorResult.to_netcdf`).
 See docs/bayes.md.
 """
 
@@ -666,7 +668,8 @@ class PosteriorResult:
 
     # -- reports
     def to_json(self) -> dict[str, Any]:
-        """The fit's JSON (:meth:`~.calibration.FitResult.to_json`) with ``posterior``
+        """The fit's JSON
+        (:meth:`~morphowound.inference.calibration.FitResult.to_json`) with ``posterior``
         (``{name: {"mean", "sd", "median", "interval"}}``), ``rhat``, ``ess`` (bulk),
         ``ess_tail``, ``acceptance``, ``converged``, ``problems``, ``priors``, ``loo``,
         ``sampler``; NaN and infinities become None."""
@@ -851,15 +854,16 @@ def posterior(
     Parameters
     ----------
     data : path, WoundData, DataFrame, Dataset or mapping
-        The measurements, as for :func:`~.calibration.fit`; they need a known sd (an
-        ``sd`` column, or ``sd``).
+        The measurements, as for :func:`~morphowound.inference.calibration.fit`; they need
+        a known sd (an ``sd`` column, or ``sd``).
     free : sequence of str
         The parameters to sample (symbols or names, e.g. ``["k", "f"]``).
     priors : mapping, optional
         ``{name: prior}``, each ``"KIND:A,B"`` (:func:`parse_priors`), ``(kind, a, b)`` or a
         :class:`Prior`, truncated to the search range. Default for each parameter: uniform
-        on its search range (``bounds``, else :func:`~.calibration.fit_bounds`: the
-        physical range of Table 1, an open upper end capped at 10 x the base value). A
+        on its search range (``bounds``, else
+        :func:`~morphowound.inference.calibration.fit_bounds`: the physical range of Table
+        1, an open upper end capped at 10 x the base value). A
         uniform or log-uniform prior's own range is that parameter's range.
     draws : int
         Posterior draws to keep in all [-]: ``walkers`` x ``ceil(draws / walkers)`` steps.
@@ -871,7 +875,8 @@ def posterior(
     seed : int
         Seed of the walkers' starts and of the sampler.
     base, observable, sd, bounds, protocol, until, starts
-        As for :func:`~.calibration.fit` (the least-squares fit the walkers start from).
+        As for :func:`~morphowound.inference.calibration.fit` (the least-squares fit the
+        walkers start from).
     profile : bool
         Profile the fit too (its profile-likelihood intervals sit beside the posterior's
         in the report; False saves their runs).
@@ -894,8 +899,8 @@ def posterior(
     Raises
     ------
     ParameterError
-        Bad data or options (as :func:`~.calibration.fit`), no sd, a bad prior, walkers
-        or draws out of range.
+        Bad data or options (as :func:`~morphowound.inference.calibration.fit`), no sd, a
+        bad prior, walkers or draws out of range.
 
     Warns
     -----

@@ -5,10 +5,10 @@ values that make it, :mod:`morphowound.parameters` options such as ``material=fu
 its free parameters) on the same data, and reports per model
 
 * the least-squares cost, :math:`\chi^2`, the goodness-of-fit p-value, AIC and BIC of the
-  best fit (:class:`~.calibration.FitResult`);
+  best fit (:class:`~morphowound.inference.calibration.FitResult`);
 * the posterior criterion PSIS-LOO (Vehtari, Gelman & Gabry 2017): the expected log
   predictive density of a left-out point, :math:`\widehat{\mathrm{elpd}}_{loo}`, with its
-  standard error, from the posterior of :func:`~.bayes.posterior`.
+  standard error, from the posterior of :func:`~morphowound.inference.bayes.posterior`.
 
 The models are ranked by elpd_loo (higher is better). The difference of each to the best,
 with the standard error of that difference (the pointwise differences' sd times
@@ -48,8 +48,9 @@ SE_FACTOR = 2.0
 @dataclass(frozen=True)
 class ModelSpec:
     """One candidate model: ``base`` parameters (laws and values), the ``free`` ones, and
-    their ``priors`` (``{name: "KIND:A,B"}``, :func:`~.bayes.parse_priors`); ``label``
-    names it in the reports."""
+    their ``priors`` (``{name: "KIND:A,B"}``,
+    :func:`~morphowound.inference.bayes.parse_priors`); ``label`` names it in the
+    reports."""
 
     label: str
     base: Parameters
@@ -202,13 +203,13 @@ def compare(
     Parameters
     ----------
     data : path, WoundData, DataFrame, Dataset or mapping
-        The measurements, with a known sd (as :func:`~.bayes.posterior`).
+        The measurements, with a known sd (as :func:`~morphowound.inference.bayes.posterior`).
     models : sequence of ModelSpec or str
         At least two candidates; a string is read by :meth:`ModelSpec.parse` on ``base``.
     base : Parameters, optional
         The parameters the model texts modify (default ``bowden2016``).
     observable, sd, protocol, until, draws, tune, walkers, seed, starts, workers, executor, check
-        As for :func:`~.bayes.posterior`, the same for every model.
+        As for :func:`~morphowound.inference.bayes.posterior`, the same for every model.
     **options
         Keywords of :func:`morphowound.simulate`.
 
