@@ -48,7 +48,7 @@ _MODULE: list[ModuleType] = []
 _GATHER = threading.local()  # .call: the batch's stand-in for radau in this thread (gathering)
 
 
-#: Set to 1 to keep numba's own loading of cached machine code (see :func:`_lean_cache_loads`).
+#: Set to 1 to keep numba's own loading of cached machine code (module start-up, below).
 FULL_REFRESH_ENV = "MORPHOWOUND_NUMBA_FULL_REFRESH"
 
 
