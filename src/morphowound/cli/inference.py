@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import click
@@ -29,6 +29,7 @@ from .options import (
     set_option,
     solver_options,
     solver_options_of,
+    write_all,
 )
 
 
@@ -202,19 +203,18 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                            sd=sd, bounds=bounds, protocol=protocol, until=until,
                            starts=starts, profile=profile, level=level, options=options)
         narrowing = result.cut_narrowing(cut) if cut is not None else None
-        written: list[str] = []
+        jobs: list[tuple[str, Callable[[], object]]] = []
         if chain_file:
-            result.to_netcdf(chain_file)
-            written.append(chain_file)
+            jobs.append((chain_file, lambda: result.to_netcdf(chain_file)))
         if plot:
             from ..figures.calibration import plot_profiles
 
-            save_figure(plot_posterior(result), plot)
-            written.append(plot)
+            fig = plot_posterior(result)
+            jobs.append((plot, lambda: save_figure(fig, plot)))
             if result.fit.profiles:
                 second = str(Path(plot).with_suffix(".profiles" + Path(plot).suffix))
-                save_figure(plot_profiles(result.fit), second)
-                written.append(second)
+                jobs.append((second, lambda: save_figure(plot_profiles(result.fit), second)))
+        written = write_all(jobs)  # all or none
     if as_json:
         out = result.to_json()
         out["cut_narrowing"] = narrowing.to_json() if narrowing is not None else None
