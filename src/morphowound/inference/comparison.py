@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -232,11 +233,15 @@ def compare(
                              value=labels, valid="distinct labels")
     posts = []
     for spec in specs:
-        posts.append(posterior(data, spec.free, priors=spec.priors, base=spec.base,
-                               observable=observable, sd=sd, protocol=protocol, until=until,
-                               draws=draws, tune=tune, walkers=walkers, seed=seed,
-                               starts=starts, profile=False, workers=workers,
-                               executor=executor, check=check, **options))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            posts.append(posterior(data, spec.free, priors=spec.priors, base=spec.base,
+                                   observable=observable, sd=sd, protocol=protocol,
+                                   until=until, draws=draws, tune=tune, walkers=walkers,
+                                   seed=seed, starts=starts, profile=False, workers=workers,
+                                   executor=executor, check=check, **options))
+        for w in caught:  # each warning says which model gave it
+            warnings.warn(f"model {spec.label!r}: {w.message}", w.category, stacklevel=2)
     loos = [p.loo() for p in posts]
     pointwise = [p.loo_pointwise() for p in posts]
     elpd = np.array([x["elpd_loo"] for x in loos])
