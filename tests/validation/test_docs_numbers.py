@@ -145,17 +145,22 @@ def test_fig16_radius_during_and_after_the_treatment():
         assert float(rel[-1]) == pytest.approx(0.252 if n_z > 0 else 0.250, abs=5e-4)
 
 
-def test_validity_residual_stress_10_thins_the_dermis_about_82_fold():
-    """validity.md: --set residual_stress=10 thins the dermis to 0.0122 of L0 (about 82-fold)
-    and opens the wound to 377 mm."""
+def test_validity_residual_stress_10_thins_the_dermis_about_83_fold():
+    """validity.md: --set residual_stress=10 thins the dermis to 0.0121 of L0 (about 83-fold)
+    and opens the wound to 379 mm. The warnings look at every accepted step: their extremes
+    must match the run's dense output sampled finely (every 0.00125 day: least thickness
+    0.01205 L0 at day 2.66, widest wound 378.6 mm) to the spacing of the steps (0.5 %)."""
     import re
 
     res = mw.simulate(mw.parameters(residual_stress=10.0), until=25.0)
     thin = [w for w in res.warnings if "thins to" in w]
     fraction = float(re.search(r"thins to ([0-9.]+) of its thickness", thin[0]).group(1))
-    assert fraction == pytest.approx(0.0122, abs=5e-5)
-    assert 1.0 / fraction == pytest.approx(82, abs=0.5)
-    assert any("the wound opens to 377 mm" in w for w in res.warnings)
+    fine = res.sol(np.linspace(0.0, 25.0, 20001))
+    assert fraction == pytest.approx(float(fine.axial_stretch.min()), rel=5e-3)
+    assert fraction == pytest.approx(0.0121, abs=5e-5)
+    assert 1.0 / fraction == pytest.approx(83, abs=0.5)
+    assert float(fine.wound_radius.max()) == pytest.approx(378.6, abs=0.1)
+    assert any("the wound opens to 379 mm" in w for w in res.warnings)
 
 
 def test_readme_error_per_output_against_a_converged_run():

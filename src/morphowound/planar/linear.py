@@ -29,7 +29,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from ..errors import ParameterError
-from .solver import Loads, State, _bordered_factor
+from .solver import Loads, State, bordered_factor
 
 if TYPE_CHECKING:
     from .model import PlanarResult
@@ -153,7 +153,7 @@ def growth_rates(res: PlanarResult, i: int = -1, *, k: int = 6,
                              valid="an integer >= 1")
     R0, K = _static(fe, st, loads, H)
     Tm = fe.T
-    solve = _bordered_factor((Tm.T @ K @ Tm).tocsr())
+    solve = bordered_factor((Tm.T @ K @ Tm).tocsr())
 
     def rates(U: Array, P: Array, lam: float, lng: Array) -> Array:
         T = fe._cauchy(U, P, lam, lng)

@@ -49,7 +49,7 @@ from ..growth import GrowthLaw
 from .geometry import PlanarMesh
 from .mechanics import Constitutive
 
-__all__ = ["PlanarFE", "State"]
+__all__ = ["PlanarFE", "State", "bordered_factor"]
 
 Array = npt.NDArray[np.float64]
 
@@ -468,7 +468,7 @@ class PlanarFE:
                                  tangent=fresh, sig_dA=self.f * H / (2.0 * math.pi * a))
             if fresh:
                 assert K is not None
-                solve = _bordered_factor((Tm.T @ K @ Tm).tocsr())
+                solve = bordered_factor((Tm.T @ K @ Tm).tocsr())
                 self.stats.factorizations += 1
             r0 = float(np.linalg.norm(Tm.T @ R))
             dz = Tm @ solve(-(Tm.T @ R))
@@ -552,7 +552,7 @@ def _facet_data(mesh: Any, facets: Array, intorder: int) -> dict[str, Any]:
     return out
 
 
-def _bordered_factor(K: sps.csr_matrix) -> Any:
+def bordered_factor(K: sps.csr_matrix) -> Any:
     """A solver of K x = rhs where the last unknown (lambda) couples to all others: LU of
     the sparse block without it (the dense row and column would ruin its ordering), then
     the scalar Schur complement."""
