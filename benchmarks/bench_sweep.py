@@ -16,7 +16,9 @@ in this run, interleaved, medians of ``--rounds`` with the load average:
 * **the in-process batch** (``mw.sweep``, no store): on one core (``workers=1``, the
   single-run path one sample after another) and on every core with each engine of
   :mod:`morphowound.batch` (lanes, prange, and the thread pool before the compiled batch);
-  goal: >= 1.8x one core;
+  goal: >= 1.8x one core. The CPU time of each is printed beside it, and the cores it kept
+  busy on average (CPU / wall): on a machine shared with other jobs even the one-core run
+  may get half a core, and then no engine can show its speed-up in wall time;
 * **the ``morphowound sweep`` process** to a Zarr store, start-up included; goal <= 2 s,
   about 1.3 paper-method runs;
 * **Dask** (``--dask-samples``, default 10,000): the same design, larger, on a
@@ -52,10 +54,16 @@ def _design(n: int) -> Any:
                                   seed=2026)
 
 
-def _timed(fn: Any) -> float:
-    start = time.perf_counter()
+def _timed(fn: Any, cpu: list[float] | None = None) -> float:
+    """Wall time [s] of fn(); its CPU time [s] (this process and its children) appended to
+    ``cpu``."""
+    c0, start = os.times(), time.perf_counter()
     fn()
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    c1 = os.times()
+    if cpu is not None:
+        cpu.append(sum(b - a for a, b in zip(c0[:4], c1[:4], strict=True)))
+    return wall
 
 
 def _peak_mb() -> float:
@@ -89,6 +97,7 @@ def main() -> None:
         "threads": dict(workers=2, engine="threads")}
     times: dict[str, list[float]] = {k: [] for k in (*configs, "paper method",
                                                      "sweep process")}
+    cpu: dict[str, list[float]] = {k: [] for k in times}
     loads = [os.getloadavg()[0]]
     paper_err = float("nan")
     with tempfile.TemporaryDirectory() as tmp:
@@ -100,11 +109,13 @@ def main() -> None:
             times["paper method"].append(time.perf_counter() - start)
             paper_err = abs(float(fair.wound_radius[-1]) - float(ref))
             for name, kw in configs.items():
-                times[name].append(_timed(lambda kw=kw: mw.sweep(design, times=TIMES, **kw)))
+                times[name].append(_timed(lambda kw=kw: mw.sweep(design, times=TIMES, **kw),
+                                          cpu[name]))
             out = Path(tmp) / f"c{r}.zarr"
             times["sweep process"].append(_timed(lambda out=out: subprocess.run(
                 [str(exe), "sweep", str(csv), "--store", str(out), "--times",
-                 ",".join(map(str, TIMES)), "--json"], check=True, capture_output=True)))
+                 ",".join(map(str, TIMES)), "--json"], check=True, capture_output=True),
+                cpu["sweep process"]))
             loads.append(os.getloadavg()[0])
         ds = mw.sweep(design, times=TIMES)
     med = {k: statistics.median(v) for k, v in times.items()}
@@ -112,6 +123,7 @@ def main() -> None:
     report: dict[str, Any] = {
         "samples": args.samples, "statuses": statuses, "rounds": args.rounds,
         "median_s": med, "load_average": [min(loads), max(loads)],
+        "median_cpu_s": {k: statistics.median(v) for k, v in cpu.items() if v},
         "paper_method_error_a25_mm": paper_err,
         "speedup_vs_one_core": {k: med["one core"] / med[k] for k in configs},
         "sweep_process_in_paper_runs": med["sweep process"] / med["paper method"]}
@@ -125,10 +137,12 @@ def main() -> None:
           f"{min(loads):.1f}-{max(loads):.1f}:")
     print(f"  baseline, one paper-method run (bvp4c default tolerance 1e-3, warm-started): "
           f"{med['paper method']:.2f} s, error in a(25) {paper_err:.1e} mm")
+    cpu_med = report["median_cpu_s"]
     for name in configs:
         print(f"  in-process sweep, {name:<9} {med[name]:6.2f} s  "
               f"{med['one core'] / med[name]:4.2f}x one core  "
-              f"{med[name] / med['paper method']:4.2f} paper-method runs")
+              f"{med[name] / med['paper method']:4.2f} paper-method runs  "
+              f"(CPU {cpu_med[name]:.2f} s, {cpu_med[name] / med[name]:.2f} cores busy)")
     print(f"  `morphowound sweep` process to Zarr: {med['sweep process']:.2f} s = "
           f"{report['sweep_process_in_paper_runs']:.2f} paper-method runs (goal 2 s)")
     if "dask" in report:
