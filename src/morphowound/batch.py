@@ -53,7 +53,7 @@ from .validation import check_executor, check_integer, check_threads, check_time
 
 __all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
            "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
-           "for_each_batched", "make_calls", "map_batched", "outcome_of", "run_batch",
+           "for_each_batched", "make_calls", "map_batched", "outcome_of", "prepared", "run_batch",
            "run_chunk", "run_sample", "run_samples", "simulate_many", "stream_samples"]
 
 Array = npt.NDArray[np.float64]
@@ -136,7 +136,11 @@ def make_calls(calls: Sequence[tuple[Any, ...]], threads: int | None = None
     (t, y, status, iw) of each call, in order; what a call writes in place is written.
 
     Calls are grouped by their argument types; a group of one call, or of arguments that
-    are not C-contiguous (they would compile a batch of their own), is made on its own.
+    are not C-contiguous (they would compile a batch of their own), is made call by call.
+    So is a group whose compiled batch is not ready yet: the first time a process meets a
+    type, the batch is loaded from numba's cache, or compiled (tens of seconds, once per
+    machine), on a thread of its own (:func:`prepared`) while the calls go on one by one,
+    so that no run waits on a compile (its wall-clock ``time_limit`` runs meanwhile).
     """
     K = _kernel_module()
     out: list[Any] = [None] * len(calls)
@@ -145,7 +149,8 @@ def make_calls(calls: Sequence[tuple[Any, ...]], threads: int | None = None
         groups.setdefault(_kind(c), []).append(i)
     made = direct = 0
     for kind, index in groups.items():
-        if len(index) == 1 or not _contiguous(kind):
+        if (len(index) == 1 or not _contiguous(kind)
+                or not _ready(K, kind, calls[index[0]], threads is None)):
             for i in index:
                 out[i] = K.radau(*calls[i])
             direct += len(index)
@@ -176,6 +181,54 @@ def make_calls(calls: Sequence[tuple[Any, ...]], threads: int | None = None
         STATS.calls += len(calls) - direct
         STATS.direct += direct
     return out
+
+
+_PREPARED: dict[tuple[Any, bool], bool] = {}  # (kind, serial) -> its batch is compiled
+_PREPARING: list[threading.Thread] = []
+_PREPARE_LOCK = threading.Lock()
+
+
+def _ready(K: Any, kind: Any, call: tuple[Any, ...], serial: bool) -> bool:
+    """Whether the compiled batch for calls of ``kind`` is loaded; the first time, start
+    loading (or compiling) it on a thread of its own."""
+    key = (kind, serial)
+    with _PREPARE_LOCK:
+        if key in _PREPARED:
+            return _PREPARED[key]
+        _PREPARED[key] = False
+        thread = threading.Thread(target=_prepare, args=(K, key, call), daemon=True,
+                                  name="morphowound-batch-compile")
+        _PREPARING.append(thread)
+    thread.start()
+    return False
+
+
+def _prepare(K: Any, key: tuple[Any, bool], call: tuple[Any, ...]) -> None:
+    import numba
+
+    try:
+        calls = K.batch_list(call)  # (a list of the call's type; nothing is run)
+        arrays = (np.empty(1), np.empty((1, 1)), np.empty(1, dtype=np.int64),
+                  np.empty(1, dtype=np.int64))
+        K.batch_push.compile((numba.typeof(calls), numba.typeof(call)))
+        run = K.radau_each if key[1] else K.radau_batch
+        run.compile((numba.typeof(calls), *(numba.typeof(a) for a in arrays)))
+        ok = True
+    except Exception:  # a type the batch cannot take: its calls are made one by one
+        ok = False
+    with _PREPARE_LOCK:
+        _PREPARED[key] = ok
+
+
+def prepared(timeout: float | None = None) -> bool:
+    """Wait until every compiled batch being loaded or compiled is ready (at most
+    ``timeout`` [s]); whether all are."""
+    with _PREPARE_LOCK:
+        threads = list(_PREPARING)
+    for t in threads:
+        t.join(timeout)
+    with _PREPARE_LOCK:
+        return not any(t.is_alive() for t in threads) and all(_PREPARED.values())
 
 
 def _kernel_module() -> Any:

@@ -89,12 +89,16 @@ def test_the_cases_cover_what_the_driver_does_per_run(alone):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_batch_gives_bit_for_bit_the_runs_made_alone(engine, alone):
     samples = _samples()
-    batch.STATS.reset()
 
     def one(s: Sample) -> mw.Result | Exception:
         return _alone(s)
 
+    first = map_batched(one, samples, workers=2, engine=engine)  # calls one by one while
+    assert batch.prepared(timeout=900)  # the compiled batch loads (or compiles) beside them
+    batch.STATS.reset()
     together = map_batched(one, samples, workers=2, engine=engine)
+    for a, b in zip(alone, first, strict=True):
+        _equal(a, b)
     for a, b in zip(alone, together, strict=True):
         _equal(a, b)
     if engine != "threads":  # the integrator's calls were made in compiled batches
@@ -110,6 +114,8 @@ def test_simulate_many_and_run_samples_use_the_batch_and_equal_single_runs(engin
                                     seed=19)
     sets = [p for p in design.to_parameters(base) if isinstance(p, mw.Parameters)]
     assert len(sets) >= 8
+    simulate_many(sets[:4], until=UNTIL, times=TIMES, workers=2, engine=engine, nodes=NODES)
+    assert batch.prepared(timeout=900)
     batch.STATS.reset()
     many = simulate_many(sets, until=UNTIL, times=TIMES, workers=2, engine=engine,
                          nodes=NODES)
@@ -151,6 +157,19 @@ def test_progress_is_called_from_the_callers_thread_for_every_sample():
                 progress=lambda d, n: seen.append((d, n, threading.current_thread() is main)))
     assert [d for d, _, _ in seen] == [1, 2, 3, 4]
     assert all(n == 4 and here for _, n, here in seen)
+
+
+def test_no_run_waits_on_the_batch_compile(monkeypatch):
+    """Until its compiled batch is ready, a lane makes its calls one by one: a batch whose
+    compile never finishes still runs every sample, bit for bit."""
+    monkeypatch.setattr(batch, "_PREPARED", {})
+    monkeypatch.setattr(batch, "_prepare", lambda K, key, call: None)  # never ready
+    batch.STATS.reset()
+    samples = _samples()[:5]
+    together = map_batched(_alone, samples, workers=2, engine="lanes")
+    assert batch.STATS.rounds == 0 and batch.STATS.direct >= len(samples)
+    for s, r in zip(samples, together, strict=True):
+        _equal(_alone(s), r)
 
 
 def test_an_unknown_engine_is_refused_with_its_name_and_the_choices():
