@@ -21,8 +21,8 @@ import morphowound as mw
 from morphowound import ParameterError
 from morphowound.inference.calibration import (
     CAP_FACTOR,
+    ForwardModel,
     WoundData,
-    _Model,
     fit,
     fit_bounds,
     parse_bounds,
@@ -172,7 +172,7 @@ def test_each_wound_runs_its_own_protocol(truth):
     data = WoundData(np.concatenate([days, days]), np.ones(8), np.full(8, 0.1),
                      ("radius",) * 8, ("plain",) * 4 + ("cut",) * 4,
                      tuple(f"row {i}" for i in range(8)))
-    model = _Model(data, ("k",), truth, {"plain": None, "cut": cut}, 15.0, data.sd, {})
+    model = ForwardModel(data, ("k",), truth, {"plain": None, "cut": cut}, 15.0, data.sd, {})
     (values,) = model.predict_many([np.array([truth.k])], workers=2)
     assert values[:4] == pytest.approx(_radius(truth, days), abs=1e-12)
     assert values[4:] == pytest.approx(_radius(truth, days, cut), abs=1e-12)
@@ -183,7 +183,7 @@ def test_each_wound_runs_its_own_protocol(truth):
 def test_a_refused_parameter_set_gives_a_large_residual_not_a_crash(truth):
     data = WoundData(np.array([5.0, 10.0]), np.array([3.0, 2.0]), np.array([0.1, 0.1]),
                      ("radius", "radius"), ("1", "1"), ("row 1", "row 2"))
-    model = _Model(data, ("f",), truth, {}, 10.0, data.sd, {})
+    model = ForwardModel(data, ("f",), truth, {}, 10.0, data.sd, {})
     (r, failed), (r_ok, ok_failed) = model.residuals_many([np.array([-1.0]),
                                                             np.array([0.2])], workers=1)
     assert failed and not ok_failed

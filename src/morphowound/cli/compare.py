@@ -15,10 +15,12 @@ from .options import (
     guard,
     params_of,
     params_option,
+    plausible,
     protocol_of,
     set_option,
     solver_options,
     solver_options_of,
+    strict_option,
 )
 
 
@@ -51,13 +53,14 @@ from .options import (
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"models": [{"label", "cost", "aic", "bic", "elpd_loo", "se", '
                    '"elpd_diff", "diff_se", "rank", ...}], "choice", "verdict"} as JSON.')
+@strict_option
 @solver_options
 @guard
 def compare_command(data: str, models: Sequence[str], params_file: str | None,
                     sets: Sequence[str], observable: str | None, sd: float | None,
                     protocol_file: str | None, until: float | None, draws: int, tune: int,
                     walkers: int | None, starts: int, seed: int, as_json: bool,
-                    rtol: float | None, nodes: int | None, resolution: str | None,
+                    strict: bool, rtol: float | None, nodes: int | None, resolution: str | None,
                     time_limit: float) -> None:
     """Compare models on DATA.csv (day, radius [mm] or area [mm2], sd; docs/bayes.md):
     per model the least-squares cost, AIC and BIC, and the PSIS-LOO elpd of its posterior,
@@ -70,6 +73,7 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
     from ..inference.comparison import ModelSpec, compare
 
     base = params_of(params_file, sets)
+    plausible(base, strict)
     specs = [ModelSpec.parse(text, base) for text in models]
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     with warnings.catch_warnings(record=True) as caught:

@@ -24,11 +24,13 @@ from .options import (
     guard,
     params_of,
     params_option,
+    plausible,
     protocol_of,
     save_figure,
     set_option,
     solver_options,
     solver_options_of,
+    strict_option,
     write_all,
 )
 
@@ -86,6 +88,7 @@ from .options import (
 @click.option("--cut", "cut_text", default=None, metavar="RADIUS@DAY",
               help="With --posterior: how much the radii after a rewounding cut of RADIUS "
                    "[mm] at DAY would narrow the posterior, and the band of those radii.")
+@strict_option
 @solver_options
 @guard
 def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
@@ -93,8 +96,8 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
         protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
         no_profile: bool, plot: str | None, as_json: bool, with_posterior: bool, draws: int,
         tune: int, walkers: int | None, prior_texts: Sequence[str], chain_file: str | None,
-        cut_text: str | None, rtol: float | None, nodes: int | None, resolution: str | None,
-        time_limit: float) -> None:
+        cut_text: str | None, strict: bool, rtol: float | None, nodes: int | None,
+        resolution: str | None, time_limit: float) -> None:
     """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
     area [mm2], optional sd and wound columns), by weighted least squares from several
     starts, with profile-likelihood intervals (docs/calibration.md).
@@ -111,9 +114,11 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
 
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     check_output(plot, "--plot", IMAGE_FORMATS)
+    base = params_of(params_file, sets)
+    plausible(base, strict)  # (the start of the fit: its estimates are the data's)
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     if with_posterior:
-        _fit_posterior(data, names, params_of(params_file, sets), observable, sd,
+        _fit_posterior(data, names, base, observable, sd,
                        parse_bounds(bounds) or None, protocol, until, starts, seed, level,
                        not no_profile, plot, as_json, draws, tune, walkers, prior_texts,
                        chain_file, cut_text,
@@ -126,8 +131,8 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     if given:
         raise ParameterError(f"{', '.join(given)} need --posterior", name=given[0],
                              value=None, valid="with --posterior")
-    result = fit_parameters(data, names, base=params_of(params_file, sets),
-                            observable=observable, sd=sd, bounds=parse_bounds(bounds) or None,
+    result = fit_parameters(data, names, base=base, observable=observable, sd=sd,
+                            bounds=parse_bounds(bounds) or None,
                             protocol=protocol, until=until, starts=starts, seed=seed,
                             level=level, profile=not no_profile,
                             options=solver_options_of(rtol, nodes, resolution, time_limit))
@@ -272,13 +277,14 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                    "cut's recoil.")
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"best": {...}, "candidates": [...], ...} as JSON.')
+@strict_option
 @solver_options
 @guard
 def design_command(more_free: Sequence[str], free: Sequence[str], params_file: str | None,
                    sets: Sequence[str], cut_days: str, cut_radii: str, sd: float,
                    cut_sd: float | None, healing_days: str | None, after: str, until: float,
                    partner: Sequence[str], reheal: bool, plot: str | None,
-                   as_json: bool, rtol: float | None, nodes: int | None,
+                   as_json: bool, strict: bool, rtol: float | None, nodes: int | None,
                    resolution: str | None, time_limit: float) -> None:
     """Rate candidate rewounding cuts (day, radius) by what their recoil adds to healing
     data: the Fisher information of the free parameters (ln det gain over healing only,
@@ -294,6 +300,8 @@ def design_command(more_free: Sequence[str], free: Sequence[str], params_file: s
     names = [n.strip() for text in (*free, *more_free) for n in text.split(",") if n.strip()]
     names = names or ["k", "f"]
     check_output(plot, "--plot", IMAGE_FORMATS)
+    base = params_of(params_file, sets)
+    plausible(base, strict)
     fixed: dict[str, float] = {}
     for text in partner:
         key, eq, value = text.partition("=")
@@ -306,7 +314,7 @@ def design_command(more_free: Sequence[str], free: Sequence[str], params_file: s
             raise ParameterError(f"--partner expects NAME=VALUE, got {text!r}",
                                  name="--partner", value=text, valid="NAME=VALUE")
     result = design_experiment(
-        names, base=params_of(params_file, sets),
+        names, base=base,
         cut_days=float_list(cut_days, "--cut-days", "day") or [],
         cut_radii=float_list(cut_radii, "--cut-radii", "mm") or [],
         sd=sd, cut_sd=cut_sd,

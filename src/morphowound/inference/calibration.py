@@ -653,10 +653,6 @@ class ForwardModel:
         return out
 
 
-#: The forward model's former private name (kept for tests/unit/test_calibration.py).
-_Model = ForwardModel
-
-
 @dataclass
 class _Solved:
     x: Array
