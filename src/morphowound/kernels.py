@@ -63,7 +63,9 @@ def _lean_cache_loads() -> None:
     "numba targets"). Loading needs none of it, only numba's runtime (NRT), which is set
     up here instead; a compile still sets the registries up itself (numba's ``Compiler``
     refreshes both contexts), so a cache miss or a new law compiles as before. The
-    machine code loaded is the same bytes either way (a(25) bit for bit the same).
+    machine code loaded is the same bytes either way (a(25) bit for bit the same). Only
+    morphowound's own functions (the kernel, the law hooks, the package's) load this way;
+    any other numba code in the process loads as numba does.
     ``$MORPHOWOUND_NUMBA_FULL_REFRESH=1`` keeps numba's own behaviour.
     """
     if os.environ.get(FULL_REFRESH_ENV, "") not in ("", "0"):
@@ -80,7 +82,12 @@ def _lean_cache_loads() -> None:
             cache, "_guard_against_spurious_io_errors"):
         return
 
+    numba_load = cache.load_overload
+
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        owner = getattr(getattr(self, "_py_func", None), "__module__", "") or ""
+        if not owner.startswith("morphowound"):  # others' functions: numba's own loading
+            return numba_load(self, sig, target_context)
         rtsys.initialize(target_context)  # what running the loaded code needs
         with self._guard_against_spurious_io_errors():
             return self._load_overload(sig, target_context)
