@@ -10,16 +10,18 @@ forwarded unchanged, so a sample's result is bit for bit that of the same run on
 (tested), and no sample falls back: what the Python driver does between integrator calls
 it does per sample, as for a single run. The engines (:data:`ENGINES`):
 
-* ``"lanes"`` (default, :data:`ENGINE`): ``workers`` lanes, each making its calls in one
-  compiled call on its own thread (:func:`morphowound.batchkernel.radau_each`, without
-  the GIL), so that one lane's integration overlaps another's Python (the driver between
-  calls, which holds the GIL): measured 1.45x one core on 2 cores, where ``prange`` gave
-  1.06x and ``threads`` 0.98x (docs/numerics.md, "Batches");
+* ``"lanes"``: ``workers`` lanes, each making its calls in one compiled call on its own
+  thread (:func:`morphowound.batchkernel.radau_each`, without the GIL), so that one lane's
+  integration overlaps another's Python (the driver between calls, which holds the GIL):
+  the fastest under heavy load from other jobs (1.45-1.87x one core), but 0.86x on an
+  otherwise idle 2-core machine (docs/numerics.md, "Batches");
 * ``"prange"``: one lane, its calls in one ``prange`` call over ``workers`` threads
   (:func:`morphowound.batchkernel.radau_batch`): the integration uses every core, but no
   Python runs meanwhile, and the Python is most of a run;
-* ``"threads"``: the samples on ``workers`` threads, each calling the integrator itself
-  (the batch before the compiled one; kept to measure against).
+* ``"threads"`` (default, :data:`ENGINE`): the samples on ``workers`` threads, each
+  calling the integrator itself (the batch before the compiled one): 1.09x one core for
+  the 1,000-sample sweep of ``benchmarks/bench_sweep.py`` and 1.5-1.85x for 200 healing
+  runs on an otherwise idle 2-core machine, where ``lanes`` gave 0.86x and 0.8-0.95x.
 
 A sample that fails, closes or is refused never stops the others: its outcome says what
 happened.
@@ -79,9 +81,10 @@ R = TypeVar("R")
 
 #: The engines of a batch of more than one thread (module docstring).
 ENGINES = ("lanes", "prange", "threads")
-#: The engine of a batch when none is given: ``$MORPHOWOUND_BATCH_ENGINE``, else "lanes",
-#: the fastest measured on 2 cores (docs/numerics.md, "Batches"; benchmarks/bench_sweep.py).
-ENGINE = os.environ.get("MORPHOWOUND_BATCH_ENGINE", "lanes")
+#: The engine of a batch when none is given: ``$MORPHOWOUND_BATCH_ENGINE``, else "threads",
+#: the fastest measured on an otherwise idle 2-core machine (docs/numerics.md, "Batches";
+#: benchmarks/bench_sweep.py); "lanes" was faster only while other jobs loaded the machine.
+ENGINE = os.environ.get("MORPHOWOUND_BATCH_ENGINE", "threads")
 #: Runs in flight per lane: the calls of one compiled call (at most).
 RUNS_PER_LANE = 16
 
