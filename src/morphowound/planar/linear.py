@@ -156,7 +156,7 @@ def growth_rates(res: PlanarResult, i: int = -1, *, k: int = 6,
     solve = bordered_factor((Tm.T @ K @ Tm).tocsr())
 
     def rates(U: Array, P: Array, lam: float, lng: Array) -> Array:
-        T = fe._cauchy(U, P, lam, lng)
+        T = fe.cauchy(State(st.t, U, P, lam, lng))
         Tn = fe.project(np.stack([T["T_rr"], T["T_tt"], T["T_zz"]]))
         return np.asarray(fe.growth.log_rates(Tn[0], Tn[1], Tn[2], np.exp(lng)), dtype=float)
 
