@@ -41,11 +41,42 @@ def test_bad_input_exits_2_naming_it(args: list[str], says: str) -> None:
     assert says in out.output
 
 
-def test_posterior_without_sd_is_refused(tmp_path: Path) -> None:
+def test_noise_options_refuse_what_contradicts(tmp_path: Path) -> None:
     data = tmp_path / "nosd.csv"
     data.write_text("day,radius\n5,4.0\n10,3.0\n15,2.0\n")
-    out = _run("fit", str(data), "--free", "k", "--posterior")
+    out = _run("fit", str(data), "--free", "k", "--posterior", "--noise", "known")
     assert out.exit_code == 2 and "needs the measurement sd" in out.output
+    out = _run("fit", str(data), "--free", "k", "--posterior", "--noise", "estimate",
+               "--sd", "0.01")
+    assert out.exit_code == 2 and "noise = 'estimate' asks to estimate it" in out.output
+    out = _run("fit", str(data), "--free", "k", "--noise", "estimate")
+    assert out.exit_code == 2 and "--noise need --posterior" in out.output
+    out = _run("compare", HEALING, "--noise", "sometimes", "--model", "free k", "--model",
+               "free f")
+    assert out.exit_code == 2 and "sometimes" in out.output
+
+
+def test_fit_posterior_without_sd_samples_sigma(tmp_path: Path) -> None:
+    """Data without an sd column: `fit --posterior` samples the noise sd too, and says so
+    in its JSON (posterior.sigma [mm], noise.mode)."""
+    rows = [line for line in Path(HEALING).read_text().splitlines()
+            if line and not line.startswith("#")]
+    head = rows[0].split(",")
+    keep = [i for i, name in enumerate(head) if name != "sd"]
+    data = tmp_path / "nosd.csv"
+    data.write_text("\n".join(",".join(r.split(",")[i] for i in keep) for r in rows) + "\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        out = _run("fit", str(data), "--free", "f", "--set", "k=0.25", "--posterior",
+                   "--draws", "80", "--tune", "5", "--walkers", "8", "--starts", "1",
+                   "--no-profile", "--json", "--prior", "sigma=loguniform:0.001,0.1")
+    assert out.exit_code == 0, out.output
+    got = json.loads(out.stdout)
+    assert set(got["posterior"]) == {"f", "sigma"}
+    assert 0.001 <= got["posterior"]["sigma"]["interval"][0] < 0.1
+    assert got["noise"]["mode"] == "estimated" and got["noise"]["unit"] == "mm"
+    assert got["priors"]["sigma"].startswith("sigma: loguniform (low 0.001, high 0.1)")
+    assert got["reduced_chi2"] is None  # the fit estimated the sd: no chi2 test
 
 
 def test_fit_posterior_json_chain_and_warning(tmp_path: Path) -> None:

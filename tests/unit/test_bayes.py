@@ -86,7 +86,7 @@ def test_posterior_refuses_bad_input_before_any_run(tmp_path) -> None:  # type: 
     nosd = tmp_path / "nosd.csv"
     nosd.write_text("day,radius\n5,4.0\n10,3.0\n15,2.0\n")
     with pytest.raises(ParameterError, match="needs the measurement sd"):
-        posterior(nosd, ["k"])
+        posterior(nosd, ["k"], noise="known")  # (the default, auto, estimates it)
     with pytest.raises(ParameterError, match="walkers"):
         posterior(DATA, ["k", "f"], walkers=4)
     with pytest.raises(ParameterError, match="draws"):

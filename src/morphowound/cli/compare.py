@@ -38,6 +38,11 @@ from .options import (
               help="Compare on the radius [mm] or the area [mm2] column.")
 @click.option("--sd", type=float, default=None,
               help="One sd for every row [unit of the observable]; overrides an sd column.")
+@click.option("--noise", type=click.Choice(["auto", "known", "estimate"]), default="auto",
+              show_default=True,
+              help="The measurement sd is known (the sd column or --sd), estimated by each "
+                   "model's posterior (one sd 'sigma' for every row), or auto: known when "
+                   "the data give it, else estimated.")
 @click.option("--protocol", "protocol_file", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.toml", help="The experiments of every wound (docs/protocols.md).")
 @click.option("--until", type=float, default=None,
@@ -58,14 +63,15 @@ from .options import (
 @guard
 def compare_command(data: str, models: Sequence[str], params_file: str | None,
                     sets: Sequence[str], observable: str | None, sd: float | None,
-                    protocol_file: str | None, until: float | None, draws: int, tune: int,
-                    walkers: int | None, starts: int, seed: int, as_json: bool,
+                    noise: str, protocol_file: str | None, until: float | None, draws: int,
+                    tune: int, walkers: int | None, starts: int, seed: int, as_json: bool,
                     strict: bool, rtol: float | None, nodes: int | None, resolution: str | None,
                     time_limit: float) -> None:
-    """Compare models on DATA.csv (day, radius [mm] or area [mm2], sd; docs/bayes.md):
-    per model the least-squares cost, AIC and BIC, and the PSIS-LOO elpd of its posterior,
-    ranked, with the evidence in words. The choice is the simplest model that the best
-    does not beat (by more than 4 and 2 standard errors of the elpd difference).
+    """Compare models on DATA.csv (day, radius [mm] or area [mm2], optional sd;
+    docs/bayes.md): per model the least-squares cost, AIC and BIC, and the PSIS-LOO elpd
+    of its posterior, ranked, with the evidence in words. The choice is the simplest model
+    that the best does not beat (by more than 4 and 2 standard errors of the elpd
+    difference). Without an sd, each model's posterior samples the noise sd too.
 
     Exit status 0 with a ranking (a convergence or goodness-of-fit warning on stderr), 2
     for bad input.
@@ -78,7 +84,8 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = compare(data, specs, observable=observable, sd=sd, protocol=protocol,
+        result = compare(data, specs, observable=observable, sd=sd, noise=noise,
+                         protocol=protocol,
                          until=until, draws=draws, tune=tune, walkers=walkers, seed=seed,
                          starts=starts, options=solver_options_of(rtol, nodes, resolution,
                                                                   time_limit))

@@ -71,7 +71,14 @@ from .options import (
                    '"posterior", "rhat", "ess", "loo", ...).')
 @click.option("--posterior", "with_posterior", is_flag=True,
               help="Also sample the posterior (emcee ensemble; docs/bayes.md): means, sds, "
-                   "95 % intervals, R-hat, ESS, PSIS-LOO; needs the sd (a column or --sd).")
+                   "95 % intervals, R-hat, ESS, PSIS-LOO. Without an sd (a column or --sd) "
+                   "the noise sd is sampled too (see --noise).")
+@click.option("--noise", type=click.Choice(["auto", "known", "estimate"]), default="auto",
+              show_default=True,
+              help="With --posterior: the measurement sd is known (the sd column or --sd; "
+                   "refused without), estimated (one sd 'sigma' for every row, sampled with "
+                   "the parameters, an sd column unused), or auto: known when the data give "
+                   "it, else estimated.")
 @click.option("--draws", type=int, default=6000, show_default=True,
               help="With --posterior: draws kept (walkers x steps).")
 @click.option("--tune", type=int, default=150, show_default=True,
@@ -81,7 +88,9 @@ from .options import (
 @click.option("--prior", "prior_texts", multiple=True, metavar="NAME=KIND:A,B",
               help="With --posterior: the prior of a free parameter, KIND uniform:LOW,HIGH, "
                    "loguniform:LOW,HIGH, normal:MEAN,SD or lognormal:MEDIAN,SIGMA (default: "
-                   "uniform on the search range). Repeatable.")
+                   "uniform on the search range); NAME sigma: of the estimated noise sd "
+                   "[unit of the observable] (default: loguniform from 1e-4 to 1 x the "
+                   "largest data value). Repeatable.")
 @click.option("--chain", "chain_file", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.nc", help="With --posterior: write the chains as ArviZ "
                                       "InferenceData NetCDF (arviz.from_netcdf reads it).")
@@ -94,8 +103,9 @@ from .options import (
 def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: str | None,
         sets: Sequence[str], observable: str | None, sd: float | None, bounds: Sequence[str],
         protocol_file: str | None, until: float | None, starts: int, seed: int, level: float,
-        no_profile: bool, plot: str | None, as_json: bool, with_posterior: bool, draws: int,
-        tune: int, walkers: int | None, prior_texts: Sequence[str], chain_file: str | None,
+        no_profile: bool, plot: str | None, as_json: bool, with_posterior: bool, noise: str,
+        draws: int, tune: int, walkers: int | None, prior_texts: Sequence[str],
+        chain_file: str | None,
         cut_text: str | None, strict: bool, rtol: float | None, nodes: int | None,
         resolution: str | None, time_limit: float) -> None:
     """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
@@ -122,11 +132,12 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
                        parse_bounds(bounds) or None, protocol, until, starts, seed, level,
                        not no_profile, plot, as_json, draws, tune, walkers, prior_texts,
                        chain_file, cut_text,
-                       solver_options_of(rtol, nodes, resolution, time_limit))
+                       solver_options_of(rtol, nodes, resolution, time_limit), noise)
         return
     ctx = click.get_current_context()
     given = [f"--{name.replace('_texts', '').replace('_file', '').replace('_text', '')}"
-             for name in ("draws", "tune", "walkers", "prior_texts", "chain_file", "cut_text")
+             for name in ("noise", "draws", "tune", "walkers", "prior_texts", "chain_file",
+                          "cut_text")
              if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT]
     if given:
         raise ParameterError(f"{', '.join(given)} need --posterior", name=given[0],
@@ -194,7 +205,7 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                    level: float, profile: bool, plot: str | None, as_json: bool, draws: int,
                    tune: int, walkers: int | None, prior_texts: Sequence[str],
                    chain_file: str | None, cut_text: str | None,
-                   options: SolverOptions) -> None:
+                   options: SolverOptions, noise: str = "auto") -> None:
     """``fit --posterior``: the fit, the posterior, its files and report."""
     from ..inference.bayes import parse_priors, plot_posterior, posterior
 
@@ -206,7 +217,8 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
         result = posterior(data, names, priors=priors or None, draws=draws, tune=tune,
                            walkers=walkers, seed=seed, base=base, observable=observable,
                            sd=sd, bounds=bounds, protocol=protocol, until=until,
-                           starts=starts, profile=profile, level=level, options=options)
+                           starts=starts, profile=profile, level=level, noise=noise,
+                           options=options)
         narrowing = result.cut_narrowing(cut) if cut is not None else None
         jobs: list[tuple[str, Callable[[], object]]] = []
         if chain_file:

@@ -50,7 +50,7 @@ import time as _time
 import warnings
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -79,8 +79,11 @@ if TYPE_CHECKING:
 __all__ = [
     "ACCEPTANCE_RANGE",
     "ESS_MIN",
+    "NOISE_MODES",
     "PRIOR_KINDS",
     "RHAT_MAX",
+    "SIGMA",
+    "SIGMA_RANGE",
     "CutNarrowing",
     "PosteriorResult",
     "Predictive",
@@ -119,6 +122,20 @@ PRIOR_KINDS = {
 #: and at ~5 ms a run, 200,000 runs are about 10 min on two cores.
 MAX_EVALUATIONS = 200_000
 _SERIES = "wound_radius"
+#: How the measurement sd enters (``noise=``): ``known`` (an ``sd`` column or ``sd``),
+#: ``estimate`` (one unknown sd sigma for every row, sampled with the parameters) or
+#: ``auto`` (known when the data give it, estimated otherwise).
+NOISE_MODES = ("auto", "known", "estimate")
+#: The name of the estimated noise sd in priors, chains, summaries and files: one
+#: standard deviation sigma for every row [unit of the observable: mm for radii, mm2 for
+#: areas].
+SIGMA = "sigma"
+#: The default prior of sigma: log-uniform (density ~ 1/sigma, Jeffreys' prior of a
+#: scale, uniform in ln sigma) from ``SIGMA_RANGE[0]`` to ``SIGMA_RANGE[1]`` times the
+#: largest absolute data value [-]: for radii up to 4.4 mm, [0.00044, 4.4] mm. A noise sd
+#: 10,000 times below the largest value is below the model's own accuracy at the data
+#: (~1e-6 relative), one as large as the values says nothing.
+SIGMA_RANGE = (1e-4, 1.0)
 
 
 # -- priors ------------------------------------------------------------------------------
@@ -130,7 +147,9 @@ class Prior:
     range itself), ``loguniform`` (density ~ 1/x on [a, b], a > 0), ``normal`` (mean
     ``a``, sd ``b``) or ``lognormal`` (median ``a`` > 0, ``b`` the sd of ln x). Outside
     ``[low, high]`` (the search range of the fit: its physical range by default) the
-    density is zero; inside it is normalised to one over the range.
+    density is zero; inside it is normalised to one over the range. ``unit`` is the
+    value's unit when it is not a parameter of the table (the noise sd :data:`SIGMA`, in
+    the observable's unit); None: the table's.
     """
 
     name: str
@@ -139,6 +158,7 @@ class Prior:
     b: float
     low: float
     high: float
+    unit: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in PRIOR_KINDS:
@@ -167,7 +187,7 @@ class Prior:
         if self._mass() <= 0.0:
             raise ParameterError(
                 f"prior of {self.name}: {self.text()} puts no mass on the range "
-                f"[{self.low:g}, {self.high:g}] {parameter_info(self.name).unit}",
+                f"[{self.low:g}, {self.high:g}] {self.unit_text()}",
                 name=self.name, value=self.text(), valid=f"[{self.low:g}, {self.high:g}]")
 
     def _dist(self) -> Any:
@@ -203,9 +223,13 @@ class Prior:
         """``kind:a,b`` as given to ``--prior``."""
         return f"{self.kind}:{self.a:g},{self.b:g}"
 
+    def unit_text(self) -> str:
+        """The unit of the value: ``unit``, else the parameter table's."""
+        return self.unit if self.unit is not None else parameter_info(self.name).unit
+
     def describe(self) -> str:
         """The prior in words, with its range and unit."""
-        unit = parameter_info(self.name).unit
+        unit = self.unit_text()
         a, b = PRIOR_KINDS[self.kind]
         body = (f"uniform on [{self.low:g}, {self.high:g}]" if self.kind == "uniform"
                 else f"{self.kind} ({a} {self.a:g}, {b} {self.b:g}) on [{self.low:g}, "
@@ -320,6 +344,65 @@ def _prior_bounds(names: tuple[str, ...], given: Mapping[str, Any] | None,
     return out or None
 
 
+def _sigma_prior(spec: Any, data: WoundData) -> Prior:
+    """The prior of the noise sd :data:`SIGMA` [unit of the data's observable].
+
+    Default: log-uniform on :data:`SIGMA_RANGE` times the largest absolute data value. A
+    given ``uniform`` or ``loguniform`` prior has its own range as support (its low end
+    must be > 0: the walkers move ln sigma); ``normal`` (``normal:0,S`` is a half-normal
+    of scale S) and ``lognormal`` are truncated to the default range.
+    """
+    unit = OBSERVABLES[data.observables[0]].unit
+    top = float(np.max(np.abs(data.value)))
+    if not (math.isfinite(top) and top > 0):
+        raise ParameterError(f"{data.source}: every value is 0; the noise sd cannot be "
+                             "estimated from such data (give sd)", name="sd", value=None,
+                             valid="(0, inf)")
+    lo, hi = SIGMA_RANGE[0] * top, SIGMA_RANGE[1] * top
+    if spec is None:
+        return Prior(SIGMA, "loguniform", lo, hi, lo, hi, unit)
+    if isinstance(spec, Prior):
+        kind, a, b = spec.kind, spec.a, spec.b
+    elif isinstance(spec, str):
+        kind, a, b = parse_priors([f"{SIGMA}={spec}"])[SIGMA]
+    elif isinstance(spec, Sequence) and len(spec) == 3:
+        kind, a, b = str(spec[0]).lower(), float(spec[1]), float(spec[2])
+    else:
+        raise ParameterError(f"prior of {SIGMA} = {spec!r}: give 'KIND:A,B', (kind, a, b) or "
+                             "a Prior", name=SIGMA, value=spec, valid="KIND:A,B")
+    if kind in ("uniform", "loguniform"):
+        if not a > 0:
+            raise ParameterError(f"prior of {SIGMA}: {kind}:{a:g},{b:g} needs a low end > 0 "
+                                 f"{unit} (the walkers move ln {SIGMA})", name=SIGMA,
+                                 value=(a, b), valid=f"0 < low < high [{unit}]")
+        return Prior(SIGMA, kind, a, b, a, b, unit)
+    return Prior(SIGMA, kind, a, b, lo, hi, unit)
+
+
+def _noise_mode(noise: str, wd: WoundData, sd: float | None) -> bool:
+    """Whether the noise sd is estimated (True) or known, by ``noise`` and the data."""
+    if not isinstance(noise, str) or noise not in NOISE_MODES:
+        raise ParameterError(f"noise = {noise!r}; choose one of {', '.join(NOISE_MODES)}",
+                             name="noise", value=noise, valid=", ".join(NOISE_MODES))
+    known = sd is not None or wd.has_sd
+    if noise == "known" and not known:
+        raise ParameterError(
+            f"{wd.source}: noise = 'known' needs the measurement sd: give an sd column or "
+            "sd= (--sd) [unit of the observable], or noise='estimate' (--noise estimate) to "
+            f"sample it as {SIGMA}", name="sd", value=None, valid="(0, inf)")
+    if noise == "estimate" and sd is not None:
+        raise ParameterError(f"sd = {sd!r} is given and noise = 'estimate' asks to estimate "
+                             "it: give one of them", name="sd", value=sd,
+                             valid="sd with noise='known' or 'auto'; no sd with 'estimate'")
+    estimate = noise == "estimate" or (noise == "auto" and not known)
+    if estimate and len(wd.observables) > 1:
+        raise ParameterError(
+            f"{wd.source}: the data hold {' and '.join(wd.observables)} rows; one noise sd "
+            f"cannot serve both units: choose one with observable= (--observable) or give "
+            "their sd", name="observable", value=None, valid=", ".join(wd.observables))
+    return estimate
+
+
 # -- the posterior -----------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class Predictive:
@@ -329,7 +412,8 @@ class Predictive:
     time) [unit of the observable]; ``lower``/``median``/``upper`` their pointwise
     quantiles at ``level`` (equal-tailed): the band of the curve itself. ``noise_lower``/
     ``noise_upper`` widen it by the measurement noise (a Gaussian of sd ``sd`` added to each
-    curve: where a new measurement would fall). ``protocol`` is the experiment of the runs.
+    curve: where a new measurement would fall; with the noise estimated, each draw's own
+    sigma, and ``sd`` their median). ``protocol`` is the experiment of the runs.
     """
 
     times: Array
@@ -404,6 +488,11 @@ class PosteriorResult:
     ``problems`` the failed checks in words. ``evaluations`` counts the likelihood
     evaluations (runs of the model, each wound protocol one run), ``seconds`` the wall
     time of the sampling [s].
+
+    With the noise estimated (``noise == "estimated"``), ``chains["sigma"]`` holds the
+    sampled noise sd [unit of the observable] beside the free parameters, with its prior
+    ``sigma_prior``; the summary, the diagnostics, the files, the predictive noise and
+    ``log_likelihood`` (hence LOO and WAIC) use each draw's sigma.
     """
 
     names: tuple[str, ...]
@@ -427,6 +516,30 @@ class PosteriorResult:
     seed: int
     level: float = 0.95
     executor: Executor | None = field(default=None, repr=False)
+    sigma_prior: Prior | None = None
+
+    @property
+    def noise(self) -> str:
+        """``known`` (the data's sd) or ``estimated`` (sigma sampled)."""
+        return "known" if self.sigma_prior is None else "estimated"
+
+    @property
+    def sampled(self) -> tuple[str, ...]:
+        """The free names, and :data:`SIGMA` when the noise is estimated."""
+        return self.names + (() if self.sigma_prior is None else (SIGMA,))
+
+    def unit(self, name: str) -> str:
+        """The unit of a sampled quantity (the observable's for :data:`SIGMA`)."""
+        if name == SIGMA and self.sigma_prior is not None:
+            return self.sigma_prior.unit_text()
+        return parameter_info(name).unit
+
+    def noise_sd(self) -> Array:
+        """The measurement sd of each row [its unit]: the known one, or the posterior
+        median of sigma."""
+        if self.sigma_prior is None:
+            return np.asarray(self.fit.sd, dtype=float)
+        return np.full(len(self.data), float(np.median(self.chains[SIGMA])))
 
     @property
     def converged(self) -> bool:
@@ -445,12 +558,13 @@ class PosteriorResult:
     def summary(self, level: float | None = None) -> dict[str, dict[str, Any]]:
         """``{name: {"mean", "sd", "median", "interval": [lo, hi]}}``: the posterior mean,
         sd, median and equal-tailed interval at ``level`` (default: the result's, 0.95)
-        [the parameter's unit]."""
+        [the parameter's unit]; with the noise estimated also ``"sigma"`` [unit of the
+        observable]."""
         lev = self.level if level is None else check_number(
             level, "level", low=0.0, high=1.0, low_open=True, high_open=True)
         q = (0.5 * (1 - lev), 0.5 * (1 + lev))
         out: dict[str, dict[str, Any]] = {}
-        for k in self.names:
+        for k in self.sampled:
             x = self.chains[k].reshape(-1)
             lo, hi = np.quantile(x, q)
             out[k] = {"mean": float(x.mean()), "sd": float(x.std(ddof=1)),
@@ -502,38 +616,50 @@ class PosteriorResult:
     # -- ArviZ and files
     def inference_data(self) -> az.InferenceData:
         """The chains as an ArviZ ``InferenceData``: groups ``posterior`` (one variable per
-        free parameter, dims chain = walker, draw), ``log_likelihood`` (``y``: chain, draw,
-        row), ``posterior_predictive`` (``y``: the model plus its noise), ``sample_stats``
-        (``lp``: the log posterior; ``log_prior``), ``observed_data`` (``y``) and
-        ``constant_data`` (``day`` [day], ``sd`` and the observable of each row), units in
-        the attributes."""
+        free parameter, and ``sigma`` when the noise is estimated; dims chain = walker,
+        draw), ``log_likelihood`` (``y``: chain, draw, row; with each draw's sigma),
+        ``posterior_predictive`` (``y``: the model plus its noise), ``sample_stats``
+        (``lp``: the log density the walkers sampled; ``log_prior``, in the walkers'
+        coordinates: ln p(theta), plus ln p(sigma) + ln sigma with the noise estimated),
+        ``observed_data`` (``y``) and ``constant_data`` (``day`` [day], the observable of
+        each row, and its ``sd`` when known), units in the attributes, ``noise`` (known
+        or estimated) in the file's."""
         az = _arviz()
         wd = self.data
         rng = np.random.default_rng([self.seed, 1])
-        noise = rng.standard_normal(self.predicted.shape) * self.fit.sd
+        scale = (self.fit.sd if self.sigma_prior is None
+                 else self.chains[SIGMA][..., None])
+        noise = rng.standard_normal(self.predicted.shape) * scale
         coords = {"row": np.arange(len(wd))}
         dims = {"y": ["row"], "day": ["row"], "sd": ["row"], "observable": ["row"]}
-        units = {k: parameter_info(k).unit for k in self.names}
+        units = {k: self.unit(k) for k in self.sampled}
+        constant = {"day": np.asarray(wd.day, dtype=float),
+                    "observable": np.array(wd.observable, dtype=str)}
+        if self.sigma_prior is None:  # estimated: sigma is in the posterior group
+            constant["sd"] = np.asarray(self.fit.sd, dtype=float)
         idata = az.from_dict(
-            posterior={k: self.chains[k] for k in self.names},
+            posterior={k: self.chains[k] for k in self.sampled},
             log_likelihood={"y": self.log_likelihood},
             posterior_predictive={"y": self.predicted + noise},
             sample_stats={"lp": self.log_likelihood.sum(axis=-1) + self.log_prior,
                           "log_prior": self.log_prior},
             observed_data={"y": np.asarray(wd.value, dtype=float)},
-            constant_data={"day": np.asarray(wd.day, dtype=float),
-                           "sd": np.asarray(self.fit.sd, dtype=float),
-                           "observable": np.array(wd.observable, dtype=str)},
+            constant_data=constant,
             coords=coords, dims=dims,
             attrs={"inference_library": "emcee", "source": wd.source,
                    "free": ",".join(self.names), "walkers": self.walkers,
                    "tune": self.tune, "steps": self.steps, "seed": self.seed,
-                   "priors": "; ".join(self.priors[k].describe() for k in self.names),
+                   "noise": self.noise,
+                   "priors": "; ".join(p.describe() for p in self._all_priors()),
                    "units": "; ".join(f"{k} [{u}]" for k, u in units.items())})
-        for k in self.names:
+        for k in self.sampled:
             idata.posterior[k].attrs["units"] = units[k]
         idata.constant_data["day"].attrs["units"] = "day"
         return idata
+
+    def _all_priors(self) -> list[Prior]:
+        return [self.priors[k] for k in self.names] + (
+            [] if self.sigma_prior is None else [self.sigma_prior])
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
         """Write :meth:`inference_data` to ``path`` (NetCDF 4, atomically: a failure
@@ -574,19 +700,32 @@ class PosteriorResult:
         if t.size == 0 or not np.all(np.isfinite(t)) or t[0] < 0:
             raise ParameterError(f"times = {times!r}: give finite days >= 0", name="times",
                                  value=times, valid="finite days >= 0")
-        theta = self._thinned(draws, seed)
+        if self.sigma_prior is not None and obs != self.data.observables[0]:
+            raise ParameterError(
+                f"observable = {obs!r}: the noise sd was estimated for "
+                f"{self.data.observables[0]} [{self.sigma_prior.unit_text()}] only",
+                name="observable", value=obs, valid=self.data.observables[0])
+        idx = self._thinned_index(draws, seed)
+        theta = self.draws()[idx]
         curves, failed = self._run(theta, proto, t, workers)
         curves = OBSERVABLES[obs].predict(curves)
         rows = [i for i, o in enumerate(self.data.observable) if o == obs]
-        sd = float(np.median(self.fit.sd[rows])) if rows else float(np.median(self.fit.sd))
+        good = np.all(np.isfinite(curves), axis=1)
+        if self.sigma_prior is None:
+            sd = float(np.median(self.fit.sd[rows])) if rows else float(
+                np.median(self.fit.sd))
+            scale = np.full(int(good.sum()), sd)
+        else:  # each draw's curve with its own sigma
+            scale = self.chains[SIGMA].reshape(-1)[idx][good]
+            sd = float(np.median(self.chains[SIGMA]))
         q = (0.5 * (1 - lev), 0.5, 0.5 * (1 + lev))
-        ok = curves[np.all(np.isfinite(curves), axis=1)]
+        ok = curves[good]
         if ok.shape[0] == 0:
             raise ParameterError("every posterior draw failed to run with this protocol",
                                  name="protocol", value=proto, valid="a protocol that runs")
         lo, med, hi = np.quantile(ok, q, axis=0)
         rng = np.random.default_rng([seed, 2])
-        noisy = ok + sd * rng.standard_normal(ok.shape)
+        noisy = ok + scale[:, None] * rng.standard_normal(ok.shape)
         nlo, nhi = np.quantile(noisy, (q[0], q[2]), axis=0)
         return Predictive(t, curves, lo, med, hi, nlo, nhi, float(lev), obs, sd, proto,
                           failed)
@@ -597,7 +736,8 @@ class PosteriorResult:
         """How much the radii after the rewounding ``cut`` would narrow the posterior
         (:class:`CutNarrowing`): ``draws`` posterior draws run with the cut, the radii at
         ``cut.time + after`` [day] measured with sd ``sd`` [mm] (default: the data's
-        median sd when it is a radius, else 0.01 mm)."""
+        median sd when it is a radius, or the posterior median of sigma when the noise
+        of radii was estimated; else 0.01 mm)."""
         if not isinstance(cut, Cut):
             raise ParameterError(f"cut = {cut!r} is not a Cut", name="cut", value=cut,
                                  valid="a morphowound.Cut")
@@ -608,7 +748,8 @@ class PosteriorResult:
                                  name="after", value=after, valid="days > 0")
         if sd is None:
             radius_rows = [i for i, o in enumerate(self.data.observable) if o == "radius"]
-            sd = float(np.median(self.fit.sd[radius_rows])) if radius_rows else 0.01
+            sd = (float(np.median(self.noise_sd()[radius_rows])) if radius_rows
+                  else 0.01)
         sd = check_positive(sd, "sd", unit="mm")
         base_proto = self.fit.protocols.get(self.data.wounds[0])
         steps = (*(base_proto.steps if base_proto is not None else ()), cut)
@@ -631,11 +772,14 @@ class PosteriorResult:
         lo, hi = np.quantile(a, (0.025, 0.975), axis=0)
         return CutNarrowing(cut, dt, float(sd), before, after_sd, ess, hi - lo, int(ok.sum()))
 
-    def _thinned(self, draws: int, seed: int) -> Array:
-        d = self.draws()
+    def _thinned_index(self, draws: int, seed: int) -> npt.NDArray[np.intp]:
+        """``draws`` indices into the flattened draws, at random (seeded), sorted."""
+        n = self.walkers * self.steps
         rng = np.random.default_rng([seed, 3])
-        idx = rng.choice(d.shape[0], size=min(int(draws), d.shape[0]), replace=False)
-        return d[np.sort(idx)]
+        return np.sort(rng.choice(n, size=min(int(draws), n), replace=False))
+
+    def _thinned(self, draws: int, seed: int) -> Array:
+        return self.draws()[self._thinned_index(draws, seed)]
 
     def _run(self, theta: Array, protocol: Protocol | None, t: Array,
              workers: int | None) -> tuple[Array, int]:
@@ -670,9 +814,11 @@ class PosteriorResult:
     def to_json(self) -> dict[str, Any]:
         """The fit's JSON
         (:meth:`~morphowound.inference.calibration.FitResult.to_json`) with ``posterior``
-        (``{name: {"mean", "sd", "median", "interval"}}``), ``rhat``, ``ess`` (bulk),
-        ``ess_tail``, ``acceptance``, ``converged``, ``problems``, ``priors``, ``loo``,
-        ``sampler``; NaN and infinities become None."""
+        (``{name: {"mean", "sd", "median", "interval"}}``, with ``sigma`` [unit of the
+        observable] when the noise is estimated), ``rhat``, ``ess`` (bulk), ``ess_tail``,
+        ``acceptance``, ``converged``, ``problems``, ``priors``, ``noise`` (``mode``:
+        known or estimated, ``unit``, sigma's ``prior``), ``loo``, ``sampler``; NaN and
+        infinities become None."""
         def num(v: Any) -> float | None:
             x = float(v)
             return x if math.isfinite(x) else None
@@ -691,7 +837,10 @@ class PosteriorResult:
             "acceptance": num(self.acceptance),
             "converged": self.converged,
             "problems": list(self.problems),
-            "priors": {k: p.describe() for k, p in self.priors.items()},
+            "priors": {p.name: p.describe() for p in self._all_priors()},
+            "noise": {"mode": self.noise, "unit": OBSERVABLES[self.data.observables[0]].unit,
+                      "prior": None if self.sigma_prior is None
+                      else self.sigma_prior.describe()},
             "loo": {k: num(v) for k, v in loo.items()},
             "sampler": {"name": "emcee", "walkers": self.walkers, "tune": self.tune,
                         "steps": self.steps, "draws": self.walkers * self.steps,
@@ -716,21 +865,28 @@ class PosteriorResult:
                  f"runs in {self.seconds:.1f} s)", "",
                  f"{'parameter':<10}{'mean':>11}{'sd':>11}   {pct + ' interval':<24}"
                  f"{'fit':>10}   {'profile interval':<24}{'R-hat':>7}{'ESS':>8}   unit"]
-        for k in self.names:
+        for k in self.sampled:
             lo, hi = s[k]["interval"]
-            plo, phi = self.fit.intervals[k]
-            prof = f"[{end(plo)}, {end(phi)}]" if self.fit.profiles else "(not profiled)"
+            if k in self.names:
+                plo, phi = self.fit.intervals[k]
+                prof = f"[{end(plo)}, {end(phi)}]" if self.fit.profiles else "(not profiled)"
+                estimate = self.fit.estimates[k]
+            else:  # sigma: the fit's sqrt(2 cost / (n - p))
+                prof, estimate = "(noise sd)", float(self.fit.sd[0])
             lines.append(f"{k:<10}{s[k]['mean']:>11.5g}{s[k]['sd']:>11.4g}   "
-                         f"{f'[{lo:.5g}, {hi:.5g}]':<24}{self.fit.estimates[k]:>10.5g}   "
+                         f"{f'[{lo:.5g}, {hi:.5g}]':<24}{estimate:>10.5g}   "
                          f"{prof:<24}{self.rhat[k]:>7.3f}{self.ess_bulk[k]:>8.0f}   "
-                         f"{parameter_info(k).unit}")
+                         f"{self.unit(k)}")
         if len(self.names) > 1:
             c = self.correlation()
             pairs = [f"{a}-{b} {c[i, j]:.3f}" for i, a in enumerate(self.names)
                      for j, b in enumerate(self.names) if j > i]
             lines += ["", "posterior correlation: " + ", ".join(pairs)]
         loo = self.loo()
-        lines += ["", "priors: " + "; ".join(self.priors[k].describe() for k in self.names),
+        noise = ("noise: known sd" if self.sigma_prior is None else
+                 f"noise: one sd {SIGMA} for every row, estimated with the parameters")
+        lines += ["", noise,
+                  "priors: " + "; ".join(p.describe() for p in self._all_priors()),
                   f"acceptance {self.acceptance:.3f}; PSIS-LOO elpd {loo['elpd_loo']:.2f} "
                   f"(se {loo['se']:.2f}, p_loo {loo['p_loo']:.2f}); fit: "
                   f"{self.fit.goodness_text()}, AIC {self.fit.aic:.2f}, BIC {self.fit.bic:.2f}",
@@ -757,42 +913,66 @@ def _wound_data(data: Any, observable: str | None) -> WoundData:
 
 class _Target:
     """The vectorised log posterior emcee calls: one batch of runs per call; the model's
-    values at every evaluated point kept for the pointwise log-likelihood."""
+    values at every evaluated point kept for the pointwise log-likelihood.
 
-    def __init__(self, model: ForwardModel, priors: Sequence[Prior], workers: int) -> None:
+    A walker's coordinates are the free parameters, and with ``sigma_prior`` ln sigma
+    last (sigma the noise sd [unit of the data]); its density in ln sigma is p(sigma)
+    sigma (the Jacobian). The model runs depend on the parameters only: a proposal that
+    moved ln sigma alone is not run again."""
+
+    def __init__(self, model: ForwardModel, priors: Sequence[Prior], workers: int,
+                 sigma_prior: Prior | None = None) -> None:
         self.model, self.priors, self.workers = model, list(priors), workers
+        self.sigma_prior = sigma_prior
+        self.p = len(self.priors)
         self.y = np.asarray(model.data.value, dtype=float)
         self.sd = np.asarray(model.sd, dtype=float)
-        self.norm = np.log(math.sqrt(2.0 * math.pi) * self.sd)
         self.seen: dict[bytes, tuple[Array, float]] = {}
         self.evaluations = 0
         self.failed = 0
 
-    def pointwise(self, predicted: Array) -> Array:
-        """ln p(y_i | theta) per row [-]."""
-        return -0.5 * ((predicted - self.y) / self.sd) ** 2 - self.norm
+    def pointwise(self, predicted: Array, sigma: Array | None = None) -> Array:
+        """ln p(y_i | theta) per row [-]: with the known sd per row, or with ``sigma``
+        (one per draw, the shape of ``predicted`` without its last axis) for every row."""
+        s = self.sd if sigma is None else np.asarray(sigma, dtype=float)[..., None]
+        return -0.5 * ((predicted - self.y) / s) ** 2 - np.log(math.sqrt(2.0 * math.pi) * s)
+
+    def sigma_log_prior(self, log_sigma: Array) -> Array:
+        """ln p(ln sigma) = ln p(sigma) + ln sigma [-] (-inf outside the support)."""
+        assert self.sigma_prior is not None
+        u = np.asarray(log_sigma, dtype=float)
+        with np.errstate(over="ignore"):
+            return self.sigma_prior.logpdf(np.exp(u)) + u
 
     def __call__(self, X: Array) -> Array:
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        theta = np.ascontiguousarray(X[:, :self.p])
         lp = np.zeros(X.shape[0])
         for j, prior in enumerate(self.priors):
-            lp += prior.logpdf(X[:, j])
-        todo = [i for i in range(X.shape[0]) if np.isfinite(lp[i])
-                and X[i].tobytes() not in self.seen]
+            lp += prior.logpdf(theta[:, j])
+        lp_sigma = (self.sigma_log_prior(X[:, self.p]) if self.sigma_prior is not None
+                    else np.zeros(X.shape[0]))
+        keys = [theta[i].tobytes() for i in range(X.shape[0])]
+        todo: list[int] = []
+        queued: set[bytes] = set()
+        for i, key in enumerate(keys):  # one run per parameter vector not yet run
+            if np.isfinite(lp[i] + lp_sigma[i]) and key not in self.seen and key not in queued:
+                todo.append(i)
+                queued.add(key)
         if todo:
-            preds = self.model.predict_many([X[i] for i in todo], self.workers)
+            preds = self.model.predict_many([theta[i] for i in todo], self.workers)
             self.evaluations += len(todo) * len(self.model.groups)
             for i, pred in zip(todo, preds, strict=True):
                 self.failed += int(not np.all(np.isfinite(pred)))
-                self.seen[X[i].tobytes()] = (pred, float(lp[i]))
+                self.seen[keys[i]] = (pred, float(lp[i]))
         out = np.full(X.shape[0], -np.inf)
         for i in range(X.shape[0]):
-            if not np.isfinite(lp[i]):
+            if not np.isfinite(lp[i] + lp_sigma[i]):
                 continue
-            pred, _ = self.seen[X[i].tobytes()]
-            ll = self.pointwise(pred)
-            total = float(ll.sum())
-            out[i] = lp[i] + total if math.isfinite(total) else -np.inf
+            pred, _ = self.seen[keys[i]]
+            sigma = None if self.sigma_prior is None else np.exp(X[i, self.p])
+            total = float(self.pointwise(pred, sigma).sum())
+            out[i] = lp[i] + lp_sigma[i] + total if math.isfinite(total) else -np.inf
         return out
 
 
@@ -826,6 +1006,22 @@ def _initial(fitted: FitResult, priors: Sequence[Prior], walkers: int,
     return np.array(out[:walkers])
 
 
+def _initial_log_sigma(fitted: FitResult, prior: Prior, walkers: int,
+                       rng: np.random.Generator) -> Array:
+    """Walker starts of ln sigma: around the fit's estimate s = sqrt(2 cost / (n - p)),
+    with the sd 1/sqrt(2 (n - p)) of ln s for Gaussian residuals, inside the prior's
+    support; from the prior where that fails."""
+    s_hat = float(fitted.sd[0]) if len(fitted.sd) else math.nan
+    dof = max(fitted.dof, 1)
+    lo, hi = math.log(prior.low), math.log(prior.high)
+    out = np.log(prior.sample(rng, walkers))
+    if math.isfinite(s_hat) and s_hat > 0:
+        z = math.log(s_hat) + rng.standard_normal(walkers) / math.sqrt(2.0 * dof)
+        inside = (z > lo) & (z < hi)
+        out[inside] = z[inside]
+    return out
+
+
 def posterior(
     data: Any,
     free: Sequence[str],
@@ -847,6 +1043,7 @@ def posterior(
     workers: int | None = None,
     executor: Executor | None = None,
     check: bool = True,
+    noise: str = "auto",
     **options: Any,
 ) -> PosteriorResult:
     """Sample the posterior of the parameters ``free`` given wound radii or areas.
@@ -854,8 +1051,8 @@ def posterior(
     Parameters
     ----------
     data : path, WoundData, DataFrame, Dataset or mapping
-        The measurements, as for :func:`~morphowound.inference.calibration.fit`; they need
-        a known sd (an ``sd`` column, or ``sd``).
+        The measurements, as for :func:`~morphowound.inference.calibration.fit`: with
+        their sd (an ``sd`` column, or ``sd``) or, by ``noise``, without.
     free : sequence of str
         The parameters to sample (symbols or names, e.g. ``["k", "f"]``).
     priors : mapping, optional
@@ -864,14 +1061,20 @@ def posterior(
         on its search range (``bounds``, else
         :func:`~morphowound.inference.calibration.fit_bounds`: the physical range of Table
         1, an open upper end capped at 10 x the base value). A
-        uniform or log-uniform prior's own range is that parameter's range.
+        uniform or log-uniform prior's own range is that parameter's range. With the
+        noise estimated, ``priors["sigma"]`` is the prior of the noise sd [unit of the
+        observable] (default: log-uniform on :data:`SIGMA_RANGE` times the largest
+        absolute data value; a uniform or log-uniform one needs a low end > 0, a normal
+        or lognormal one is truncated to the default range: ``"normal:0,0.05"`` is a
+        half-normal of scale 0.05 mm).
     draws : int
         Posterior draws to keep in all [-]: ``walkers`` x ``ceil(draws / walkers)`` steps.
     tune : int
         Steps of every walker discarded first (burn-in) [-].
     walkers : int, optional
-        Walkers of the ensemble (even, at least 2 x the free parameters + 2; default
-        max(16, 4 x the free parameters), rounded up to even).
+        Walkers of the ensemble (even, at least 2 x the sampled coordinates + 2; default
+        max(16, 4 x the sampled coordinates), rounded up to even). The coordinates are
+        the free parameters, and ln sigma when the noise is estimated.
     seed : int
         Seed of the walkers' starts and of the sampler.
     base, observable, sd, bounds, protocol, until, starts
@@ -889,6 +1092,14 @@ def posterior(
     check : bool
         Warn (:class:`~morphowound.errors.ConvergenceWarning`) when a convergence check
         fails.
+    noise : {"auto", "known", "estimate"}
+        How the measurement sd enters. ``known``: the data's ``sd`` column or ``sd``
+        (refused without either). ``estimate``: one unknown sd sigma for every row [unit
+        of the observable], sampled with the parameters (the walkers move ln sigma) under
+        ``priors["sigma"]``; an ``sd`` column is then not used, and ``sd`` is refused, as
+        are data with both radius and area rows. ``auto`` (default): ``known`` when the
+        data give the sd, ``estimate`` otherwise. The least-squares fit the walkers start
+        from estimates the sd from its residuals then (sqrt(2 cost / (n - p))).
     **options
         Keywords of :func:`morphowound.simulate` (rtol, nodes, ...).
 
@@ -899,8 +1110,9 @@ def posterior(
     Raises
     ------
     ParameterError
-        Bad data or options (as :func:`~morphowound.inference.calibration.fit`), no sd, a
-        bad prior, walkers or draws out of range.
+        Bad data or options (as :func:`~morphowound.inference.calibration.fit`), no sd
+        with ``noise="known"``, an sd with ``noise="estimate"``, a bad prior, walkers or
+        draws out of range.
 
     Warns
     -----
@@ -913,21 +1125,33 @@ def posterior(
     import emcee
 
     wd = _wound_data(data, observable)
-    if sd is None and not wd.has_sd:
-        raise ParameterError(
-            f"{wd.source}: the posterior needs the measurement sd: give an sd column or sd= "
-            "(--sd) [unit of the observable]", name="sd", value=None, valid="(0, inf)")
+    estimate = _noise_mode(noise, wd, sd)
+    if SIGMA in [str(k).strip() for k in free]:
+        raise ParameterError(f"free: {SIGMA} is the noise sd, not a parameter: it is sampled "
+                             "when noise = 'estimate' (or 'auto' on data without an sd)",
+                             name="free", value=SIGMA, valid="parameter names")
     names = resolve_names(list(free), "free: ")
     p = len(names)
     if p == 0:
         raise ParameterError("free is empty: name at least one parameter", name="free",
                              value=list(free), valid="parameter names")
+    given = dict(priors or {})
+    sigma_spec = given.pop(SIGMA, None)
+    if sigma_spec is not None and not estimate:
+        raise ParameterError(f"a prior of {SIGMA} (the noise sd) needs noise = 'estimate' "
+                             "(or 'auto' on data without an sd); here the sd is known",
+                             name="priors", value=sigma_spec, valid="no sigma prior")
+    sigma_prior = _sigma_prior(sigma_spec, wd) if estimate else None
+    if estimate:  # one unknown sd for every row: the data's sd column is not used
+        wd = replace(wd, sd=np.full(len(wd), np.nan))
+    priors = given or None
+    dim = p + int(estimate)
     check_integer(draws, "draws", low=1, high=MAX_EVALUATIONS)
     check_integer(tune, "tune", low=0, high=MAX_EVALUATIONS)
     check_integer(seed, "seed", low=0, high=2**32 - 1)
     check_number(level, "level", low=0.0, high=1.0, low_open=True, high_open=True)
-    n_walk = max(16, 4 * p) if walkers is None else check_integer(
-        walkers, "walkers", low=2 * p + 2, high=10_000)
+    n_walk = max(16, 4 * dim) if walkers is None else check_integer(
+        walkers, "walkers", low=2 * dim + 2, high=10_000)
     n_walk += n_walk % 2
     steps = -(-int(draws) // n_walk)
     if n_walk * (steps + int(tune)) > MAX_EVALUATIONS:
@@ -948,27 +1172,34 @@ def posterior(
                      executor=executor, **options)
         prior = _priors(names, priors, fitted.bounds)
         model = ForwardModel.of_fit(fitted, executor)
-        target = _Target(model, [prior[k] for k in names], n_workers)
+        target = _Target(model, [prior[k] for k in names], n_workers, sigma_prior)
         rng = np.random.default_rng([seed, 0])
         x0 = _initial(fitted, [prior[k] for k in names], n_walk, rng)
-        sampler = emcee.EnsembleSampler(n_walk, p, target, vectorize=True,
+        if sigma_prior is not None:
+            x0 = np.column_stack([x0, _initial_log_sigma(fitted, sigma_prior, n_walk, rng)])
+        sampler = emcee.EnsembleSampler(n_walk, dim, target, vectorize=True,
                                         moves=emcee.moves.DEMove())
         sampler.random_state = np.random.RandomState(seed).get_state()
         t0 = _time.perf_counter()
         sampler.run_mcmc(x0, int(tune) + steps, progress=False)
     seconds = _time.perf_counter() - t0
     chain = np.asarray(sampler.get_chain(discard=int(tune)), dtype=float)  # (step, walker, p)
-    chain = np.transpose(chain, (1, 0, 2))  # (walker, step, p)
+    chain = np.transpose(chain, (1, 0, 2))  # (walker, step, dim)
     n = len(wd)
     predicted = np.empty((n_walk, steps, n))
     log_prior = np.empty((n_walk, steps))
     for w in range(n_walk):
         for s in range(steps):
-            pred, lp = target.seen[chain[w, s].tobytes()]
+            pred, lp = target.seen[np.ascontiguousarray(chain[w, s, :p]).tobytes()]
             predicted[w, s] = pred
             log_prior[w, s] = lp
-    loglik = target.pointwise(predicted)
     chains = {k: chain[:, :, j].copy() for j, k in enumerate(names)}
+    if sigma_prior is not None:
+        log_prior += target.sigma_log_prior(chain[:, :, p])
+        chains[SIGMA] = np.exp(chain[:, :, p])
+        loglik = target.pointwise(predicted, chains[SIGMA])
+    else:
+        loglik = target.pointwise(predicted)
     rhat, ess_b, ess_t = _diagnostics(chains)
     acceptance = float(np.mean(sampler.acceptance_fraction))
     problems = _problems(rhat, ess_b, ess_t, acceptance)
@@ -978,7 +1209,7 @@ def posterior(
         ess_tail=ess_t, acceptance=acceptance, problems=problems, walkers=n_walk,
         tune=int(tune), steps=steps, evaluations=target.evaluations,
         failed_evaluations=target.failed, seconds=seconds, seed=int(seed), level=float(level),
-        executor=executor)
+        executor=executor, sigma_prior=sigma_prior)
     _summarise(caught, target.evaluations + fitted.runs)
     if check and problems:
         warnings.warn(f"the posterior of {', '.join(names)} did not converge: "
@@ -1050,7 +1281,8 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
     ax.fill_between(pred.times, pred.lower, pred.upper, color="C0", alpha=0.4,
                     label=f"{pct} band of the curve")
     ax.plot(pred.times, pred.median, color="C0", lw=1.5, label="posterior median")
-    ax.errorbar(wd.day[rows], wd.value[rows], yerr=result.fit.sd[rows], fmt="o", ms=3,
+    err = result.noise_sd()[rows]
+    ax.errorbar(wd.day[rows], wd.value[rows], yerr=err, fmt="o", ms=3,
                 color="k", lw=0.8, label="data")
     ax.set_xlabel("time $t$ [day]")
     ax.set_ylabel(OBSERVABLES[pred.observable].label)
@@ -1062,7 +1294,7 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
     rx.fill_between(pred.times, pred.lower - pred.median, pred.upper - pred.median,
                     color="C0", alpha=0.4)
     rx.axhline(0.0, color="C0", lw=1)
-    rx.errorbar(wd.day[rows], wd.value[rows] - med_at, yerr=result.fit.sd[rows], fmt="o",
+    rx.errorbar(wd.day[rows], wd.value[rows] - med_at, yerr=err, fmt="o",
                 ms=3, color="k", lw=0.8)
     rx.set_xlabel("time $t$ [day]")
     rx.set_ylabel(f"relative to the posterior median [{unit}]")

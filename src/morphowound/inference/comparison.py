@@ -197,6 +197,7 @@ def compare(
     workers: int | None = None,
     executor: Executor | None = None,
     check: bool = True,
+    noise: str = "auto",
     **options: Any,
 ) -> Comparison:
     """Compare models on the same data by least squares (cost, AIC, BIC) and PSIS-LOO.
@@ -204,13 +205,16 @@ def compare(
     Parameters
     ----------
     data : path, WoundData, DataFrame, Dataset or mapping
-        The measurements, with a known sd (as :func:`~morphowound.inference.bayes.posterior`).
+        The measurements (as :func:`~morphowound.inference.bayes.posterior`), with their sd
+        or, by ``noise``, without: then each model's posterior samples its own noise sd
+        ``sigma``, and its LOO uses it.
     models : sequence of ModelSpec or str
         At least two candidates; a string is read by :meth:`ModelSpec.parse` on ``base``.
     base : Parameters, optional
         The parameters the model texts modify (default ``bowden2016``).
-    observable, sd, protocol, until, draws, tune, walkers, seed, starts, workers, executor, check
-        As for :func:`~morphowound.inference.bayes.posterior`, the same for every model.
+    observable, sd, noise, protocol, until, draws, tune, walkers, seed, starts, workers
+        As for :func:`~morphowound.inference.bayes.posterior`, the same for every model
+        (and ``executor``, ``check``).
     **options
         Keywords of :func:`morphowound.simulate`.
 
@@ -236,7 +240,8 @@ def compare(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             posts.append(posterior(data, spec.free, priors=spec.priors, base=spec.base,
-                                   observable=observable, sd=sd, protocol=protocol,
+                                   observable=observable, sd=sd, noise=noise,
+                                   protocol=protocol,
                                    until=until, draws=draws, tune=tune, walkers=walkers,
                                    seed=seed, starts=starts, profile=False, workers=workers,
                                    executor=executor, check=check, **options))
