@@ -621,12 +621,87 @@ def _solve_reference_state(
     return _bracketed_state(params, material)
 
 
+#: The trial stretches the bracketing of s evaluates before it gives up: the start 1 + 1e-9
+#: and 1 + 1e-6 doubled while below 50 (:func:`_bracket` as :func:`_bracketed_state` calls it).
+_TRIAL_STRETCHES = (1.0 + 1e-9, 1.0 + 1e-6, *(1.0 + 1e-6) * 2.0 ** np.arange(1, 6))
+
+
+#: The widening factors of :func:`_bracket_around` (from 1.05, squared while below 1e3).
+_BRACKET_FACTORS = tuple(1.05 ** 2.0 ** j for j in range(8))
+
+
+def _no_recoiled_equilibrium(material: StrainEnergy, A: float, B: float, a_R: float) -> bool:
+    """True when the outer residual of Eq 20 keeps one sign at every trial stretch of the
+    bracketing search (:data:`_TRIAL_STRETCHES`), decided at once; False when it changes
+    sign or the decision is not clear-cut (then the scalar search decides).
+
+    The bracketing search refuses such a geometry only after its nested scalar solves
+    (about 150 stress evaluations, 10 ms); a Latin hypercube over the geometry meets many
+    (a_R/A far above its range). Here the axial stretch lambda_2 of every trial stretch
+    is found in the bracket the scalar search takes (the first of [s^-2/f, s^-2 f] across
+    which the axial load N_z of Eq 19 changes sign, f = 1.05, 1.05^2, 1.05^4, ...:
+    :func:`_bracket_around`), by a vectorised Newton iteration kept inside its bracket
+    (bisection when a step leaves it), on the same 48-node quadrature
+    (:class:`_RecoilBatch`): about 1 ms. The answer is True only when every bracket was
+    found, every inner solve converged and every residual is finite and clear of zero, so
+    that the scalar search would reach the same verdict (tested on the samples of a Latin
+    hypercube: tests/verification/test_reference_state.py).
+    """
+    s = np.asarray(_TRIAL_STRETCHES)
+    k = s.size
+    batch = _RecoilBatch(material, A, B)
+    with np.errstate(all="ignore"):
+        f = np.asarray(_BRACKET_FACTORS)[:, None]
+        ends = np.concatenate([(s**-2 / f).ravel(), (s**-2 * f).ravel()])
+        m = f.size * k
+        n_end = batch(np.tile(s, 2 * f.size), np.full(2 * m, a_R), ends)[1]
+        change = (np.sign(n_end[:m]) != np.sign(n_end[m:])).reshape(f.size, k)
+        first = np.argmax(change, axis=0)  # the scalar search's bracket, if any changes
+        if not np.all(change[first, np.arange(k)]):
+            return False
+        lo, hi = ends[:m].reshape(f.size, k)[first, np.arange(k)], \
+            ends[m:].reshape(f.size, k)[first, np.arange(k)]
+        sign_lo = np.sign(n_end[:m].reshape(f.size, k)[first, np.arange(k)])
+        lam = np.sqrt(lo * hi)
+        for _ in range(100):
+            h = (lam + _FD_STEP * lam) - lam
+            n_z = batch(np.concatenate([s, s]), np.full(2 * k, a_R),
+                        np.concatenate([lam, lam + h]))[1]
+            value = n_z[:k]
+            if not np.all(np.isfinite(value)):
+                return False
+            below = np.sign(value) == sign_lo  # the root lies above lam
+            lo, hi = np.where(below, lam, lo), np.where(below, hi, lam)
+            newton = lam - value / ((n_z[k:] - value) / h)
+            done = np.abs(newton - lam) <= 1e-13 * lam  # (False where not finite)
+            inside = np.isfinite(newton) & (newton >= lo) & (newton <= hi)
+            lam = np.where(inside | done, newton, 0.5 * (lo + hi))
+            if np.all(done):
+                break
+        else:
+            return False
+        t_out = batch(s, np.full(k, a_R), lam)[0]
+        residual = t_out - _intact_tensions(material, s)
+    clear = np.abs(residual) > 1e-9 * np.maximum(1.0, np.abs(t_out))
+    one_sign = bool(np.all(residual > 0.0) or np.all(residual < 0.0))
+    return bool(np.all(np.isfinite(residual)) and np.all(clear) and one_sign)
+
+
+def _no_equilibrium_error(A: float, a_R: float, B: float) -> ParameterError:
+    return ParameterError(
+        f"no recoiled equilibrium exists for A = {A} mm, a_R = {a_R} mm, B = {B} mm; "
+        "tested range: 1.001 <= a_R/A <= 1.5 and 2 <= B/a_R <= 100"
+    )
+
+
 def _bracketed_state(params: Parameters, material: StrainEnergy) -> ReferenceState:
     """The reference state by nested bracketing (brentq in s around brentq in lambda_2)."""
     A, B = params.A, params.B
     if isinstance(params.residual_stress, float):
         return _imposed(params, material)
     a_R = params.a_R
+    if _no_recoiled_equilibrium(material, A, B, a_R):
+        raise _no_equilibrium_error(A, a_R, B)
 
     def residual(s: float) -> float:
         grid = _trial_grid(A, B, s)
@@ -645,10 +720,7 @@ def _bracketed_state(params: Parameters, material: StrainEnergy) -> ReferenceSta
             "there)"
         ) from None
     except SolverError:
-        raise ParameterError(
-            f"no recoiled equilibrium exists for A = {A} mm, a_R = {a_R} mm, B = {B} mm; "
-            "tested range: 1.001 <= a_R/A <= 1.5 and 2 <= B/a_R <= 100"
-        ) from None
+        raise _no_equilibrium_error(A, a_R, B) from None
     grid = _trial_grid(A, B, s)
     lam2 = _lambda_2(material, grid, a_R, s)
     _, _, b_R = _s2_residuals(material, grid, a_R, lam2)

@@ -461,3 +461,42 @@ def test_batched_residuals_equal_the_bracketing_residuals() -> None:
         # N_z is a difference of terms of size 2 pi mu b^2: compare on that scale.
         assert abs(n_z[k] - n_ref) <= 1e-14 * 2 * math.pi * 0.2 * b_ref**2
         assert batch.outer_radius(s[k], a[k], lam[k]) == pytest.approx(b_ref, rel=1e-14)
+
+
+def _scalar_verdict(monkeypatch, p: mw.Parameters, m: StrainEnergy) -> bool:
+    """True when the scalar bracketing search (without the vectorised pre-scan) refuses
+    the geometry as having no recoiled equilibrium; False when it solves it or fails
+    otherwise (a strain energy with no finite stress on its way: a SolverError)."""
+    with monkeypatch.context() as patch, np.errstate(all="ignore"):
+        patch.setattr(reference_state, "_no_recoiled_equilibrium", lambda *a: False)
+        try:
+            reference_state._bracketed_state(p, m)
+        except mw.errors.ParameterError:
+            return True
+        except mw.errors.SolverError:
+            return False
+    return False
+
+
+@pytest.mark.parametrize("material", ["neo_hookean", "mooney_rivlin", "fung"])
+def test_prescan_refuses_exactly_what_the_scalar_search_refuses(monkeypatch, material) -> None:
+    # The pre-scan (reference_state._no_recoiled_equilibrium) replaces the scalar search's
+    # ~10 ms refusal of a geometry with no recoiled equilibrium by one vectorised solve.
+    # It must never refuse what the scalar search solves, and on these geometries (a_R/A
+    # from inside the tested range to far above it, as a +-50 % Latin hypercube draws
+    # them) it must reach the scalar verdict on every refusal: on the 1,000-sample design
+    # of benchmarks/bench_sweep.py it did on 99 of 99, and on the 4 it solved it deferred.
+    rng = np.random.default_rng(19)
+    refused = caught = 0
+    for ratio, outer in zip(rng.uniform(1.02, 3.2, 14), rng.uniform(1.6, 6.0, 14), strict=True):
+        A = 3.0
+        p = mw.parameters(A=A, a_R=ratio * A, B=outer * ratio * A, material=material)
+        m = material_from_parameters(p)
+        quick = reference_state._no_recoiled_equilibrium(m, p.A, p.B, p.a_R)
+        scalar = _scalar_verdict(monkeypatch, p, m)
+        assert not (quick and not scalar), (ratio, outer)
+        refused += scalar
+        caught += quick
+    assert caught == refused
+    if material != "fung":  # (Fung's stress overflows on the way: SolverErrors, not refusals)
+        assert refused >= 5  # the set does test refusals
