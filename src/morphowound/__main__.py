@@ -1,5 +1,5 @@
 """``python -m morphowound``: the command-line interface."""
 
-from .cli import main
+from .cli.app import run
 
-main(prog_name="morphowound")
+run()

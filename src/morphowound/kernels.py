@@ -41,7 +41,7 @@ import numpy as np
 from . import annulus, batchkernel, lawcalls, radau
 from .lawgen import KernelLaws, cache_folder, write_once
 
-__all__ = ["gathering", "hook_vector", "module", "namespace", "source"]
+__all__ = ["PRELOAD_BLAS_ENV", "gathering", "hook_vector", "module", "namespace", "source"]
 
 _LOCK = threading.Lock()
 _MODULE: list[ModuleType] = []
@@ -97,6 +97,49 @@ def _lean_cache_loads() -> None:
     cache.load_overload = load_overload
 
 
+#: Set to 1 to load SciPy's BLAS module for numba without ``scipy.linalg`` (start-up; the
+#: command line sets it for its own process: :func:`morphowound.cli.app.run`).
+PRELOAD_BLAS_ENV = "MORPHOWOUND_PRELOAD_BLAS"
+#: The module numba's compiled np.dot takes its BLAS functions from (by address, on each
+#: function's first call) and its parent package, whose import is the slow part.
+_BLAS, _BLAS_PARENT = "scipy.linalg.cython_blas", "scipy.linalg"
+
+
+def _preload_blas() -> None:
+    """With ``$MORPHOWOUND_PRELOAD_BLAS=1``: put SciPy's ``cython_blas`` into ``sys.modules``
+    without importing ``scipy.linalg`` (issue 19, start-up).
+
+    The kernel's matrix products (``np.dot`` in :func:`morphowound.annulus.coupling_matrix`
+    and in the Radau step) are BLAS calls: numba's runtime imports
+    ``scipy.linalg.cython_blas`` on the first call of each BLAS function to read its
+    address. That import runs ``scipy.linalg``'s ``__init__`` first, 0.15-0.27 s of a
+    process that needs a few addresses; the extension module alone loads in 0.02 s
+    (measured). Loaded from its file under its own name, it is what numba's import finds;
+    the addresses it reads are the same functions of the same library either way.
+
+    The catch, and why only the command line does it (in its own process, where no user
+    code runs): a ``scipy.linalg`` imported later does not get the attribute
+    ``cython_blas`` (``import scipy.linalg.cython_blas`` and ``from scipy.linalg import
+    cython_blas`` still work). Not done when ``scipy.linalg`` is already imported.
+    """
+    if (os.environ.get(PRELOAD_BLAS_ENV, "") in ("", "0") or _BLAS in sys.modules
+            or _BLAS_PARENT in sys.modules):
+        return
+    try:
+        import scipy
+
+        folder = Path(str(scipy.__file__)).parent / "linalg"
+        files = [f for f in sorted(folder.glob("cython_blas.*")) if f.suffix in (".so", ".pyd")]
+        spec = importlib.util.spec_from_file_location(_BLAS, files[0]) if files else None
+        if spec is None or spec.loader is None:
+            return
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[_BLAS] = mod
+        spec.loader.exec_module(mod)
+    except Exception:  # any other layout of SciPy: numba imports it as it does
+        sys.modules.pop(_BLAS, None)
+
+
 def _strip_future(text: str) -> str:
     return text.replace("from __future__ import annotations\n", "", 1)
 
@@ -142,6 +185,7 @@ def module() -> ModuleType:
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
         spec.loader.exec_module(mod)
+        _preload_blas()
         assert mod.ST_STEADY == mod.ST_MONITOR  # the steady state is the integrator's monitor
         _MODULE.append(mod)
         return mod

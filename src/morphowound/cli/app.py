@@ -10,7 +10,7 @@ import click
 
 from .._version import __version__
 
-__all__ = ["command_line", "main"]
+__all__ = ["command_line", "main", "run"]
 
 _ARGV = "morphowound.argv"
 
@@ -81,3 +81,19 @@ def main() -> None:
 
     Units: mm, MPa, day, N.
     """
+
+
+#: What :func:`run` sets for its process (:data:`morphowound.kernels.PRELOAD_BLAS_ENV`,
+#: named here so that the command line starts without importing numba).
+_PRELOAD_BLAS_ENV = "MORPHOWOUND_PRELOAD_BLAS"
+
+
+def run() -> None:
+    """The ``morphowound`` program (and ``python -m morphowound``): :data:`main` in a
+    process of its own, which loads SciPy's BLAS for the kernel without ``scipy.linalg``
+    (:func:`morphowound.kernels._preload_blas`: 0.15-0.27 s of each command's start-up),
+    unless ``$MORPHOWOUND_PRELOAD_BLAS`` says otherwise."""
+    import os
+
+    os.environ.setdefault(_PRELOAD_BLAS_ENV, "1")
+    main(prog_name="morphowound")
