@@ -128,6 +128,13 @@ def test_predictive_noise_band_uses_sigma(est: PosteriorResult) -> None:
     np.testing.assert_array_less(np.abs(half[wide] / (1.96 * pred.sd) - 1), 0.4)
     with pytest.raises(ParameterError, match="estimated for radius"):
         est.predictive(observable="area")
+    # the plot's error bars are the posterior median of sigma
+    from morphowound.inference.bayes import plot_posterior
+
+    fig = plot_posterior(est, pred)
+    bars = fig.axes[0].containers[0]
+    seg = bars.lines[2][0].get_segments()[0]
+    assert seg[1][1] - seg[0][1] == pytest.approx(2 * pred.sd, rel=1e-9)
 
 
 def test_noise_modes_and_refusals(tmp_path: Path) -> None:

@@ -838,7 +838,9 @@ class PosteriorResult:
             "converged": self.converged,
             "problems": list(self.problems),
             "priors": {p.name: p.describe() for p in self._all_priors()},
-            "noise": {"mode": self.noise, "unit": OBSERVABLES[self.data.observables[0]].unit,
+            "noise": {"mode": self.noise,
+                      "unit": (OBSERVABLES[self.data.observables[0]].unit
+                               if len(self.data.observables) == 1 else None),
                       "prior": None if self.sigma_prior is None
                       else self.sigma_prior.describe()},
             "loo": {k: num(v) for k, v in loo.items()},
