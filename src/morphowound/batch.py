@@ -451,16 +451,22 @@ class Outcome:
 def outcome_of(result: Result, t_out: Array, outputs: Sequence[str]) -> Outcome:
     """The outcome of a run: ``outputs`` at the times ``t_out`` [day], NaN where it did not
     get (it closed, failed or stopped at steady state before)."""
+    return _at_times(result.status.value, result.message, result.times, result.series,
+                     float(result.steady_state_time), t_out, outputs)
+
+
+def _at_times(status: str, message: str, times: Array, run_series: Mapping[str, Array],
+              steady_state_time: float, t_out: Array, outputs: Sequence[str]) -> Outcome:
+    """An outcome of the series of a run at its output ``times`` [day], placed at ``t_out``."""
     t_out = np.asarray(t_out, dtype=float)
-    hit = np.isin(result.times, t_out)
-    index = np.searchsorted(t_out, result.times[hit])
+    hit = np.isin(times, t_out)
+    index = np.searchsorted(t_out, times[hit])
     series = {}
     for name in outputs:
         values = np.full(t_out.size, np.nan)
-        values[index] = result.series[name][hit]
+        values[index] = run_series[name][hit]
         series[name] = values
-    return Outcome(result.status.value, result.message, series,
-                   float(result.steady_state_time))
+    return Outcome(status, message, series, steady_state_time)
 
 
 def _check(outputs: Sequence[str], times: Sequence[float] | Array | None, until: float
@@ -548,16 +554,24 @@ def run_sample(sample: Sample, t_out: Array, until: float, outputs: Sequence[str
     by :func:`check_run_options`). A sample refused when it runs is a ``failed`` outcome.
     The run's warnings are not issued through Python's :mod:`warnings` (``warn=False``,
     unless ``options`` says otherwise): a batch of thousands would print thousands."""
-    from .simulation import simulate
+    from .simulation import simulate, simulate_series
 
     if sample.params is None:
         return _nan_outcome("invalid", str(sample.invalid), outputs, t_out.size)
+    options = dict(options)
+    warn = bool(options.pop("warn", False))
     try:
-        res = simulate(sample.params, sample.protocol, until=until, times=t_out, throw=False,
-                       **{"warn": False, **options})
+        if warn:  # the full Result, whose warnings simulate issues
+            res = simulate(sample.params, sample.protocol, until=until, times=t_out,
+                           throw=False, warn=True, **options)
+            return outcome_of(res, t_out, outputs)
+        # the same run without the Result a batch would drop (simulation.simulate_series)
+        run = simulate_series(sample.params, sample.protocol, until=until, times=t_out,
+                              outputs=outputs, **options)
     except MorphowoundError as exc:  # refused when it ran (e.g. a cut outside the tissue)
         return _nan_outcome("failed", str(exc), outputs, t_out.size)
-    return outcome_of(res, t_out, outputs)
+    return _at_times(run.status, run.message, run.times, run.series, run.steady_state_time,
+                     t_out, outputs)
 
 
 _run_one = run_sample  # (the name before run_sample was public)

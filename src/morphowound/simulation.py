@@ -50,8 +50,8 @@ from .result import (
 )
 from .validation import check_times
 
-__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "DenseSolution", "check_options", "open_run",
-           "simulate"]
+__all__ = ["DEFAULT_CLUSTER", "DEFAULT_NODES", "DenseSolution", "SeriesRun", "check_options",
+           "open_run", "simulate", "simulate_series"]
 
 Array = npt.NDArray[np.float64]
 
@@ -393,6 +393,106 @@ def simulate(
         The outputs, with the run's dense output (:meth:`Result.sol
         <morphowound.result.Result.sol>`: any time of the run) for ``method="radau"``.
     """
+    drive = _drive(params, protocol, until=until, times=times, rtol=rtol, atol=atol,
+                   nodes=nodes, cluster=cluster, growth=growth, material=material,
+                   progress=progress, method=method, backend=backend, resolution=resolution,
+                   time_limit=time_limit, options=options, warn=warn)
+    setup, runs, segments = drive.setup, drive.runs, drive.segments
+    result = _build_result(setup, runs, drive.initial, drive.status, drive.message,
+                           drive.steady_time, drive.history, segments, protocol)
+    end = runs[-1].t_end if runs else 0.0
+    unphysical = _unphysical_output(result.times, result.series, result.fields)
+    if unphysical is not None:  # never a success (nor a closure) with an impossible state
+        result = replace(result, status=Status.FAILED, message=unphysical)
+    result = replace(result, end_time=float(end))
+    rtol = setup.rtol
+    if drive.resolution == "adaptive" and any(h["tail"] > tail_tolerance(rtol)
+                                              for h in drive.history if h["accepted"]):
+        result.solver["warning"] = (f"Chebyshev tail above {tail_tolerance(rtol):g} at the finest "
+                                    f"grid ({MAX_NODES} nodes) in some segment")
+        result.warnings.append(f"not fully resolved: {result.solver['warning']}")
+    regime = regime_warnings(result)
+    result.warnings.extend(regime)
+    if warn:
+        _warn(result, regime)
+    if throw and result.status is not Status.SUCCESS:
+        raise SolverError(result.message, result=result)
+    return result
+
+
+@dataclass(frozen=True)
+class SeriesRun:
+    """What :func:`simulate_series` returns: how a run ended and its series at the output
+    times, as :func:`simulate` would give them (``status``: a :class:`Status` value;
+    ``series``: name -> values at ``times`` [day], in the units of :class:`Result`'s)."""
+
+    status: str
+    message: str
+    times: Array
+    series: dict[str, Array]
+    steady_state_time: float
+
+
+def simulate_series(params: Parameters, protocol: Protocol | None = None, *,
+                    outputs: Sequence[str], **kwargs: Any) -> SeriesRun:
+    """:func:`simulate` reduced to the scalar series ``outputs`` at its output times, for
+    batches (:func:`morphowound.batch.run_sample`): the same run (the same driver, steps and
+    numbers, bit for bit; tested), its status and message (an unphysical output included),
+    but none of what a batch drops: no :class:`Result`, fields, dense output, law
+    descriptions or warnings (``warn`` is refused: nothing would be issued). ``kwargs``: the
+    keywords of :func:`simulate` but ``throw`` (never raises for how the run ended) and
+    ``warn``. A series name not in :class:`Result`'s is refused.
+    """
+    for bad in ("throw", "warn"):
+        if bad in kwargs:
+            raise ParameterError(f"simulate_series takes no {bad!r}: it never raises for how "
+                                 "a run ended and issues no warnings", name=bad,
+                                 value=kwargs[bad])
+    unknown = [o for o in outputs if o not in SERIES_NAMES]
+    if unknown or isinstance(outputs, str):
+        raise ParameterError(f"outputs = {outputs!r}: choose series from "
+                             f"{', '.join(SERIES_NAMES)}", name="outputs", value=outputs)
+    drive = _drive(params, protocol, warn=False, **kwargs)
+    blocks = [(r.grid, r.segment, r.times, r.states, r.fields) for r in drive.runs
+              if r.times.size]
+    if drive.initial is not None:
+        g0, s0, y0 = drive.initial
+        blocks.insert(0, (g0, s0, np.zeros(1), y0[None], None))
+    times, series, fields, _grids = _observables(drive.setup, blocks)
+    status, message = drive.status, drive.message
+    unphysical = _unphysical_output(times, series, fields)
+    if unphysical is not None:
+        status, message = Status.FAILED, unphysical
+    return SeriesRun(status.value, message, times, {k: series[k] for k in outputs},
+                     float(drive.steady_time))
+
+
+@dataclass
+class _Drive:
+    """A run as the driver left it (:func:`_drive`): what :func:`simulate` builds its
+    :class:`Result` from and :func:`simulate_series` its series."""
+
+    setup: _Setup
+    runs: list[_SegmentRun]
+    initial: tuple[Grid, Segment, Array] | None
+    status: Status
+    message: str
+    steady_time: float
+    history: list[dict[str, Any]]
+    segments: list[Segment]
+    resolution: str
+
+
+def _drive(params: Parameters, protocol: Protocol | None = None, *, until: float = 25.0,
+           times: Sequence[float] | Array | None = None, rtol: float = 1e-6,
+           atol: float = 1e-8, nodes: int | None = None,
+           cluster: float | None = DEFAULT_CLUSTER, growth: GrowthLaw | None = None,
+           material: StrainEnergy | None = None, progress: ProgressCallback | None = None,
+           method: str = "radau", backend: str = "auto", resolution: str = "adaptive",
+           time_limit: float | None = DEFAULT_TIME_LIMIT, options: SolverOptions | None = None,
+           warn: bool = True) -> _Drive:
+    """The run of :func:`simulate` (its arguments but ``throw``, checked here): the
+    protocol's segments, each integrated with its events, grid refinement and retries."""
     if options is not None:
         kw = expand({"options": options, **{
             k: v for k, v in (("rtol", rtol), ("atol", atol), ("nodes", nodes),
@@ -461,25 +561,8 @@ def simulate(
             break
     setup.stats["wall_time_s"] = _time.perf_counter() - wall
     _announce_compiled(setup.compiling_since)
-    result = _build_result(setup, runs, initial, status, message, steady_time, history,
-                           segments, protocol)
-    end = runs[-1].t_end if runs else 0.0
-    unphysical = _unphysical_output(result)
-    if unphysical is not None:  # never a success (nor a closure) with an impossible state
-        result = replace(result, status=Status.FAILED, message=unphysical)
-    result = replace(result, end_time=float(end))
-    if resolution == "adaptive" and any(h["tail"] > tail_tolerance(rtol) for h in history
-                                        if h["accepted"]):
-        result.solver["warning"] = (f"Chebyshev tail above {tail_tolerance(rtol):g} at the finest "
-                                    f"grid ({MAX_NODES} nodes) in some segment")
-        result.warnings.append(f"not fully resolved: {result.solver['warning']}")
-    regime = regime_warnings(result)
-    result.warnings.extend(regime)
-    if warn:
-        _warn(result, regime)
-    if throw and result.status is not Status.SUCCESS:
-        raise SolverError(result.message, result=result)
-    return result
+    return _Drive(setup, runs, initial, status, message, steady_time, history, segments,
+                  resolution)
 
 
 def _warn(result: Result, regime: list[str]) -> None:
@@ -735,15 +818,15 @@ def _domain_message(run: _SegmentRun) -> str:
             f"(state: {state}); the run stops there (docs/validity.md)")
 
 
-def _unphysical_output(result: Result) -> str | None:
-    """The first output that is not a physical state (non-finite, a <= 0, b <= a,
-    l <= 0, det G <= 0), as a sentence; None if every output is physical.
+def _unphysical_output(times: Array, s: dict[str, Array], f: dict[str, Array]) -> str | None:
+    """The first output (of the ``times`` [day], series ``s`` and fields ``f`` of a run)
+    that is not a physical state (non-finite, a <= 0, b <= a, l <= 0, det G <= 0), as a
+    sentence; None if every output is physical.
 
     The kernels' events stop a run before any of these (kernels.STRETCH_LIMIT, the
     closure event); this check of the result itself holds for every backend and method.
     """
-    s, f = result.series, result.fields
-    if result.times.size == 0:
+    if times.size == 0:
         return None
     a, b, thick = s["wound_radius"], s["outer_radius"], s["thickness"]
     det_g = f["gamma_r"] * f["gamma_theta"] * f["gamma_z"]
@@ -758,7 +841,7 @@ def _unphysical_output(result: Result) -> str | None:
            f"the annulus is inverted or vanishing (a = {a[i]:.6g} mm, b = {b[i]:.6g} mm)"
            if not (a[i] > 0 and b[i] > a[i]) else
            f"the thickness is {thick[i]:.6g} mm" if not thick[i] > 0 else "det G <= 0")
-    return f"the output at t = {result.times[i]:.6g} day is not a physical state: {why}"
+    return f"the output at t = {times[i]:.6g} day is not a physical state: {why}"
 
 
 def _initial_state(setup: _Setup, grid: Grid, first: Segment) -> Array:

@@ -176,3 +176,36 @@ def test_an_unknown_engine_is_refused_with_its_name_and_the_choices():
     with pytest.raises(mw.ParameterError, match=r"engine = 'gpu'.*lanes, prange, threads") as e:
         map_batched(_alone, _samples()[:2], workers=2, engine="gpu")
     assert e.value.name == "engine" and e.value.value == "gpu"
+
+
+def test_a_samples_outcome_is_that_of_its_full_run(alone):
+    # run_sample reduces a run through simulation.simulate_series (no Result built): the
+    # same status, message and series, bit for bit, as outcome_of(simulate(...)), for every
+    # kind of run of CASES (refined, closed, failed, refused, with cuts and a halt)
+    t_out = np.array(TIMES)
+    for sample, full in zip(_samples(), alone, strict=True):
+        for warn in (False, True):
+            o = batch.run_sample(sample, t_out, UNTIL, batch.AVAILABLE,
+                                 {"nodes": NODES, "warn": warn})
+            if isinstance(full, Exception):
+                assert o.status == "failed" and o.message == str(full)
+                continue
+            ref = batch.outcome_of(full, t_out, batch.AVAILABLE)
+            assert (o.status, o.message) == (ref.status, ref.message)
+            assert o.steady_state_time == ref.steady_state_time or (
+                np.isnan(o.steady_state_time) and np.isnan(ref.steady_state_time))
+            for name in batch.AVAILABLE:
+                np.testing.assert_array_equal(o.series[name], ref.series[name], err_msg=name)
+
+
+def test_simulate_series_refuses_what_it_cannot_honour():
+    from morphowound.simulation import simulate_series
+
+    p = mw.parameters()
+    for bad in ({"throw": True}, {"warn": True}):
+        with pytest.raises(mw.ParameterError, match=next(iter(bad))):
+            simulate_series(p, outputs=["wound_radius"], **bad)
+    with pytest.raises(mw.ParameterError, match="outputs"):
+        simulate_series(p, outputs=["wound_area"])
+    with pytest.raises(mw.ParameterError, match="outputs"):
+        simulate_series(p, outputs="wound_radius")

@@ -8,8 +8,6 @@ integrator's dense output; it is checked here against SciPy's BDF, whose event l
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -77,12 +75,12 @@ def test_the_domain_of_one_component(component: int, value: float, inside: bool)
 
 def test_every_output_of_a_result_is_checked_for_a_physical_state():
     res = mw.simulate(mw.parameters(), until=5.0)
-    assert _unphysical_output(res) is None
+    assert _unphysical_output(res.times, res.series, res.fields) is None
 
     def corrupt(series: str, i: int, value: float) -> str | None:
         s = {k: v.copy() for k, v in res.series.items()}
         s[series][i] = value
-        return _unphysical_output(dataclasses.replace(res, series=s))
+        return _unphysical_output(res.times, s, res.fields)
 
     t3 = f"t = {res.times[3]:g} day"
     assert t3 in (corrupt("wound_radius", 3, np.nan) or "")
@@ -91,7 +89,7 @@ def test_every_output_of_a_result_is_checked_for_a_physical_state():
     assert "thickness" in (corrupt("thickness", 3, -1e-3) or "")
     f = {k: v.copy() for k, v in res.fields.items()}
     f["gamma_z"][4, 2] = -1.0
-    assert "det G" in (_unphysical_output(dataclasses.replace(res, fields=f)) or "")
+    assert "det G" in (_unphysical_output(res.times, res.series, f) or "")
 
 
 def test_leaving_the_domain_is_no_artefact_of_the_grid():
