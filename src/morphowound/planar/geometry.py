@@ -320,7 +320,7 @@ class PlanarMesh:
 def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool = True,
                stretch: float = 1.0, wedge: int | None = None,
                cluster: float | None = None, rings: int | None = None,
-               pattern: str | None = None) -> PlanarMesh:
+               pattern: str | None = None, tip_size: float | None = None) -> PlanarMesh:
     """The graded quadratic mesh around ``shape`` (S1 [mm]) in S0.
 
     Parameters
@@ -350,6 +350,13 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         other in the second; on a circle this mesh is symmetric about 45 degrees only, its
         error carries cos 4 theta, and that seeded an edge wave from day 8
         (docs/planar.md).
+    tip_size : float, optional
+        Not for a circle: the element edge along the wound edge [mm, S1] at the ends of
+        the major axis (x for an ellipse with A >= B and a slash, y otherwise), the
+        spacing recovering to ``mesh_size`` over about 0.3 of the quadrant's edge
+        (:func:`_graded_angles`); the rings stay those of the uniform mesh. Default
+        ``TIP_FRACTION`` (0.2) times ``mesh_size`` (docs/planar.md: the ends of
+        elongated wounds); ``mesh_size`` itself spaces the edge equally.
     """
     from skfem import MeshTri1, MeshTri2
 
@@ -359,6 +366,14 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         raise ParameterError(f"pattern = {pattern!r} is not a mesh pattern", name="pattern",
                              value=pattern, valid="'checker' or 'mirror'")
 
+    if tip_size is None and not isinstance(shape, Circle) and wedge is None:
+        tip_size = TIP_FRACTION * mesh_size
+    if tip_size is not None and (isinstance(shape, Circle) or not (
+            math.isfinite(tip_size) and 0.0 < tip_size <= mesh_size)):
+        raise ParameterError(
+            f"tip_size = {tip_size!r} mm is not valid: it grades the edge of an ellipse or a "
+            f"slash towards its ends and must be in (0, mesh_size = {mesh_size:g}] mm",
+            name="tip_size", value=tip_size, valid=f"(0, {mesh_size:g}] mm, not a circle")
     if not (math.isfinite(mesh_size) and mesh_size > 0.0):
         raise ParameterError(f"mesh_size = {mesh_size!r} mm is not valid: it must be in "
                              "(0, inf) mm",
@@ -396,8 +411,14 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
                              "(more than 400000)", name="mesh_size", value=mesh_size,
                              valid=f">= {mesh_size * math.sqrt(nq * nr * 8 / 400_000):.3g} mm")
     ts = w0.quadrant_angles(nq)  # the shape's parameter of each angular node
+    sfrac = np.linspace(0.0, 1.0, nq + 1)  # arc-length fraction of each angular node
+    graded = sectors <= 4 and tip_size is not None and tip_size < mesh_size
     if sectors > 4:
         ts = np.linspace(0.0, 2.0 * math.pi / sectors, nq + 1)
+    elif graded:
+        assert tip_size is not None
+        ts, sfrac = _graded_angles(w0, mesh_size / stretch, tip_size / stretch)
+        nq = ts.size - 1
     turn = 1.0 / max(sectors, 4)  # the fraction of a turn of the mesh's sector
 
     eps = eps_
@@ -430,7 +451,10 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
 
     def param_to_x(px: Array, pjj: Array) -> Array:
         th = np.interp(pjj, np.arange(nq + 1), ts)  # exact on a circle and a slash
-        return xmap(px, th, turn * pjj / nq)
+        # the outer circle's node at the arc-length fraction of the edge node (j / nq
+        # unless the edge is graded)
+        fr = np.interp(pjj, np.arange(nq + 1), sfrac) if graded else pjj / nq
+        return xmap(px, th, turn * fr)
 
     if sectors > 1:
         P = param_to_x(pxi, pj)
@@ -490,6 +514,43 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
                              "folds over; choose a smaller mesh size", name="mesh_size",
                              value=mesh_size, valid="smaller")
     return PlanarMesh(m2, sectors, w0, B0, max(sectors, 4) * nq, nr)
+
+
+#: Edge spacing at the ends of an ellipse's or a slash's major axis by default, as a
+#: fraction of the mesh size (docs/planar.md: the ends of elongated wounds).
+TIP_FRACTION = 0.2
+_TIP_WIDTH = 0.3  # fraction of the quadrant's edge over which the graded spacing recovers
+
+
+def _graded_angles(shape: WoundShape, h: float, h_tip: float) -> tuple[Array, Array]:
+    """Parameters and arc-length fractions of the quadrant's edge nodes, graded towards
+    the end of the major axis [lengths in the shape's own units, mm].
+
+    The spacing of the k-th element from the tip is proportional to
+    1 - (1 - r) exp(-k / (n w)), r = h_tip / h and w = 0.3 (in arc length): r times the
+    largest spacing at the tip, recovering to the largest over the first fraction w or so
+    of the edge. n is the even count that makes the largest spacing ``h`` as n grows
+    (within the discreteness of n, a few per cent), so meshes of different h are scaled
+    copies of one another up to rounding n. Returns
+    (parameters (n + 1), fractions (n + 1)) from (x, 0) to (0, y)."""
+    th = np.linspace(0.0, 0.5 * math.pi, _SAMPLES + 1)
+    if isinstance(shape, Slash):
+        th = np.linspace(0.0, float(shape.quadrant_angles(1)[-1]), _SAMPLES + 1)
+    p = shape.points(th)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=1)))])
+    total = float(s[-1])
+    r, w = h_tip / h, _TIP_WIDTH
+    # the mean of the relative spacings below as n -> infinity: n proportional to 1 / h
+    norm = 1.0 - (1.0 - r) * w * (1.0 - math.exp(-1.0 / w))
+    n = 2 * max(1, math.ceil(0.5 * total / (h * norm)))
+    # spacings proportional to 1 - (1 - r) exp(-k / (n w)), k = 0 .. n - 1
+    ds = 1.0 - (1.0 - r) * np.exp(-np.arange(n) / (n * w))
+    u = np.concatenate([[0.0], np.cumsum(ds)]) / float(np.sum(ds))
+    u[-1] = 1.0
+    hx, hy = shape.half_extents
+    if hx < hy:  # the tip at the end of the quadrant's edge, on the y axis
+        u = 1.0 - u[::-1]
+    return np.interp(u * total, s, th), u  # type: ignore[return-value]
 
 
 def _full_points(param_to_x, pxi: Array, pj: Array, nq: int) -> Array:  # type: ignore[no-untyped-def]

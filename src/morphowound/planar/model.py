@@ -48,6 +48,8 @@ Array = npt.NDArray[np.float64]
 DEFAULT_MESH_SIZE = 0.5
 #: Local error tolerance of the time stepping at the wound edge [mm per step].
 DEFAULT_TOL = 1e-4
+#: Distance [mm] from a mirror axis at which a wound-edge node joins the other side.
+JOIN_GAP = 1e-3
 
 
 @dataclass
@@ -55,7 +57,9 @@ class PlanarResult:
     """A planar run: series at the output ``times`` [day] and the final fields.
 
     ``area`` [mm^2] and ``equivalent_radius`` sqrt(area/pi) [mm] of the wound,
-    ``semi_axes`` (n, 2): half-extents of the wound along x and y [mm],
+    ``semi_axes`` (n, 2): half-extents of the open wound along x and y [mm],
+    ``joined_length`` [mm]: the length of the line along which its sides have joined
+    (whole disc; ``closure="join"``),
     ``axial_stretch`` lambda [-], ``thickness`` lambda L0 [mm], ``outlines``: the wound
     edge (2, k) [mm] at each output; ``states`` the FE states (for fields and files);
     ``status``/``message``; ``elements`` (of the whole disc), ``seconds``, ``stats``;
@@ -66,6 +70,7 @@ class PlanarResult:
     area: Array
     equivalent_radius: Array
     semi_axes: Array
+    joined_length: Array
     axial_stretch: Array
     thickness: Array
     outlines: list[Array]
@@ -90,6 +95,7 @@ class PlanarResult:
             "area": [float(v) for v in self.area],
             "equivalent_radius": [float(v) for v in self.equivalent_radius],
             "semi_axes": [[float(x), float(y)] for x, y in self.semi_axes],
+            "joined_length": [float(v) for v in self.joined_length],
             "axial_stretch": [float(v) for v in self.axial_stretch],
             "status": self.status.value, "message": self.message,
             "elements": self.elements, "seconds": round(self.seconds, 3),
@@ -138,6 +144,8 @@ class PlanarResult:
                                    {"units": "mm", "long_name": "sqrt(area / pi)"}),
              "semi_axis_x": ("time", self.semi_axes[:, 0], {"units": "mm"}),
              "semi_axis_y": ("time", self.semi_axes[:, 1], {"units": "mm"}),
+             "joined_length": ("time", self.joined_length,
+                               {"units": "mm", "long_name": "length of the joined line"}),
              "axial_stretch": ("time", self.axial_stretch, {"units": "1"}),
              "thickness": ("time", self.thickness, {"units": "mm"}),
              "node_x": (("time", "node"), xs[:, 0], {"units": "mm"}),
@@ -253,7 +261,8 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
                     quarter: bool = True, tol: float = DEFAULT_TOL,
                     material: StrainEnergy | None = None, growth: GrowthLaw | None = None,
                     throw: bool = False, mesh: PlanarMesh | None = None,
-                    wedge: int | None = None, volume_limit: float = 0.05) -> PlanarResult:
+                    wedge: int | None = None, volume_limit: float = 0.05,
+                    closure: str = "join", tip_size: float | None = None) -> PlanarResult:
     """Heal a wound of any supported shape on a planar finite-element mesh.
 
     Parameters
@@ -291,7 +300,20 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     volume_limit : float
         Stop the run (status ``failed``) when det F departs from det G by more than this
         fraction at a quadrature point (default 0.05; docs/planar.md, the ends of elongated
-        wounds). The run stops with status ``closed`` when the sides of the wound meet.
+        wounds).
+    closure : str
+        What happens where the sides of the wound meet on a mirror axis. ``"join"``
+        (default): they join there, and the joined line grows as further edge points
+        reach the axis (a node within 1e-3 mm of it is held on it from then on); the run
+        ends with status ``closed`` once the whole edge lies on one axis, its message
+        giving the time [day] and the length of the joined line [mm]
+        (``PlanarResult.joined_length`` has it at every output). ``"stop"``: the run ends
+        (status ``closed``) when the sides first touch. docs/planar.md, the closure rule.
+    tip_size : float, optional
+        An ellipse or a slash: the element edge [mm] at the ends of the major axis, the
+        edge spacing growing from it by 1.15 per element up to ``mesh_size``
+        (:func:`~morphowound.planar.geometry.build_mesh`). Default: 0.2 * ``mesh_size``
+        for an ellipse or a slash; ``mesh_size`` gives the equally spaced edge.
     """
     t_wall = time.perf_counter()
     if params.start != "intact":
@@ -310,8 +332,12 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     if not (math.isfinite(tol) and tol > 0):
         raise ParameterError(f"tol = {tol!r} mm must be > 0", name="tol", value=tol,
                              valid="(0, inf) mm")
+    if closure not in ("join", "stop"):
+        raise ParameterError(f"closure = {closure!r} is not a closure rule", name="closure",
+                             value=closure, valid="'join' or 'stop'")
     ref = solve_reference_state(params)
     shape = parse_wound(wound, outer_radius=params.B)
+
     if times is None:
         outs = np.unique(np.concatenate([[0.0, 0.5], np.arange(1.0, until + 1e-9, 1.0),
                                          [until]]))
@@ -325,13 +351,15 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     law = material if material is not None else material_from_parameters(params)
     glaw = growth if growth is not None else growth_from_parameters(params, ref.T_res)
     pm = mesh if mesh is not None else build_mesh(shape, ref.B0, mesh_size, quarter=quarter,
-                                                  stretch=ref.stretch, wedge=wedge)
+                                                  stretch=ref.stretch, wedge=wedge,
+                                                  tip_size=tip_size)
     fe = PlanarFE(pm, Constitutive(law), glaw, q=params.q, f=params.f, T_res=ref.T_res,
                   eta=params.eta, lambda_1=ref.lambda_1)
     start = fe.intact_state(ref.stretch)
     status, message = Status.SUCCESS, "healed to the end time"
     try:
-        states, info = march(fe, start, segs, outs, tol=tol, volume_limit=volume_limit)
+        states, info = march(fe, start, segs, outs, tol=tol, volume_limit=volume_limit,
+                             zip_gap=JOIN_GAP if closure == "join" else None)
     except SolverError as exc:
         if throw:
             raise
@@ -339,16 +367,21 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
         message = str(exc)
         states = list(getattr(exc, "states", []))
         info = {"steps": fe.stats.newton.__len__(),
-                "newton_iterations": int(np.sum(fe.stats.newton))}
+                "newton_iterations": int(np.sum(fe.stats.newton)),
+                "joins": list(fe.stats.joins)}
     ts = np.array([s.t for s in states])
     area = np.array([fe.wound_area(s.U) for s in states])
     outl = [fe.wound_points(s.U) for s in states]
-    semi = np.array([_half_extents(o, pm.sectors) for o in outl]).reshape(-1, 2)
+    semi = np.array([_half_extents(o, pm.sectors) if pm.sectors > 4 or not s.zipped
+                     else fe.open_half_extents(s) for o, s in zip(outl, states, strict=True)]
+                    ).reshape(-1, 2)
+    joined = np.array([s.joined for s in states])
     lam = np.array([s.lam for s in states])
     info.pop("step_sizes", None)
     return PlanarResult(
         times=ts, area=area, equivalent_radius=np.sqrt(np.maximum(area, 0) / math.pi),
-        semi_axes=semi, axial_stretch=lam, thickness=lam * ref.L0, outlines=outl,
+        semi_axes=semi, joined_length=joined, axial_stretch=lam, thickness=lam * ref.L0,
+        outlines=outl,
         status=status, message=message, wound=shape, elements=pm.elements,
         seconds=time.perf_counter() - t_wall, stats=info, params=params, reference=ref,
         fe=fe, states=states, segments=segs)

@@ -64,6 +64,10 @@ class State:
     P: Array
     lam: float
     lng: Array  # (3, P2 nodes): growth is a continuous quadratic field
+    #: length of the line along which the wound's sides are joined [mm] (whole disc)
+    joined: float = 0.0
+    #: the dofs held on a mirror axis (:meth:`PlanarFE.zip_contacts`) in this state
+    zipped: tuple[int, ...] = ()
 
 
 @dataclass
@@ -84,6 +88,7 @@ class StepStats:
     rejected: int = 0
     assemblies: int = 0
     factorizations: int = 0
+    joins: list[tuple[float, int]] = field(default_factory=list)  # (t [day], nodes joined)
 
 
 class PlanarFE:
@@ -162,12 +167,143 @@ class PlanarFE:
                         tmat[2 * node, 2 * node] = d[0]
                         tmat[2 * node + 1, 2 * node] = d[1]
                         drop.append(int(2 * node + 1))
-        self.fixed = np.unique(np.array(drop, dtype=int))
-        self.free = np.setdiff1d(np.arange(self.ndof), self.fixed)
-        self.T = tmat.tocsr()[:, self.free]  # full increment = T @ reduced increment
+        self._tmat = tmat.tocsr()
+        self._drop = sorted(set(drop))
+        #: zipped wound-edge dofs (node's y dof for the x axis, x dof for the y axis), held
+        #: at the value that puts the node on the axis (:meth:`zip_contacts`)
+        self.zipped: dict[int, float] = {}
+        self._constrain()
         self.stats = StepStats()
         self._pattern()
         self._area0 = self.wound_area(np.zeros(self.ndof))  # S0 [mm^2]
+
+    def _constrain(self) -> None:
+        """The reduced unknowns: every dof but the symmetry conditions' and the zipped
+        nodes' (whose value is prescribed, so their increment is zero)."""
+        self.fixed = np.unique(np.array([*self._drop, *self.zipped], dtype=int))
+        self.free = np.setdiff1d(np.arange(self.ndof), self.fixed)
+        self.T = self._tmat[:, self.free]  # full increment = T @ reduced increment
+
+    # ------------------------------------------------------------------ contact
+    def contacts(self, state: State, gap: float) -> list[tuple[int, float]]:
+        """Wound-edge nodes that reach a mirror axis in ``state`` and are not zipped yet:
+        (dof, value) pairs, the dof being the node's coordinate across that axis (y for
+        the x axis, x for the y axis) and the value the displacement that puts it on the
+        axis. A node that starts off the axis reaches it when its current coordinate
+        across it, signed as in S0, is <= ``gap`` [mm] (crossing included). Only on the
+        quadrant and the disc (a wedge is the axisymmetric check)."""
+        if self.pm.sectors > 4:
+            return []
+        d = self.wound_nodes
+        out = []
+        for k in (1, 0):  # across the x axis (y), across the y axis (x)
+            X = self.Xn[k, d]
+            off = np.abs(X) > 1e-9
+            dofs = 2 * d + k
+            x = X + state.U[dofs]
+            hit = off & (x * np.sign(X) <= gap)
+            out += [(int(q), float(-Xk)) for q, Xk in zip(dofs[hit], X[hit], strict=True)
+                    if int(q) not in self.zipped]
+        return out
+
+    def zip_contacts(self, pairs: list[tuple[int, float]]) -> None:
+        """Join the wound's two sides at these nodes: each is held on its axis from now
+        on (the dof prescribed, free to slide along the axis), as the symmetry condition
+        holds the quadrant's straight edges; the two mirror-image sides are then in
+        contact and joined there (docs/planar.md, the closure rule)."""
+        for dof, val in pairs:
+            self.zipped[dof] = val
+        self._constrain()
+
+    def apply_zipped(self, U: Array) -> Array:
+        """``U`` with the zipped dofs at their prescribed values."""
+        if self.zipped:
+            U = U.copy()
+            idx = np.fromiter(self.zipped, dtype=int)
+            U[idx] = np.fromiter(self.zipped.values(), dtype=float)
+        return U
+
+    def closed_line(self, state: State) -> tuple[float, float]:
+        """(length of the joined line in the whole disc [mm], the largest fraction of the
+        wound-edge nodes lying on one axis, from the start or joined: 1 once the wound is
+        closed along it) in ``state`` (its ``zipped`` dofs). On each axis the line runs
+        from the joined node nearest the centre (the mouth) to the edge node on the axis
+        from the start (the end of the major axis, the root of the crease), at both ends of
+        the wound (the disc is symmetric), or through the centre once the edge node on the
+        other axis is joined too."""
+        d = self.wound_nodes
+        zipped = set(state.zipped)
+        length, frac = 0.0, 0.0
+        for k in (1, 0):
+            along = 1 - k
+            on = np.abs(self.Xn[k, d]) <= 1e-9  # on this axis from the start
+            z = np.array([int(q) in zipped for q in 2 * d + k])
+            frac = max(frac, float(np.mean(on | z)))
+            if not np.any(z):
+                continue
+            pos = np.abs(self.Xn[along, d] + state.U[2 * d + along])
+            # from the joined node nearest the centre (the mouth) to the wound's end on the
+            # axis (its root), or through the centre
+            lo = 0.0 if self._joined_to_centre(k, zipped) else float(np.min(pos[z]))
+            length += 2.0 * (float(np.max(pos[z | on])) - lo)
+        return length, frac
+
+    def open_half_extents(self, state: State) -> tuple[float, float]:
+        """Half-extents [mm] of the open part of the wound along x and y in ``state``:
+        the farthest edge point from the centre along each axis, where the edge joined on
+        that axis ends at the joined node nearest the centre (the mouth of the joined
+        line; the line itself is not wound)."""
+        d = self.wound_nodes
+        x = self.Xn[:, d] + np.stack([state.U[2 * d], state.U[2 * d + 1]])
+        zipped = set(state.zipped)
+        out = []
+        for along in (0, 1):
+            k = 1 - along  # joined across axis k: the line runs along coordinate `along`
+            z = np.array([int(q) in zipped for q in 2 * d + k])
+            on = np.abs(self.Xn[k, d]) <= 1e-9
+            pos = np.abs(x[along])
+            if not np.any(z):
+                out.append(float(np.max(pos)))
+                continue
+            rest = pos[~(z | on)]
+            mouth = float(np.min(pos[z]))
+            out.append(max(mouth, float(np.max(rest))) if rest.size else mouth)
+        return out[0], out[1]
+
+    def line_elements(self, state: State, near: float = 0.5) -> Array:
+        """(E,) bool: the elements with a node on the joined line in ``state``, or closing
+        onto it: a wound-edge node joined, or nearer to a mirror axis than ``near`` times
+        its distance from it in S0 (the opening across the axis more than halved), and
+        then also the wound-edge nodes on that axis from the start (the end of the major
+        axis, where the line starts), and the elements sharing a node with those. None on
+        a wedge."""
+        mark = np.zeros(self.nn, dtype=bool)
+        if self.pm.sectors > 4:
+            return np.zeros(self.ed.shape[1], dtype=bool)
+        d = self.wound_nodes
+        zipped = set(state.zipped)
+        for k in (1, 0):
+            X = self.Xn[k, d]
+            off = np.abs(X) > 1e-9
+            gap = (X + state.U[2 * d + k]) * np.sign(X)
+            z = np.array([int(q) in zipped for q in 2 * d + k]) | (off & (gap <= near * np.abs(X)))
+            if np.any(z):
+                mark[d[z]] = True
+                mark[d[~off]] = True
+        first = np.any(mark[self.ed], axis=0)
+        if not np.any(first):
+            return first  # type: ignore[no-any-return]
+        # and one layer of neighbours: the crease that starts there runs into the tissue
+        # along the axis, past the tip node
+        mark[self.ed[:, first].ravel()] = True
+        return np.any(mark[self.ed], axis=0)  # type: ignore[no-any-return]
+
+    def _joined_to_centre(self, k: int, zipped: set[int]) -> bool:
+        """Whether the wound-edge node on the other axis (the end of the quadrant's edge)
+        is joined across axis ``k``, so that the joined line reaches the centre."""
+        d = self.wound_nodes
+        centre = np.flatnonzero(np.abs(self.Xn[1 - k, d]) < 1e-9)
+        return bool(centre.size) and all(int(2 * d[c] + k) in zipped for c in centre)
 
     # ------------------------------------------------------------------ sparse pattern
     def _pattern(self) -> None:
@@ -244,12 +380,18 @@ class PlanarFE:
         return {"T11": T11, "T12": T12, "T22": T22, "T_zz": Tzz, "T_rr": Trr, "T_tt": Ttt,
                 "J": J, "g": g}
 
-    def volume_error(self, state: State) -> tuple[float, Array]:
-        """max |det F / det G - 1| over the quadrature points, and where (S0, mm)."""
+    def volume_error(self, state: State, *, joined: bool = True) -> tuple[float, Array]:
+        """max |det F / det G - 1| over the quadrature points, and where (S0, mm).
+
+        ``joined=False`` leaves out the elements at the joined line or about to join it
+        (:meth:`line_elements`): the line's root is a crease, where the strain is
+        singular."""
         F = self.grad(state.U, self.dphi, self.udofs)
         _gi, _gz, g = self.growth_tensors(state.lng)
         J = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) * state.lam
         e = np.abs(J / g - 1.0)
+        if not joined:
+            e = np.where(self.line_elements(state)[:, None], 0.0, e)
         k = np.unravel_index(int(np.argmax(e)), e.shape)
         return float(e[k]), self.Xq[:, k[0], k[1]]
 
@@ -447,7 +589,8 @@ class PlanarFE:
 
         The BDF formulas: v = c0 x + vel_hist (nodal), d ln gamma/dt = c0 ln gamma + lng_hist.
         """
-        U, P, lam, lng = guess.U.copy(), guess.P.copy(), guess.lam, guess.lng.copy()
+        U, P, lam, lng = self.apply_zipped(guess.U.copy()), guess.P.copy(), guess.lam, \
+            guess.lng.copy()
         H = loads.h0 + loads.h1 * t
         Tm = self.T
         solve: Any = None  # the factorised Jacobian, kept while Newton converges fast
@@ -583,7 +726,7 @@ def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, fl
 
 def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]],
           outputs: Array, *, tol: float = 2e-5, dt0: float = 1e-4, dt_max: float = 0.5,
-          on_output: Any = None, volume_limit: float = 0.05
+          on_output: Any = None, volume_limit: float = 0.05, zip_gap: float | None = None
           ) -> tuple[list[State], dict[str, Any]]:
     """Integrate from ``start`` through ``segments`` [(t0, t1, loads)], returning the
     states at the ``outputs`` times [day].
@@ -592,12 +735,23 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
     1/2 after a restart) of the largest difference between the solution and its
     polynomial predictor [mm], is below ``tol`` [mm]. The run stops (SolverError, with the
     outputs reached in ``exc.states``) when det F departs from det G by more than
-    ``volume_limit`` at a quadrature point: incompressibility is imposed weakly, and such a
+    ``volume_limit`` at a quadrature point (not counting the elements at a joined line,
+    :meth:`PlanarFE.line_elements`: the line's root is a crease, where the strain is
+    singular; the largest departure anywhere is ``info["volume_error_at_line"]``):
+    incompressibility is imposed weakly, and such a
     departure means the elements there can no longer represent the deformation (a folding
     edge, an edge wave shorter than the mesh).
+
+    With ``zip_gap`` [mm] the sides of the wound join where they meet: an accepted step
+    in which wound-edge nodes come within ``zip_gap`` of a mirror axis (or cross it) is
+    solved again with those nodes held on the axis (:meth:`PlanarFE.zip_contacts`), and
+    the run ends (status closed) when every wound-edge node lies on one axis, or the
+    area falls below 1e-4 of its S0 value. Without it the run ends when a node first
+    comes within 1e-3 mm of an axis (:meth:`PlanarFE.closure`).
     """
     t_start = time.perf_counter()
     worst = 0.0
+    worst_line = 0.0  # at the elements of the joined line (left out of the check)
     xs = []
     out_states: list[State] = []
     outs = sorted(float(t) for t in outputs)
@@ -652,15 +806,32 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                 fe.stats.rejected += 1
                 dt = h * max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1)))
                 continue
+            if zip_gap is not None:
+                pairs = fe.contacts(new, zip_gap)
+                if pairs:
+                    # the sides meet at these nodes: join them and solve the step again
+                    fe.zip_contacts(pairs)
+                    fe.stats.joins.append((t + h, len(pairs)))
+                    dt = h
+                    continue
             steps += 1
             t = t + h
             new.t = t
-            closed = fe.closure(new)
+            if zip_gap is not None:
+                new.zipped = tuple(fe.zipped)
+                length, frac = fe.closed_line(new)
+                new.joined = length
+                area = fe.wound_area(new.U)
+                closed = (f"its sides are joined along a line of {length:.4g} mm"
+                          if frac >= 1.0 or area < 1e-4 * fe._area0 else "")
+            else:
+                closed = fe.closure(new)
             if closed:
                 stop = SolverError(f"the wound closed at t = {t:.4g} day: {closed}")
                 stop.states = [*out_states, new]  # type: ignore[attr-defined]
                 raise stop
-            verr, where = fe.volume_error(new)
+            verr, where = fe.volume_error(new, joined=False)
+            worst_line = max(worst_line, fe.volume_error(new)[0])
             worst = max(worst, verr)
             if verr > volume_limit:
                 stop = SolverError(
@@ -681,9 +852,11 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                 oi += 1
             xs.append((t, h))
     info = {"steps": steps, "rejected": fe.stats.rejected, "volume_error": worst,
+            "volume_error_at_line": worst_line,
             "newton_iterations": int(np.sum(fe.stats.newton)),
             "assemblies": fe.stats.assemblies, "factorizations": fe.stats.factorizations,
-            "seconds": time.perf_counter() - t_start, "step_sizes": xs}
+            "seconds": time.perf_counter() - t_start, "step_sizes": xs,
+            "joins": list(fe.stats.joins)}
     return out_states, info
 
 

@@ -1,0 +1,142 @@
+"""Unit tests of the planar model's graded edge and of the closure rule (the sides of a
+wound joining on a mirror axis), docs/planar.md: the ends of elongated wounds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import morphowound as mw
+from morphowound.errors import ParameterError
+from morphowound.growth import growth_from_parameters
+from morphowound.materials import material_from_parameters
+from morphowound.planar.geometry import Circle, Ellipse, Slash, build_mesh
+from morphowound.planar.mechanics import Constitutive
+from morphowound.planar.solver import PlanarFE
+
+
+def _edge_vertices(pm):  # type: ignore[no-untyped-def]
+    """The wound-edge vertices of a quadrant mesh, ordered from the x axis to the y axis."""
+    m = pm.mesh
+    v = np.unique(m.facets[:, m.boundaries["wound"]])
+    X = m.p[:, v]
+    return X[:, np.argsort(np.arctan2(X[1], X[0]))]
+
+
+@pytest.mark.parametrize("shape", [Ellipse(4.0, 2.0), Ellipse(2.0, 4.0), Slash(8.0, 2.0)])
+def test_graded_edge_is_finest_at_the_end_of_the_major_axis(shape) -> None:
+    """By default an ellipse's or a slash's edge is graded: the first spacing at the end of
+    the major axis is about TIP_FRACTION (0.2) of the mesh size and no spacing exceeds
+    the mesh size, both within the discreteness of the node count (0.75-1.05 of them),
+    and the spacing grows monotonically away from the tip."""
+    s, h = 1.03, 0.5
+    X = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s))
+    d = np.hypot(*np.diff(X, axis=1))
+    if shape.half_extents[0] < shape.half_extents[1]:
+        d = d[::-1]  # from the tip on the y axis
+    assert 0.75 * 0.2 * h / s <= d[0] <= 1.05 * 0.2 * h / s
+    assert np.max(d) <= 1.05 * h / s
+    assert np.all(np.diff(d) > -1e-12 * h)
+    # mesh_size itself as tip_size spaces the edge equally (the mesh of before)
+    U = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s, tip_size=h))
+    du = np.hypot(*np.diff(U, axis=1))
+    assert np.ptp(du) < 0.05 * h
+
+
+def test_tip_size_is_refused_where_it_has_no_meaning() -> None:
+    for shape, tip in ((Circle(4.0), 0.1), (Ellipse(4.0, 2.0), 0.6), (Ellipse(4.0, 2.0), -1.0)):
+        with pytest.raises(ParameterError) as err:
+            build_mesh(shape, 19.0, 0.5, tip_size=tip)
+        assert err.value.name == "tip_size"
+    with pytest.raises(ParameterError) as err:
+        mw.simulate_planar(mw.parameters(), "ellipse:4,2", until=1.0, closure="glue")
+    assert err.value.name == "closure"
+
+
+@pytest.fixture(scope="module")
+def fe() -> PlanarFE:
+    p = mw.parameters()
+    ref = mw.solve_reference_state(p)
+    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
+    return PlanarFE(pm, Constitutive(material_from_parameters(p)),
+                    growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
+                    eta=p.eta, lambda_1=ref.lambda_1)
+
+
+def test_contacts_join_and_the_joined_line(fe) -> None:
+    """Edge nodes within the gap of the x axis (or across it) are found, not before; once
+    joined they are held on the axis; the joined line runs between the joined nodes at
+    both ends of the wound (twice the quadrant's segment), and the open wound ends at the
+    joined node nearest the centre."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    fe.zip_contacts([])
+    fe.zipped.clear()
+    fe.zip_contacts([])
+    d = fe.wound_nodes
+    assert fe.contacts(st, 1e-3) == []
+    near = d[np.argsort(np.where(fe.Xn[1, d] > 1e-9, fe.Xn[1, d], np.inf))[:2]]  # off-axis
+    x = fe.Xn[:, near] + np.stack([st.U[2 * near], st.U[2 * near + 1]])
+    st.U[2 * near[0] + 1] -= x[1, 0] - 2e-3  # 2e-3 mm above the axis: not yet
+    st.U[2 * near[1] + 1] -= x[1, 1] + 1e-4  # 1e-4 mm across it: in contact
+    pairs = fe.contacts(st, 1e-3)
+    assert pairs == [(int(2 * near[1] + 1), pytest.approx(-fe.Xn[1, near[1]]))]
+    st.U[2 * near[0] + 1] -= 1.5e-3  # 5e-4 mm above: in contact too
+    pairs = fe.contacts(st, 1e-3)
+    assert len(pairs) == 2
+    n_free = fe.free.size
+    fe.zip_contacts(pairs)
+    try:
+        assert fe.free.size == n_free - 2
+        U = fe.apply_zipped(st.U)
+        np.testing.assert_allclose(fe.Xn[1, near] + U[2 * near + 1], 0.0, atol=1e-15)
+        assert fe.contacts(st, 1e-3) == []  # joined nodes are not found again
+        st.U = U
+        st.zipped = tuple(fe.zipped)
+        length, frac = fe.closed_line(st)
+        xs = fe.Xn[0, near] + U[2 * near]
+        tip = d[(np.abs(fe.Xn[1, d]) < 1e-9) & (fe.Xn[0, d] > 0)]
+        xt = float(fe.Xn[0, tip[0]] + U[2 * tip[0]])
+        assert length == pytest.approx(2.0 * (xt - float(np.min(xs))), rel=1e-12)
+        assert 0.0 < frac < 1.0
+        hx, hy = fe.open_half_extents(st)
+        rest = np.setdiff1d(d, near)
+        off = rest[fe.Xn[1, rest] > 1e-9]
+        xr = fe.Xn[0, off] + U[2 * off]
+        assert hx == pytest.approx(max(float(np.min(xs)), float(np.max(xr))))
+        assert hy == pytest.approx(float(np.max(fe.Xn[1, d] + U[2 * d + 1])))
+        # every edge node on the x axis: closed, and the line reaches the centre
+        allp = [(int(2 * k + 1), float(-fe.Xn[1, k])) for k in d if fe.Xn[1, k] > 1e-9]
+        fe.zip_contacts(allp)
+        st.U = fe.apply_zipped(st.U)
+        st.zipped = tuple(fe.zipped)
+        length, frac = fe.closed_line(st)
+        assert frac == 1.0
+        assert length == pytest.approx(2.0 * float(np.max(fe.Xn[0, d] + st.U[2 * d])))
+        assert fe.line_elements(st).any()
+    finally:
+        fe.zipped.clear()
+        fe.zip_contacts([])
+    assert fe.free.size == n_free
+
+
+def test_line_elements_only_near_a_closing_edge(fe) -> None:
+    """Without a node on or closing onto an axis no element is left out of the volume
+    check; an edge node whose opening across the x axis has more than halved marks its
+    elements, those of the on-axis tip node and the elements sharing a node with these."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    assert not fe.line_elements(st).any()
+    d = fe.wound_nodes
+    k = d[np.argmin(np.where(fe.Xn[1, d] > 1e-9, fe.Xn[1, d], np.inf))]
+    y = fe.Xn[1, k] + st.U[2 * k + 1]
+    st.U[2 * k + 1] -= y - 0.6 * fe.Xn[1, k]
+    assert not fe.line_elements(st).any()
+    st.U[2 * k + 1] -= 0.2 * fe.Xn[1, k]  # now at 0.4 of its S0 distance
+    marked = fe.line_elements(st)
+    tip = d[(np.abs(fe.Xn[1, d]) < 1e-9) & (fe.Xn[0, d] > 0)]
+    first = np.any(np.isin(fe.ed, [k, *tip]), axis=0)
+    ring = np.any(np.isin(fe.ed, np.unique(fe.ed[:, first])), axis=0)  # and neighbours
+    np.testing.assert_array_equal(marked, ring)
+    assert first.sum() < ring.sum() < marked.size
+    assert math.isfinite(fe.volume_error(st, joined=False)[0])
