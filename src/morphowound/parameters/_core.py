@@ -395,10 +395,12 @@ class Parameters:
 
     def __post_init__(self) -> None:
         for info in PARAMETERS:
-            x = _as_float(
-                f"{info.symbol} ({info.name})", getattr(self, info.symbol),
-                f"{info.range_text()} {info.unit}",
-            )
+            value = getattr(self, info.symbol)
+            if type(value) is float and math.isfinite(value):  # (no message text to build)
+                x = value
+            else:
+                x = _as_float(f"{info.symbol} ({info.name})", value,
+                              f"{info.range_text()} {info.unit}")
             info.check(x)
             object.__setattr__(self, info.symbol, x)
         for opt in OPTIONS:
