@@ -19,7 +19,8 @@ error of about 7 % (its two ends each 0.134 posterior sd / sqrt(ESS / 400) at th
 about 300 of these runs), so the mean of 40 has 1.1 %, and the two studies' difference
 1.6 %: 3 of those.
 
-About 15 min on two idle cores (40 posteriors of about 3,900 runs): marked slow.
+40 posteriors of about 3,900 runs: 21 min on the shared 2-core machine at load 2-5
+(2026-12-21; k 38, f 38, sigma 37 of 40, mean widths 0.0283 and 0.00540): marked slow.
 """
 
 from __future__ import annotations

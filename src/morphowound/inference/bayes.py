@@ -11,7 +11,11 @@ day⁻¹] and f [MPa mm⁻¹]), the data :math:`y_i` (wound radius [mm] or area 
 (an ``sd`` column or ``sd``), and a prior :math:`p(\theta)` (:class:`Prior`; by default
 uniform on the range a fit searches,
 :func:`~morphowound.inference.calibration.fit_bounds`: the physical range of Table 1, an
-open upper end capped at 10 times the base value).
+open upper end capped at 10 times the base value). When the sd is unknown (``noise``), every
+row has the same sd :math:`\sigma` [unit of the observable], sampled with
+:math:`\theta` under its own prior (log-uniform by default, :data:`SIGMA_RANGE`): the
+posterior is :math:`p(\theta, \sigma \mid y)`, and the summaries, files, predictions and
+criteria carry :math:`\sigma` (named :data:`SIGMA`).
 
 The sampler is emcee's ensemble (Foreman-Mackey et al. 2013) with the differential-evolution
 move (ter Braak 2006; Nelson et al. 2014): it needs no gradients, which the model gives
@@ -132,9 +136,10 @@ NOISE_MODES = ("auto", "known", "estimate")
 SIGMA = "sigma"
 #: The default prior of sigma: log-uniform (density ~ 1/sigma, Jeffreys' prior of a
 #: scale, uniform in ln sigma) from ``SIGMA_RANGE[0]`` to ``SIGMA_RANGE[1]`` times the
-#: largest absolute data value [-]: for radii up to 4.4 mm, [0.00044, 4.4] mm. A noise sd
-#: 10,000 times below the largest value is below the model's own accuracy at the data
-#: (~1e-6 relative), one as large as the values says nothing.
+#: largest absolute data value [-]: for radii up to 4.4 mm, [0.00044, 4.4] mm. The low
+#: end (0.4 um on a 4 mm wound) is far finer than any wound measurement, yet still a
+#: hundred times the model's accuracy at the data (~1e-6 mm); the high end, noise as large
+#: as the values, would leave nothing to fit.
 SIGMA_RANGE = (1e-4, 1.0)
 
 
