@@ -34,6 +34,7 @@ def no_runs(monkeypatch):
         raise AssertionError("a run was started before the arguments were checked")
 
     monkeypatch.setattr(simulation, "simulate", boom)
+    monkeypatch.setattr(simulation, "simulate_series", boom)  # (a batch sample's run)
     monkeypatch.setattr(batch, "_run_one", boom)
 
 
@@ -250,7 +251,7 @@ def test_fit_refuses_huge_starts_and_a_non_finite_until(no_runs):
 
 # -- 10. the per-run time limit, and simulate's options checked once ----------------------
 def test_the_per_run_time_limit_reaches_every_run(monkeypatch):
-    real = simulation.simulate
+    real = simulation._drive  # the driver of simulate and of simulate_series (a sweep's)
     seen: list[object] = []
 
     @functools.wraps(real)
@@ -258,7 +259,7 @@ def test_the_per_run_time_limit_reaches_every_run(monkeypatch):
         seen.append(kwargs.get("time_limit", "default"))
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(simulation, "simulate", spy)
+    monkeypatch.setattr(simulation, "_drive", spy)
     d = Design.from_list(TWO)
     ds = sweep(d, until=2, times=[2.0], time_limit=30.0, workers=1)
     assert seen == [30.0, 30.0] and list(ds.status.values) == ["success", "success"]
