@@ -584,8 +584,11 @@ class PosteriorResult:
     # -- criteria
     def _loo(self) -> Any:
         az = _arviz()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # a high Pareto k: reported below
+        # a high Pareto k is reported by loo(); a row whose log-likelihood is the same for
+        # every draw makes ArviZ's Pareto fit overflow (its elpd is exact all the same)
+        with warnings.catch_warnings(), np.errstate(over="ignore", divide="ignore",
+                                                     invalid="ignore"):
+            warnings.simplefilter("ignore", UserWarning)
             return az.loo(self.inference_data(), pointwise=True)
 
     def loo(self) -> dict[str, float]:
