@@ -3,8 +3,6 @@ wound joining on a mirror axis), docs/planar.md: the ends of elongated wounds.""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -121,22 +119,71 @@ def test_contacts_join_and_the_joined_line(fe) -> None:
     assert fe.free.size == n_free
 
 
-def test_line_elements_only_near_a_closing_edge(fe) -> None:
-    """Without a node on or closing onto an axis no element is left out of the volume
-    check; an edge node whose opening across the x axis has more than halved marks its
-    elements, those of the on-axis tip node and the elements sharing a node with these."""
+def test_line_elements_are_the_ends_of_the_joined_line(fe) -> None:
+    """The volume check leaves out the elements with a vertex within 10 edge spacings (S0)
+    of the end of the major axis and, once nodes are joined, within 2 of the mouth of the
+    joined line (its joined vertex nearest the centre), and the elements having a joined
+    node; nothing on a circle."""
     st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
-    assert not fe.line_elements(st).any()
+    m = fe.pm.mesh
     d = fe.wound_nodes
-    k = d[np.argmin(np.where(fe.Xn[1, d] > 1e-9, fe.Xn[1, d], np.inf))]
-    y = fe.Xn[1, k] + st.U[2 * k + 1]
-    st.U[2 * k + 1] -= y - 0.6 * fe.Xn[1, k]
-    assert not fe.line_elements(st).any()
-    st.U[2 * k + 1] -= 0.2 * fe.Xn[1, k]  # now at 0.4 of its S0 distance
+    verts = d[d < m.p.shape[1]]
+
+    def around(v: int, n: float) -> np.ndarray:  # within n edge spacings of vertex v
+        dist = np.hypot(*(fe.Xn[:, verts] - fe.Xn[:, [v]]))
+        h0 = float(np.min(dist[dist > 0]))
+        return np.any((np.hypot(*(m.p - fe.Xn[:, [v]])) <= n * h0)[m.t], axis=0)
+
+    tip = int(verts[(np.abs(fe.Xn[1, verts]) < 1e-9)][0])
+
+    expect = around(tip, 10.0)
+    np.testing.assert_array_equal(fe.line_elements(st), expect)
+    assert 0 < expect.sum() < expect.size
+    # joining the edge vertex on the y axis (the centre of the line) adds its elements
+    # and its neighbourhood, as the mouth
+    k = int(verts[np.argmax(fe.Xn[1, verts])])
+    st.zipped = (2 * k + 1,)
     marked = fe.line_elements(st)
-    tip = d[(np.abs(fe.Xn[1, d]) < 1e-9) & (fe.Xn[0, d] > 0)]
-    first = np.any(np.isin(fe.ed, [k, *tip]), axis=0)
-    ring = np.any(np.isin(fe.ed, np.unique(fe.ed[:, first])), axis=0)  # and neighbours
-    np.testing.assert_array_equal(marked, ring)
-    assert first.sum() < ring.sum() < marked.size
-    assert math.isfinite(fe.volume_error(st, joined=False)[0])
+    np.testing.assert_array_equal(marked, expect | around(k, 2.0) | np.any(fe.ed == k, axis=0))
+    assert not marked.all()
+    # a departure of det F from det G at the tip is left out of the check, elsewhere not
+    st.zipped = ()
+    assert fe.volume_error(st)[0] < 1e-12  # the intact skin is incompressible
+    st.U = st.U.copy()
+    st.U[2 * tip] += 0.05
+    assert fe.volume_error(st)[0] > 1e-3
+    assert fe.volume_error(st, joined=False)[0] < 1e-12
+    st.U[2 * k] += 0.05
+    assert fe.volume_error(st, joined=False)[0] > 1e-3
+
+
+def test_no_line_elements_on_a_circle() -> None:
+    p = mw.parameters()
+    ref = mw.solve_reference_state(p)
+    pm = build_mesh(Circle(4.0), ref.B0, 2.0, stretch=ref.stretch)
+    fc = PlanarFE(pm, Constitutive(material_from_parameters(p)),
+                  growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
+                  eta=p.eta, lambda_1=ref.lambda_1)
+    assert not fc.line_elements(fc.intact_state(ref.stretch)).any()
+
+
+def test_a_cusp_next_to_the_line_joins(fe) -> None:
+    """The edge node next to the end of the axis joins when the edge meets the axis there
+    at a slope below ``slope`` (a cusp), however far it still is from the axis; a rounded
+    end does not."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    d = fe.wound_nodes
+    tip = d[(np.abs(fe.Xn[1, d]) < 1e-9) & (fe.Xn[0, d] > 0)][0]
+    off = d[fe.Xn[1, d] > 1e-9]
+    c = off[np.argmin(np.hypot(*(fe.Xn[:, off] - fe.Xn[:, [tip]])))]
+    assert fe.contacts(st, 1e-9, 0.2) == []  # the intact ellipse's end is round
+    xt = fe.Xn[0, tip] + st.U[2 * tip]
+    xc = fe.Xn[0, c] + st.U[2 * c]
+    yc = fe.Xn[1, c] + st.U[2 * c + 1]
+    st.U[2 * c + 1] += 0.25 * (xt - xc) - yc  # slope 0.25: not yet
+    assert fe.contacts(st, 1e-9, 0.2) == []
+    st.U[2 * c + 1] -= 0.1 * (xt - xc)  # slope 0.15 < 0.2: a cusp
+    assert fe.contacts(st, 1e-9, 0.2) == [(int(2 * c + 1), pytest.approx(-fe.Xn[1, c]))]
+    ynow = 0.15 * (xt - xc)
+    assert fe.contacts(st, 0.5 * ynow) == []  # without the slope rule, only the gap counts
+    assert len(fe.contacts(st, 2.0 * ynow)) == 1

@@ -185,25 +185,46 @@ class PlanarFE:
         self.T = self._tmat[:, self.free]  # full increment = T @ reduced increment
 
     # ------------------------------------------------------------------ contact
-    def contacts(self, state: State, gap: float) -> list[tuple[int, float]]:
-        """Wound-edge nodes that reach a mirror axis in ``state`` and are not zipped yet:
+    def contacts(self, state: State, gap: float, slope: float = 0.0) -> list[tuple[int, float]]:
+        """Wound-edge nodes that reach a mirror axis in ``state`` and are not joined yet:
         (dof, value) pairs, the dof being the node's coordinate across that axis (y for
         the x axis, x for the y axis) and the value the displacement that puts it on the
-        axis. A node that starts off the axis reaches it when its current coordinate
-        across it, signed as in S0, is <= ``gap`` [mm] (crossing included). Only on the
-        quadrant and the disc (a wedge is the axisymmetric check)."""
+        axis. Only on the quadrant and the disc (a wedge is the axisymmetric check).
+
+        A node that starts off the axis reaches it when its current coordinate across
+        it, signed as in S0, is <= ``gap`` [mm] (crossing included); and the edge node
+        next to the mouth of the line already on the axis (the joined node nearest the
+        centre, or the end of the axis before any has joined) when it is nearer the axis
+        than ``slope`` times its distance from the mouth along the axis: the edge meets
+        the axis there at an angle below atan(slope), a cusp, where the sides have met."""
         if self.pm.sectors > 4:
             return []
         d = self.wound_nodes
+        zipped = set(self.zipped)
         out = []
         for k in (1, 0):  # across the x axis (y), across the y axis (x)
+            along = 1 - k
             X = self.Xn[k, d]
             off = np.abs(X) > 1e-9
             dofs = 2 * d + k
             x = X + state.U[dofs]
             hit = off & (x * np.sign(X) <= gap)
+            z = np.array([int(q) in zipped for q in dofs])
+            if slope > 0.0 and np.any(~off):
+                line = z | ~off
+                pos = np.abs(self.Xn[along, d] + state.U[2 * d + along])
+                # the mouth: the node of the line nearest the centre, on each side
+                cand = off & ~z
+                if np.any(cand):
+                    m = np.flatnonzero(line)[np.argmin(pos[line])]
+                    dist0 = np.hypot(self.Xn[0, d] - self.Xn[0, d[m]],
+                                     self.Xn[1, d] - self.Xn[1, d[m]])
+                    c = np.flatnonzero(cand)[np.argmin(dist0[cand])]
+                    run = pos[m] - pos[c]
+                    if run > 0.0 and abs(x[c]) <= slope * run:
+                        hit[c] = True
             out += [(int(q), float(-Xk)) for q, Xk in zip(dofs[hit], X[hit], strict=True)
-                    if int(q) not in self.zipped]
+                    if int(q) not in zipped]
         return out
 
     def zip_contacts(self, pairs: list[tuple[int, float]]) -> None:
@@ -270,33 +291,49 @@ class PlanarFE:
             out.append(max(mouth, float(np.max(rest))) if rest.size else mouth)
         return out[0], out[1]
 
-    def line_elements(self, state: State, near: float = 0.5) -> Array:
-        """(E,) bool: the elements with a node on the joined line in ``state``, or closing
-        onto it: a wound-edge node joined, or nearer to a mirror axis than ``near`` times
-        its distance from it in S0 (the opening across the axis more than halved), and
-        then also the wound-edge nodes on that axis from the start (the end of the major
-        axis, where the line starts), and the elements sharing a node with those. None on
-        a wedge."""
-        mark = np.zeros(self.nn, dtype=bool)
-        if self.pm.sectors > 4:
-            return np.zeros(self.ed.shape[1], dtype=bool)
+    def line_elements(self, state: State, root: float = 10.0, mouth: float = 2.0) -> Array:
+        """(E,) bool: the elements at the ends of the major axis of an ellipse or a slash
+        and along the joined line in ``state``.
+
+        Marked are every element with a vertex within ``root`` edge spacings (S0, the
+        spacing there) of the wound-edge vertex at an end of the major axis (where a crease
+        forms and the joined line starts: the strain is singular at its root) or within
+        ``mouth`` edge spacings of the mouth of the joined line (its joined vertex nearest
+        the centre, where the open edge meets the line at a corner), and the elements
+        having a joined wound-edge node (docs/planar.md). None on a circle or a wedge."""
+        from .geometry import Circle
+
+        E = self.ed.shape[1]
+        shape = self.pm.wound_shape
+        if self.pm.sectors > 4 or isinstance(shape, Circle):
+            return np.zeros(E, dtype=bool)
+        mesh: Any = self.pm.mesh
         d = self.wound_nodes
-        zipped = set(state.zipped)
-        for k in (1, 0):
-            X = self.Xn[k, d]
-            off = np.abs(X) > 1e-9
-            gap = (X + state.U[2 * d + k]) * np.sign(X)
-            z = np.array([int(q) in zipped for q in 2 * d + k]) | (off & (gap <= near * np.abs(X)))
-            if np.any(z):
-                mark[d[z]] = True
-                mark[d[~off]] = True
-        first = np.any(mark[self.ed], axis=0)
-        if not np.any(first):
-            return first  # type: ignore[no-any-return]
-        # and one layer of neighbours: the crease that starts there runs into the tissue
-        # along the axis, past the tip node
-        mark[self.ed[:, first].ravel()] = True
-        return np.any(mark[self.ed], axis=0)  # type: ignore[no-any-return]
+        nv = mesh.p.shape[1]
+        out = np.zeros(E, dtype=bool)
+        if state.zipped:
+            mark = np.zeros(self.nn, dtype=bool)
+            mark[np.fromiter(state.zipped, dtype=int) // 2] = True
+            out |= np.any(mark[self.ed], axis=0)
+        hx, hy = shape.half_extents
+        k = 1 if hx >= hy else 0  # the major axis is the x axis (k = 1) or the y axis
+        verts = d[d < nv]  # wound-edge vertices
+        Xv = self.Xn[:, verts]
+        def spacing(v: int) -> float:  # the edge spacing at wound-edge vertex v (S0)
+            dist = np.hypot(Xv[0] - self.Xn[0, v], Xv[1] - self.Xn[1, v])
+            return float(np.min(dist[dist > 1e-12]))
+
+        tips = list(verts[np.abs(Xv[k]) <= 1e-9])
+        centres = [(v, root * spacing(v)) for v in tips]
+        zj = [q // 2 for q in state.zipped if q % 2 == k and q // 2 < nv]
+        if zj:  # the mouth: the joined vertex nearest the centre along the axis (each side)
+            za = np.array(zj)
+            pos = np.abs(self.Xn[1 - k, za] + state.U[2 * za + 1 - k])
+            centres += [(int(v), mouth * spacing(int(v))) for v in za[pos <= np.min(pos) + 1e-12]]
+        for c, radius in centres:
+            near = np.hypot(mesh.p[0] - self.Xn[0, c], mesh.p[1] - self.Xn[1, c]) <= radius
+            out |= np.any(near[mesh.t], axis=0)
+        return out
 
     def _joined_to_centre(self, k: int, zipped: set[int]) -> bool:
         """Whether the wound-edge node on the other axis (the end of the quadrant's edge)
@@ -383,9 +420,9 @@ class PlanarFE:
     def volume_error(self, state: State, *, joined: bool = True) -> tuple[float, Array]:
         """max |det F / det G - 1| over the quadrature points, and where (S0, mm).
 
-        ``joined=False`` leaves out the elements at the joined line or about to join it
-        (:meth:`line_elements`): the line's root is a crease, where the strain is
-        singular."""
+        ``joined=False`` leaves out the elements at the ends of the major axis and along
+        the joined line (:meth:`line_elements`): a crease forms at the ends, and its root
+        is a point where the strain is singular."""
         F = self.grad(state.U, self.dphi, self.udofs)
         _gi, _gz, g = self.growth_tensors(state.lng)
         J = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) * state.lam
@@ -703,7 +740,10 @@ def bordered_factor(K: sps.csr_matrix) -> Any:
     b = K[:-1, -1].toarray().ravel()
     c = K[-1, :-1].toarray().ravel()
     d = float(K[-1, -1])
-    lu = spla.splu(K0, permc_spec="COLAMD")
+    try:
+        lu = spla.splu(K0, permc_spec="COLAMD")
+    except RuntimeError as exc:  # an exactly singular Jacobian: a failed step, retried smaller
+        raise SolverError(f"the Jacobian is singular ({exc})") from exc
     z = lu.solve(b)
     schur = d - c @ z
 
@@ -726,8 +766,8 @@ def bdf_coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, fl
 
 def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]],
           outputs: Array, *, tol: float = 2e-5, dt0: float = 1e-4, dt_max: float = 0.5,
-          on_output: Any = None, volume_limit: float = 0.05, zip_gap: float | None = None
-          ) -> tuple[list[State], dict[str, Any]]:
+          on_output: Any = None, volume_limit: float = 0.05, zip_gap: float | None = None,
+          zip_slope: float = 0.0) -> tuple[list[State], dict[str, Any]]:
     """Integrate from ``start`` through ``segments`` [(t0, t1, loads)], returning the
     states at the ``outputs`` times [day].
 
@@ -743,7 +783,9 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
     edge, an edge wave shorter than the mesh).
 
     With ``zip_gap`` [mm] the sides of the wound join where they meet: an accepted step
-    in which wound-edge nodes come within ``zip_gap`` of a mirror axis (or cross it) is
+    in which wound-edge nodes come within ``zip_gap`` of a mirror axis (or cross it), or
+    the edge next to the line already joined meets the axis at a slope below
+    ``zip_slope`` (:meth:`PlanarFE.contacts`), is
     solved again with those nodes held on the axis (:meth:`PlanarFE.zip_contacts`), and
     the run ends (status closed) when every wound-edge node lies on one axis, or the
     area falls below 1e-4 of its S0 value. Without it the run ends when a node first
@@ -807,7 +849,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                 dt = h * max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1)))
                 continue
             if zip_gap is not None:
-                pairs = fe.contacts(new, zip_gap)
+                pairs = fe.contacts(new, zip_gap, zip_slope)
                 if pairs:
                     # the sides meet at these nodes: join them and solve the step again
                     fe.zip_contacts(pairs)
