@@ -1222,7 +1222,7 @@ def posterior(
         executor=executor, sigma_prior=sigma_prior)
     _summarise(caught, target.evaluations + fitted.runs)
     if check and problems:
-        warnings.warn(f"the posterior of {', '.join(names)} did not converge: "
+        warnings.warn(f"the posterior of {', '.join(result.sampled)} did not converge: "
                       f"{'; '.join(problems)}; run longer (more draws or tune)",
                       ConvergenceWarning, stacklevel=2)
     return result
