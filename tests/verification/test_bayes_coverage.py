@@ -23,6 +23,9 @@ import numpy as np
 import pytest
 from scipy.stats import binom
 
+# (the page's numbers: this folder is on sys.path under pytest's default import mode)
+from test_bayes_docs import check_coverage_against_page
+
 import morphowound as mw
 from morphowound.inference.bayes import posterior
 
@@ -62,3 +65,4 @@ def test_posterior_intervals_cover_the_truth_at_their_level() -> None:
     print("coverage study:", out)
     for k, count in out["hits"].items():  # type: ignore[attr-defined]
         assert low <= count <= high, (k, count, (low, high), out)
+    check_coverage_against_page(out, "known")  # docs/bayes.md says what this study gives

@@ -502,3 +502,63 @@ def test_the_weekly_areas_as_the_page_quotes_them() -> None:
     close_exact(fit.estimates["k"], est_q, "weekly areas: estimate of k")
     assert r.summary()["k"]["median"] > fit.estimates["k"] and float(med_q) > float(est_q)
     assert lo < fit.estimates["k"] and float(lo_q) < float(est_q)
+
+
+# -- the coverage studies' numbers (their runs are the slow coverage tests) ----------------
+VERIFY = "Verification"
+COVERAGE_PROSE = {
+    "known": r"The 95 % interval held the truth in \*\*(\d+) of (\d+)\*\* draws for k and in "
+             r"\*\*(\d+) of \d+\*\* for f\..*? The mean interval widths were (\d\.\d+) MPa⁻¹ "
+             r"day⁻¹ for k and (\d\.\d+) MPa mm⁻¹ for f",
+    "estimated": r"The 95 % intervals held the truth in \*\*(\d+) of (\d+)\*\* draws for k, "
+                 r"\*\*(\d+) of \d+\*\* for f and \*\*(\d+) of \d+\*\* for σ .*? The mean "
+                 r"widths were (\d\.\d+) MPa⁻¹ day⁻¹ for k and (\d\.\d+) MPa mm⁻¹ for f",
+}
+#: What the study with sigma estimated gave (test_bayes_noise_coverage.py, 2026-12-21).
+MEASURED_SIGMA_STUDY = {"hits": {"k": 38, "f": 38, "sigma": 37}, "n": 40,
+                        "mean_width": {"k": 0.028310573073590826, "f": 0.00539511830336498}}
+
+
+def coverage_on_page(which: str) -> dict[str, object]:
+    """The counts and mean widths docs/bayes.md gives for a coverage study: ``known``
+    (the sd known) or ``estimated`` (sigma sampled)."""
+    got = said(section(VERIFY), COVERAGE_PROSE[which])
+    if which == "known":
+        hk, n, hf, wk, wf = got
+        hits = {"k": int(hk), "f": int(hf)}
+    else:
+        hk, n, hf, hs, wk, wf = got
+        hits = {"k": int(hk), "f": int(hf), "sigma": int(hs)}
+    return {"hits": hits, "n": int(n), "mean_width": {"k": wk, "f": wf}}
+
+
+def check_coverage_against_page(out: dict[str, object], which: str) -> None:
+    """A coverage study's result against the page. Counts: the same noise draws give the
+    same count unless an interval end moves across the truth; an end's Monte Carlo error
+    is about 2.671 sd / sqrt(300) = 0.15 sd, so about 2 x 0.15 x phi(1.96) x 40 = 0.7 of
+    the 40 intervals per run lie that close; two runs' counts then differ by at most 3
+    (3 sd of a Poisson count of mean 1.4). Mean widths: each short run's width has a
+    Monte Carlo error of about 7 %, the mean of 40 1.1 %, two runs' difference 1.6 %:
+    3 of those, 5 %, plus the page's rounding."""
+    page = coverage_on_page(which)
+    assert out["n"] == page["n"]
+    for k, count in page["hits"].items():  # type: ignore[attr-defined]
+        assert abs(out["hits"][k] - count) <= 3, (which, k, out["hits"], count)  # type: ignore[index]
+    for k, quoted in page["mean_width"].items():  # type: ignore[attr-defined]
+        got = float(out["mean_width"][k])  # type: ignore[index]
+        close(got, quoted, 0.05 * got + half_unit(quoted), f"{which} coverage: mean width of {k}")
+
+
+def test_the_coverage_numbers_on_the_page_and_their_check() -> None:
+    """Fast: the page gives both studies' numbers, and the check accepts the study as
+    measured and refuses one that drifted (widths 10 % wider, or 4 fewer hits)."""
+    known = coverage_on_page("known")
+    assert known["n"] == 40 and set(known["hits"]) == {"k", "f"}  # type: ignore[arg-type]
+    check_coverage_against_page(MEASURED_SIGMA_STUDY, "estimated")
+    wider = {**MEASURED_SIGMA_STUDY, "mean_width": {
+        k: 1.1 * v for k, v in MEASURED_SIGMA_STUDY["mean_width"].items()}}  # type: ignore[attr-defined]
+    with pytest.raises(AssertionError, match="mean width"):
+        check_coverage_against_page(wider, "estimated")
+    fewer = {**MEASURED_SIGMA_STUDY, "hits": {"k": 34, "f": 38, "sigma": 37}}
+    with pytest.raises(AssertionError):
+        check_coverage_against_page(fewer, "estimated")

@@ -13,7 +13,7 @@ model linear in (k, f), a flat prior and the 1/sigma prior, the marginal posteri
 residual sd of the fit; the known-sd posterior is the Gaussian with sigma in place of s.
 So a 95 % interval is wider than the known-sd one by (s / sigma) t_0.975,23 / z_0.975
 = 1.0555 s / sigma. Averaged over the repeats, the mean width with sigma estimated must
-be the known-sd study's mean width (docs/bayes.md: 0.0282 and 0.00532) times 1.0555 times
+be the known-sd study's mean width (as docs/bayes.md gives it) times 1.0555 times
 the mean of s / sigma, within 5 %: each short posterior's interval width has a Monte Carlo
 error of about 7 % (its two ends each 0.134 posterior sd / sqrt(ESS / 400) at the ESS of
 about 300 of these runs), so the mean of 40 has 1.1 %, and the two studies' difference
@@ -31,6 +31,9 @@ import numpy as np
 import pytest
 from scipy.stats import binom, norm, t
 
+# (the page's numbers: this folder is on sys.path under pytest's default import mode)
+from test_bayes_docs import check_coverage_against_page, coverage_on_page
+
 import morphowound as mw
 from morphowound.inference.bayes import posterior
 
@@ -38,8 +41,6 @@ TRUTH = {"k": 0.25, "f": 0.22}
 SD = 0.01  # mm
 DAYS = np.arange(1.0, 26.0)
 N_REPEATS = 40
-#: The known-sd study's mean 95 % interval widths (test_bayes_coverage.py, docs/bayes.md).
-KNOWN_WIDTH = {"k": 0.0282, "f": 0.00532}
 
 
 def coverage_study(n: int = N_REPEATS) -> dict[str, object]:
@@ -79,7 +80,10 @@ def test_intervals_with_sigma_estimated_cover_the_truth_and_widen_as_student_t()
     widen = t.ppf(0.975, DAYS.size - 2) / norm.ppf(0.975)
     assert widen == pytest.approx(1.0555, abs=5e-5)
     ratio = float(out["mean_s_over_sigma"])  # type: ignore[arg-type]
-    for k, known in KNOWN_WIDTH.items():
-        want = known * widen * ratio
+    # the known-sd study's mean widths, as docs/bayes.md gives them (test_bayes_coverage.py)
+    known_width = coverage_on_page("known")["mean_width"]
+    for k, known in known_width.items():  # type: ignore[attr-defined]
+        want = float(known) * widen * ratio
         got = out["mean_width"][k]  # type: ignore[index]
         assert math.isclose(got, want, rel_tol=0.05), (k, got, want, out)
+    check_coverage_against_page(out, "estimated")  # the page says what this study gives
