@@ -10,7 +10,7 @@ import morphowound as mw
 from morphowound.errors import ParameterError
 from morphowound.growth import growth_from_parameters
 from morphowound.materials import material_from_parameters
-from morphowound.planar.geometry import Circle, Ellipse, Slash, build_mesh
+from morphowound.planar.geometry import TIP_FRACTION, Circle, Ellipse, Slash, build_mesh
 from morphowound.planar.mechanics import Constitutive
 from morphowound.planar.solver import PlanarFE
 
@@ -25,22 +25,23 @@ def _edge_vertices(pm):  # type: ignore[no-untyped-def]
 
 @pytest.mark.parametrize("shape", [Ellipse(4.0, 2.0), Ellipse(2.0, 4.0), Slash(8.0, 2.0)])
 def test_graded_edge_is_finest_at_the_end_of_the_major_axis(shape) -> None:
-    """By default an ellipse's or a slash's edge is graded: the first spacing at the end of
-    the major axis is about TIP_FRACTION (0.2) of the mesh size and no spacing exceeds
+    """With tip_size = TIP_FRACTION (0.2) of the mesh size an ellipse's or a slash's edge
+    is graded: the first spacing at the end of the major axis is about that and none exceeds
     the mesh size, both within the discreteness of the node count (0.75-1.05 of them),
     and the spacing grows monotonically away from the tip."""
     s, h = 1.03, 0.5
-    X = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s))
+    X = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s, tip_size=TIP_FRACTION * h))
     d = np.hypot(*np.diff(X, axis=1))
     if shape.half_extents[0] < shape.half_extents[1]:
         d = d[::-1]  # from the tip on the y axis
     assert 0.75 * 0.2 * h / s <= d[0] <= 1.05 * 0.2 * h / s
     assert np.max(d) <= 1.05 * h / s
     assert np.all(np.diff(d) > -1e-12 * h)
-    # mesh_size itself as tip_size spaces the edge equally (the mesh of before)
-    U = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s, tip_size=h))
-    du = np.hypot(*np.diff(U, axis=1))
-    assert np.ptp(du) < 0.05 * h
+    # by default (or with mesh_size itself as tip_size) the edge is equally spaced
+    for tip in (None, h):
+        U = _edge_vertices(build_mesh(shape, 19.0, h, stretch=s, tip_size=tip))
+        du = np.hypot(*np.diff(U, axis=1))
+        assert np.ptp(du) < 0.05 * h
 
 
 def test_tip_size_is_refused_where_it_has_no_meaning() -> None:
@@ -120,23 +121,25 @@ def test_contacts_join_and_the_joined_line(fe) -> None:
 
 
 def test_line_elements_are_the_ends_of_the_joined_line(fe) -> None:
-    """The volume check leaves out the elements with a vertex within 10 edge spacings (S0)
-    of the end of the major axis and, once nodes are joined, within 2 of the mouth of the
-    joined line (its joined vertex nearest the centre), and the elements having a joined
-    node; nothing on a circle."""
+    """The volume check leaves out the elements with a vertex within 10 edge spacings (S0),
+    at most 1 mm, of the end of the major axis and, once nodes are joined, within that distance or 2
+    local spacings, the larger, of the mouth of the joined line (its joined vertex nearest
+    the centre), and the elements having a joined node; nothing on a circle."""
     st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
     m = fe.pm.mesh
     d = fe.wound_nodes
     verts = d[d < m.p.shape[1]]
 
-    def around(v: int, n: float) -> np.ndarray:  # within n edge spacings of vertex v
+    def spacing(v: int) -> float:
         dist = np.hypot(*(fe.Xn[:, verts] - fe.Xn[:, [v]]))
-        h0 = float(np.min(dist[dist > 0]))
-        return np.any((np.hypot(*(m.p - fe.Xn[:, [v]])) <= n * h0)[m.t], axis=0)
+        return float(np.min(dist[dist > 0]))
+
+    def around(v: int, r: float) -> np.ndarray:  # the elements with a vertex within r of v
+        return np.any((np.hypot(*(m.p - fe.Xn[:, [v]])) <= r)[m.t], axis=0)
 
     tip = int(verts[(np.abs(fe.Xn[1, verts]) < 1e-9)][0])
-
-    expect = around(tip, 10.0)
+    r_tip = min(10.0 * spacing(tip), 1.0)  # at most 1 mm
+    expect = around(tip, r_tip)
     np.testing.assert_array_equal(fe.line_elements(st), expect)
     assert 0 < expect.sum() < expect.size
     # joining the edge vertex on the y axis (the centre of the line) adds its elements
@@ -144,7 +147,8 @@ def test_line_elements_are_the_ends_of_the_joined_line(fe) -> None:
     k = int(verts[np.argmax(fe.Xn[1, verts])])
     st.zipped = (2 * k + 1,)
     marked = fe.line_elements(st)
-    np.testing.assert_array_equal(marked, expect | around(k, 2.0) | np.any(fe.ed == k, axis=0))
+    r_mouth = max(r_tip, 2.0 * spacing(k))
+    np.testing.assert_array_equal(marked, expect | around(k, r_mouth) | np.any(fe.ed == k, axis=0))
     assert not marked.all()
     # a departure of det F from det G at the tip is left out of the check, elsewhere not
     st.zipped = ()

@@ -355,8 +355,8 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         the major axis (x for an ellipse with A >= B and a slash, y otherwise), the
         spacing recovering to ``mesh_size`` over about 0.3 of the quadrant's edge
         (:func:`_graded_angles`); the rings stay those of the uniform mesh. Default
-        ``TIP_FRACTION`` (0.2) times ``mesh_size`` (docs/planar.md: the ends of
-        elongated wounds); ``mesh_size`` itself spaces the edge equally.
+        None (and ``mesh_size`` itself): the edge equally spaced. docs/planar.md (the ends
+        of elongated wounds) compares ``TIP_FRACTION`` (0.2) times ``mesh_size``.
     """
     from skfem import MeshTri1, MeshTri2
 
@@ -366,8 +366,6 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
         raise ParameterError(f"pattern = {pattern!r} is not a mesh pattern", name="pattern",
                              value=pattern, valid="'checker' or 'mirror'")
 
-    if tip_size is None and not isinstance(shape, Circle) and wedge is None:
-        tip_size = TIP_FRACTION * mesh_size
     if tip_size is not None and (isinstance(shape, Circle) or not (
             math.isfinite(tip_size) and 0.0 < tip_size <= mesh_size)):
         raise ParameterError(
@@ -516,8 +514,8 @@ def build_mesh(shape: WoundShape, B0: float, mesh_size: float, *, quarter: bool 
     return PlanarMesh(m2, sectors, w0, B0, max(sectors, 4) * nq, nr)
 
 
-#: Edge spacing at the ends of an ellipse's or a slash's major axis by default, as a
-#: fraction of the mesh size (docs/planar.md: the ends of elongated wounds).
+#: The graded edge of docs/planar.md (the ends of elongated wounds): the spacing at the
+#: ends of an ellipse's or a slash's major axis as a fraction of the mesh size.
 TIP_FRACTION = 0.2
 _TIP_WIDTH = 0.3  # fraction of the quadrant's edge over which the graded spacing recovers
 

@@ -312,8 +312,8 @@ def simulate_planar(params: Parameters, wound: str | WoundShape = "circle:4",
     tip_size : float, optional
         An ellipse or a slash: the element edge [mm] at the ends of the major axis, the
         edge spacing growing from it by 1.15 per element up to ``mesh_size``
-        (:func:`~morphowound.planar.geometry.build_mesh`). Default: 0.2 * ``mesh_size``
-        for an ellipse or a slash; ``mesh_size`` gives the equally spaced edge.
+        (:func:`~morphowound.planar.geometry.build_mesh`). Default None: the edge
+        equally spaced (docs/planar.md compares a fifth of ``mesh_size``).
     """
     t_wall = time.perf_counter()
     if params.start != "intact":

@@ -291,15 +291,18 @@ class PlanarFE:
             out.append(max(mouth, float(np.max(rest))) if rest.size else mouth)
         return out[0], out[1]
 
-    def line_elements(self, state: State, root: float = 10.0, mouth: float = 2.0) -> Array:
+    def line_elements(self, state: State, root: float = 10.0, mouth: float = 2.0,
+                      reach: float = 1.0) -> Array:
         """(E,) bool: the elements at the ends of the major axis of an ellipse or a slash
         and along the joined line in ``state``.
 
         Marked are every element with a vertex within ``root`` edge spacings (S0, the
-        spacing there) of the wound-edge vertex at an end of the major axis (where a crease
+        spacing there), but at most ``reach`` [mm], of the wound-edge vertex at an end of
+        the major axis (where a crease
         forms and the joined line starts: the strain is singular at its root) or within
-        ``mouth`` edge spacings of the mouth of the joined line (its joined vertex nearest
-        the centre, where the open edge meets the line at a corner), and the elements
+        the larger of that distance and ``mouth`` local edge spacings of the mouth of the
+        joined line (its joined vertex nearest the centre, where the open edge meets the
+        line at a corner), and the elements
         having a joined wound-edge node (docs/planar.md). None on a circle or a wedge."""
         from .geometry import Circle
 
@@ -324,12 +327,14 @@ class PlanarFE:
             return float(np.min(dist[dist > 1e-12]))
 
         tips = list(verts[np.abs(Xv[k]) <= 1e-9])
-        centres = [(v, root * spacing(v)) for v in tips]
+        r_tip = min(root * spacing(tips[0]), reach)
+        centres = [(v, r_tip) for v in tips]
         zj = [q // 2 for q in state.zipped if q % 2 == k and q // 2 < nv]
         if zj:  # the mouth: the joined vertex nearest the centre along the axis (each side)
             za = np.array(zj)
             pos = np.abs(self.Xn[1 - k, za] + state.U[2 * za + 1 - k])
-            centres += [(int(v), mouth * spacing(int(v))) for v in za[pos <= np.min(pos) + 1e-12]]
+            centres += [(int(v), max(r_tip, mouth * spacing(int(v))))
+                        for v in za[pos <= np.min(pos) + 1e-12]]
         for c, radius in centres:
             near = np.hypot(mesh.p[0] - self.Xn[0, c], mesh.p[1] - self.Xn[1, c]) <= radius
             out |= np.any(near[mesh.t], axis=0)

@@ -1,0 +1,53 @@
+"""Verification of the planar model past the meeting of an elongated wound's sides
+(docs/planar.md: the ends of elongated wounds; the closure rule 'join')."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import morphowound as mw
+from morphowound.planar.model import simulate_planar
+from morphowound.result import Status
+
+
+def test_ellipse_sides_join_where_the_stop_rule_ends() -> None:
+    """A coarse ellipse 4 x 2 (h = 1 mm, equally spaced edge): with the rule 'stop' the run
+    ends (closed) at the step where an edge node first comes within 1e-3 mm of the x axis
+    (measured day 8.73); with 'join' (the default) the same steps lead to the same time,
+    where that node joins, and the run goes on past it, the joined line growing while the
+    open wound's area and short half-extent fall."""
+    p = mw.parameters()
+    kw = {"until": 10.0, "times": [2.0, 5.0, 8.0, 9.0, 10.0], "mesh_size": 1.0}
+    a = simulate_planar(p, "ellipse:4,2", **kw)
+    b = simulate_planar(p, "ellipse:4,2", closure="stop", **kw)
+    assert b.status is Status.CLOSED and "x axis" in b.message
+    assert a.status is Status.SUCCESS, a.message
+    t_first = a.stats["joins"][0][0]
+    assert b.times[-1] == pytest.approx(t_first, abs=1e-12)
+    assert 8.0 < t_first < 9.0
+    # up to the first contact both runs are the same run
+    n = int(np.sum(a.times < t_first))
+    np.testing.assert_array_equal(a.equivalent_radius[:n], b.equivalent_radius[:n])
+    assert np.all(a.joined_length[a.times < t_first] == 0.0)
+    assert 0.0 < a.joined_length[-2] < a.joined_length[-1]
+    assert np.all(np.diff(a.semi_axes[1:, 1]) < 0.0)
+    # the area is the open wound's: on the axis the joined edge adds none
+    assert np.all(np.diff(a.area[1:]) < 0.0)
+    assert a.as_json()["joined_length"] == [float(v) for v in a.joined_length]
+
+
+@pytest.mark.slow
+def test_ellipse_equivalent_radius_agrees_between_edge_meshes() -> None:
+    """The ellipse 4 x 2 past the crease on the equally spaced edge and on the edge graded
+    to a fifth of the mesh size at its end (h = 0.5 mm): from day 8, when the sides have
+    joined on both, a_eq agrees within 2e-3 mm (measured 8e-4 and 4e-4 mm at days 8 and
+    10; 1.2e-2 mm at day 7, while only the graded mesh's sides have joined, docs/planar.md)
+    and the short half-extent within 3e-3 mm (1e-3 measured)."""
+    p = mw.parameters()
+    kw = {"until": 10.0, "times": [8.0, 10.0], "throw": True}
+    a = simulate_planar(p, "ellipse:4,2", **kw)
+    b = simulate_planar(p, "ellipse:4,2", tip_size=0.1, **kw)
+    np.testing.assert_allclose(a.equivalent_radius, b.equivalent_radius, atol=2e-3)
+    np.testing.assert_allclose(a.semi_axes[:, 1], b.semi_axes[:, 1], atol=3e-3)
+    assert a.joined_length[-1] > 0.0 and b.joined_length[-1] > 0.0
