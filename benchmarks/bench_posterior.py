@@ -35,6 +35,10 @@ def main() -> None:
     ap.add_argument("--rtol", type=float, default=None,
                     help="the integrator's rtol (default 1e-6; 1e-5 costs a third less and "
                          "moves a(t) by ~1e-6 mm, 1e-4 of the data's sd)")
+    ap.add_argument("--noise", choices=("known", "estimate"), default="known",
+                    help="known: the sd column (the target's case); estimate: the noise sd "
+                         "sampled as sigma beside k and f (one walker coordinate more, no "
+                         "model run more)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
@@ -50,7 +54,8 @@ def main() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         r = posterior(DATA, ["k", "f"], walkers=args.walkers, draws=(steps - tune) * args.walkers,
-                      tune=tune, profile=False, workers=args.workers, **options)
+                      tune=tune, profile=False, workers=args.workers, noise=args.noise,
+                      **options)
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = r.summary()
     out = {
@@ -60,6 +65,7 @@ def main() -> None:
         "fit_seconds": round(r.fit.seconds, 2),
         "ms_per_evaluation": round(1e3 * r.seconds / max(r.evaluations, 1), 3),
         "walkers": r.walkers, "steps": r.steps, "tune": r.tune, "rtol": args.rtol or 1e-6,
+        "noise": r.noise,
         "cpu_seconds": round(cpu, 2),
         "rhat": {k: round(v, 4) for k, v in r.rhat.items()},
         "ess_bulk": {k: round(v) for k, v in r.ess_bulk.items()},
@@ -67,14 +73,16 @@ def main() -> None:
         "posterior": {k: {"mean": v["mean"], "sd": v["sd"], "interval": v["interval"]}
                       for k, v in s.items()},
         "target_seconds": 60.0,
-        "met": r.seconds < 60.0,
+        # the target is for 20,000 evaluations: a shorter run says nothing of it
+        "met": (r.seconds < 60.0) if r.evaluations >= 20_000 else None,
     }
     if args.json:
         print(json.dumps(out))
     else:
         print(f"{r.evaluations} evaluations in {r.seconds:.1f} s of sampling "
               f"({out['ms_per_evaluation']} ms each; fit {r.fit.seconds:.1f} s, total "
-              f"{total:.1f} s); target < 60 s: {'met' if out['met'] else 'NOT met'}")
+              f"{total:.1f} s); target < 60 s for 20,000: "
+              f"{'not measured' if out['met'] is None else 'met' if out['met'] else 'NOT met'}")
         print(f"R-hat {out['rhat']}, ESS {out['ess_bulk']}, acceptance {out['acceptance']}")
 
 
