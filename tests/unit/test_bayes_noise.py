@@ -135,6 +135,7 @@ def test_predictive_noise_band_uses_sigma(est: PosteriorResult) -> None:
     bars = fig.axes[0].containers[0]
     seg = bars.lines[2][0].get_segments()[0]
     assert seg[1][1] - seg[0][1] == pytest.approx(2 * pred.sd, rel=1e-9)
+    assert fig.axes[2].get_ylabel() == "sigma [mm]"  # f against sigma
 
 
 def test_noise_modes_and_refusals(tmp_path: Path) -> None:

@@ -1275,8 +1275,8 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
     its 95 % bands; (b) the same relative to the posterior median (data - median, the
     band of the curve and the predictive band with noise), where bands a few hundredths
     of a millimetre wide show; (c) the joint draws of the first two free parameters with
-    the fit's estimate, profile-likelihood and posterior intervals (the marginal
-    histogram for one free parameter)."""
+    the fit's estimate, profile-likelihood and posterior intervals (one free parameter:
+    against the noise sd sigma when it was estimated, else its marginal histogram)."""
     from matplotlib.figure import Figure
 
     pred = predictive if predictive is not None else result.predictive()
@@ -1309,15 +1309,15 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
     rx.set_xlabel("time $t$ [day]")
     rx.set_ylabel(f"relative to the posterior median [{unit}]")
     rx.set_title("(b) the bands and the data, minus the median", fontsize=10)
-    names = result.names
+    names = result.sampled  # with sigma last: one free parameter is drawn against sigma
     if len(names) >= 2:
         a, b = names[0], names[1]
         xa, xb = result.chains[a].reshape(-1), result.chains[b].reshape(-1)
         bx.hexbin(xa, xb, gridsize=40, cmap="Blues", mincnt=1)
-        bx.plot(result.fit.estimates[a], result.fit.estimates[b], "r+", ms=10,
-                label="least-squares estimate")
+        estimate = {**result.fit.estimates, SIGMA: float(result.fit.sd[0])}
+        bx.plot(estimate[a], estimate[b], "r+", ms=10, label="least-squares estimate")
         for name, line in ((a, bx.axvline), (b, bx.axhline)):
-            for v in result.fit.intervals[name]:
+            for v in result.fit.intervals.get(name, ()):
                 if v is not None:
                     line(v, color="r", ls=":", lw=1)
         s = result.summary()
@@ -1325,8 +1325,8 @@ def plot_posterior(result: PosteriorResult, predictive: Predictive | None = None
             bx.axvline(v, color="C1", ls="--", lw=1)
         for v in s[b]["interval"]:
             bx.axhline(v, color="C1", ls="--", lw=1)
-        bx.set_xlabel(f"{a} [{parameter_info(a).unit}]")
-        bx.set_ylabel(f"{b} [{parameter_info(b).unit}]")
+        bx.set_xlabel(f"{a} [{result.unit(a)}]")
+        bx.set_ylabel(f"{b} [{result.unit(b)}]")
         bx.set_title(f"(c) joint posterior (red: profile {pct}, orange: posterior {pct})",
                      fontsize=10)
         bx.legend(fontsize=8)
