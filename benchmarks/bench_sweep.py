@@ -169,7 +169,7 @@ def _dask(n: int) -> dict[str, Any]:
             client.run(lambda: __import__("morphowound").simulate(
                 __import__("morphowound").parameters(), times=[25.0]))  # warm the workers
             cluster_s = _timed(lambda: mw.sweep(design, times=TIMES,
-                                                executor=client.get_executor(),
+                                                executor=client.get_executor(pure=False),
                                                 store=Path(tmp) / "c.zarr", chunk_size=64))
             peaks = client.run(lambda: __import__("resource").getrusage(
                 __import__("resource").RUSAGE_SELF).ru_maxrss / 1024.0)

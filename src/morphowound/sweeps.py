@@ -288,10 +288,46 @@ class _LazySamples(Sequence[Sample]):
         if self._params is not None:
             return Sample(self._params[i], self._protocol)
         assert self._design is not None
-        try:
-            return Sample(self._base.with_values(**self._design.sample(i)), self._protocol)
-        except ParameterError as exc:
-            return Sample(None, invalid=str(exc))
+        return _sample_of(self._base, self._design.sample(i), self._protocol)
+
+    def task(self, start: int, stop: int) -> Sequence[Sample]:
+        """The samples [start, stop) as an executor's task takes them: for a design, its
+        rows (:class:`_SampleRows`: made into parameter sets where the task runs, so that
+        this process neither builds nor sends about 4 kB of Parameters per sample)."""
+        if self._params is not None or self._design is None:
+            return self[start:stop]
+        return _SampleRows(self._base, [self._design.sample(i) for i in range(start, stop)],
+                           self._protocol)
+
+
+def _sample_of(base: Parameters, row: dict[str, Any], protocol: Protocol | None) -> Sample:
+    """The sample of a design's row: base with the row's values, or why it is invalid."""
+    try:
+        return Sample(base.with_values(**row), protocol)
+    except ParameterError as exc:
+        return Sample(None, invalid=str(exc))
+
+
+class _SampleRows(Sequence[Sample]):
+    """Rows of a design as samples, each made when asked for (:meth:`_LazySamples.task`)."""
+
+    def __init__(self, base: Parameters, rows: list[dict[str, Any]],
+                 protocol: Protocol | None) -> None:
+        self._base, self._rows, self._protocol = base, rows, protocol
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    @typing.overload
+    def __getitem__(self, i: int) -> Sample: ...
+
+    @typing.overload
+    def __getitem__(self, i: slice) -> list[Sample]: ...
+
+    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        return _sample_of(self._base, self._rows[i], self._protocol)
 
 
 class _Span(Sequence[Sample]):
@@ -345,6 +381,13 @@ def _run_here(chunks: list[tuple[int, int]], samples: _LazySamples,
     for_each_batched(one, span, collect, workers=workers, engine=engine)
 
 
+#: The largest default chunk [samples]: each chunk is one store write (zarr's codecs and
+#: files, 6-60 ms beside the runs) and one executor task (about 20 ms of this process's
+#: scheduling and results), so larger chunks cost less; a killed sweep loses at most its
+#: chunks in flight. 256 against 64: a stored 1,000-sample sweep 1.70-1.80 s against
+#: 2.01-2.40 s on 2 idle cores (no store: 1.48-1.68 s).
+MAX_CHUNK = 256
+
 #: Chunks in flight on an executor per worker it has (more wait in this process, unmade:
 #: a sweep of any size holds a bounded number of tasks).
 IN_FLIGHT_PER_WORKER = 3
@@ -365,7 +408,7 @@ def _run_on(executor: Executor, chunks: list[tuple[int, int]], samples: _LazySam
         if chunk is None:
             return False
         a, b = chunk
-        futures[executor.submit(run_chunk, samples[a:b], options)] = a
+        futures[executor.submit(run_chunk, samples.task(a, b), options)] = a
         return True
 
     try:
@@ -458,12 +501,14 @@ def sweep(
     outputs : sequence of str
         Series to record (default: :data:`morphowound.batch.SERIES`).
     executor : concurrent.futures.Executor, optional
-        Where chunks of samples run (e.g. ``distributed.Client(...).get_executor()``);
+        Where chunks of samples run (e.g. ``distributed.Client(...).get_executor(pure=False)``:
+        ``pure=False`` spares Dask hashing every sample);
         default this process, on ``workers`` threads (every core).
     store : path, optional
         A Zarr directory written as chunks finish; rerunning the same sweep resumes.
     chunk_size : int, optional
-        Samples per chunk (default: about 4 chunks per worker, at most 64 samples).
+        Samples per chunk (default: about 4 chunks per worker, at most
+        ``MAX_CHUNK`` = 256 samples).
     progress : callable(done, total), optional
         Called as chunks finish, with the samples done (reused ones included).
     engine : str, optional
@@ -542,7 +587,7 @@ def sweep(
         valid = (s.params for s in lazy if s.params is not None)
         check_protocol(protocol, itertools.chain(valid, [base]), until, "sample of the sweep")
     if chunk_size is None:
-        chunk_size = max(1, min(64, math.ceil(n / (4 * n_workers))))
+        chunk_size = max(1, min(MAX_CHUNK, math.ceil(n / (4 * n_workers))))
     chunk_size = int(chunk_size)
     with_steady = protocol is not None and any(isinstance(s, Halt) for s in protocol.steps)
     design_fp = design.fingerprint() if design is not None else hashlib.sha256(
@@ -719,4 +764,6 @@ def dask_executor(processes: int | None = None, scheduler: str | None = None, *,
             cluster = stack.enter_context(LocalCluster(
                 n_workers=processes, threads_per_worker=1, dashboard_address=None))
             client = stack.enter_context(Client(cluster))
-        yield client.get_executor()
+        # pure=False: a task's key is not a hash of its arguments (Dask would tokenize
+        # every Sample of every chunk in this process: 3.6 s of 10,000 samples)
+        yield client.get_executor(pure=False)

@@ -74,3 +74,21 @@ def test_a_store_written_chunk_by_chunk_reads_back_as_the_sweep_in_memory(tmp_pa
         assert bool(ds.done.values.all())
     again = mw.sweep(DESIGN, until=4.0, times=TIMES, store=tmp_path / "s.zarr", chunk_size=5)
     assert again.attrs["samples_reused"] == len(DESIGN) and again.attrs["samples_computed"] == 0
+
+
+def test_an_executor_task_carries_the_design_rows_and_makes_the_same_samples():
+    # sweeps._LazySamples.task: the rows of a design go to the task (small, picklable),
+    # which makes the very samples this process would have made (invalid ones included)
+    import pickle
+
+    base = mw.parameters()
+    lazy = sweeps._LazySamples(DESIGN, base, None, None)
+    task = pickle.loads(pickle.dumps(lazy.task(3, 17)))
+    assert isinstance(task, sweeps._SampleRows) and len(task) == 14
+    made = list(task)
+    here = lazy[3:17]
+    assert [s.invalid for s in made] == [s.invalid for s in here]
+    assert any(s.invalid for s in made) and any(s.params for s in made)
+    assert [s.params for s in made] == [s.params for s in here]
+    listed = sweeps._LazySamples(None, base, [base, base.with_values(k=0.3)], None)
+    assert [s.params for s in listed.task(0, 2)] == [base, base.with_values(k=0.3)]
