@@ -170,7 +170,7 @@ def _dask(n: int) -> dict[str, Any]:
                 __import__("morphowound").parameters(), times=[25.0]))  # warm the workers
             cluster_s = _timed(lambda: mw.sweep(design, times=TIMES,
                                                 executor=client.get_executor(pure=False),
-                                                store=Path(tmp) / "c.zarr", chunk_size=64))
+                                                store=Path(tmp) / "c.zarr"))
             peaks = client.run(lambda: __import__("resource").getrusage(
                 __import__("resource").RUSAGE_SELF).ru_maxrss / 1024.0)
     return {"samples": n, "one_core_s": one_core, "one_process_s": one_process,
