@@ -69,6 +69,8 @@ def test_planar_json_and_files(runner, tmp_path) -> None:
     (["--mesh-size", "-1"], ["mesh_size", "(0, inf)"]),
     (["--set", "q=0"], ["q", "drag"]),
     (["--load", "10@5:20", "--until", "4"], ["would not act", "until"]),
+    (["--wound", "ellipse:4,2", "--tip-size", "-1"], ["tip_size", "(0, mesh_size"]),
+    (["--closure", "merge"], ["--closure", "join", "stop"]),
 ])
 def test_planar_bad_input_exits_2(runner, args, words) -> None:
     out = runner.invoke(main, ["planar", *args])
@@ -86,3 +88,23 @@ def test_planar_protocol_file_refuses_a_halt(runner, tmp_path) -> None:
     assert out.exit_code == 2, out.output
     assert "does not support the protocol step" in out.output and "halt" in out.output
     assert "load windows" in out.output
+
+
+def test_planar_closure_and_tip_size_reach_the_model(runner, monkeypatch) -> None:
+    # the options are passed on as given (simulate_planar's own tests verify what they do)
+    from morphowound.planar import model
+
+    seen: dict[str, object] = {}
+    real = model.simulate_planar
+
+    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        seen.update(closure=kwargs.get("closure"), tip_size=kwargs.get("tip_size"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(model, "simulate_planar", spy)
+    out = runner.invoke(main, ["planar", "--wound", "ellipse:4,2", "--until", "0.5",
+                               "--closure", "stop", "--tip-size", "0.25", "--json"])
+    assert out.exit_code == 0, out.output
+    assert seen == {"closure": "stop", "tip_size": 0.25}
+    out = runner.invoke(main, ["planar", "--wound", "ellipse:4,2", "--until", "0.5", "--json"])
+    assert seen == {"closure": "join", "tip_size": None}

@@ -55,6 +55,15 @@ from .options import (
 @click.option("--tol", type=float, default=None,
               help="Local error tolerance of the time steps at the wound edge [mm] "
                    "(default 1e-4).")
+@click.option("--closure", type=click.Choice(["join", "stop"]), default="join",
+              show_default=True,
+              help="Where the sides of the wound meet on a mirror axis: join there (the joined "
+                   "line grows; status closed once the whole edge lies on the axis), or stop "
+                   "the run when they first touch (docs/planar.md, the closure rule).")
+@click.option("--tip-size", "tip_size", type=float, default=None, metavar="H",
+              help="An ellipse or a slash: the element edge at the ends of the major axis "
+                   "[mm], the spacing growing from it to --mesh-size (default: the edge "
+                   "equally spaced).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the series, the mesh and the fields to this NetCDF file.")
@@ -69,7 +78,8 @@ from .options import (
 @guard
 def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: float | None,
            until: float, times: str | None, loads: Sequence[str], protocol_file: str | None,
-           full: bool, wedge: int | None, tol: float | None, as_json: bool, out: str | None,
+           full: bool, wedge: int | None, tol: float | None, closure: str,
+           tip_size: float | None, as_json: bool, out: str | None,
            vtk_dir: str | None, xdmf: str | None, plot: str | None, strict: bool) -> None:
     """Heal a wound of any of three shapes on the planar finite-element model
     (generalized plane strain, mixed P2/P1 elements; docs/planar.md).
@@ -93,7 +103,7 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
     res = simulate_planar(p, wound, protocol if protocol.steps else None, until=until,
                           mesh_size=DEFAULT_MESH_SIZE if mesh_size is None else mesh_size,
                           quarter=not full, tol=DEFAULT_TOL if tol is None else tol,
-                          wedge=wedge, **kwargs)
+                          wedge=wedge, closure=closure, tip_size=tip_size, **kwargs)
     if res.status is Status.FAILED and not res.states:
         click.echo(f"run failed: {res.message}; no output file written", err=True)
         sys.exit(1)
