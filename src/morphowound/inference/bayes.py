@@ -48,6 +48,7 @@ See docs/bayes.md.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import time as _time
@@ -196,6 +197,12 @@ class Prior:
                 name=self.name, value=self.text(), valid=f"[{self.low:g}, {self.high:g}]")
 
     def _dist(self) -> Any:
+        return self._frozen
+
+    @functools.cached_property
+    def _frozen(self) -> Any:
+        # made once: a scipy.stats distribution takes about 0.5 ms to build, and the
+        # sampler asks for the prior density at every step (1 ms a call before)
         from scipy import stats
 
         if self.kind == "uniform":
@@ -207,6 +214,10 @@ class Prior:
         return stats.lognorm(self.b, scale=self.a)
 
     def _mass(self) -> float:
+        return self._mass_on_range
+
+    @functools.cached_property
+    def _mass_on_range(self) -> float:
         d = self._dist()
         return float(d.cdf(self.high) - d.cdf(self.low))
 
