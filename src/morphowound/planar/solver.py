@@ -84,6 +84,11 @@ class Loads:
 
 @dataclass
 class StepStats:
+    """The work of a march: the Newton iterations of each accepted step, the rejected
+    steps, the assemblies and factorisations of the Jacobian, and the joins (the time
+    [day] at which edge nodes reached a mirror axis, and how many; the closure rule
+    ``join``)."""
+
     newton: list[int] = field(default_factory=list)
     rejected: int = 0
     assemblies: int = 0
