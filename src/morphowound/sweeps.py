@@ -265,7 +265,28 @@ class _Store:
             return ds.load()
 
 
-class _LazySamples(Sequence[Sample]):
+class _Samples(Sequence[Sample]):
+    """A sequence of samples, each made when asked for (:meth:`_one`); a slice is a list."""
+
+    def __len__(self) -> int:
+        raise NotImplementedError
+
+    def _one(self, i: int) -> Sample:
+        raise NotImplementedError
+
+    @typing.overload
+    def __getitem__(self, i: int) -> Sample: ...
+
+    @typing.overload
+    def __getitem__(self, i: slice) -> list[Sample]: ...
+
+    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
+        if isinstance(i, slice):
+            return [self._one(k) for k in range(*i.indices(len(self)))]
+        return self._one(i)
+
+
+class _LazySamples(_Samples):
     """The samples of a sweep, each made when asked for (a design of any size in bounded
     memory: a Parameters object is about 4 kB)."""
 
@@ -276,15 +297,7 @@ class _LazySamples(Sequence[Sample]):
     def __len__(self) -> int:
         return len(self._params) if self._params is not None else len(self._design or ())
 
-    @typing.overload
-    def __getitem__(self, i: int) -> Sample: ...
-
-    @typing.overload
-    def __getitem__(self, i: slice) -> list[Sample]: ...
-
-    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
-        if isinstance(i, slice):
-            return [self[k] for k in range(*i.indices(len(self)))]
+    def _one(self, i: int) -> Sample:
         if self._params is not None:
             return Sample(self._params[i], self._protocol)
         assert self._design is not None
@@ -308,7 +321,7 @@ def _sample_of(base: Parameters, row: dict[str, Any], protocol: Protocol | None)
         return Sample(None, invalid=str(exc))
 
 
-class _SampleRows(Sequence[Sample]):
+class _SampleRows(_Samples):
     """Rows of a design as samples, each made when asked for (:meth:`_LazySamples.task`)."""
 
     def __init__(self, base: Parameters, rows: list[dict[str, Any]],
@@ -318,19 +331,11 @@ class _SampleRows(Sequence[Sample]):
     def __len__(self) -> int:
         return len(self._rows)
 
-    @typing.overload
-    def __getitem__(self, i: int) -> Sample: ...
-
-    @typing.overload
-    def __getitem__(self, i: slice) -> list[Sample]: ...
-
-    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
-        if isinstance(i, slice):
-            return [self[k] for k in range(*i.indices(len(self)))]
+    def _one(self, i: int) -> Sample:
         return _sample_of(self._base, self._rows[i], self._protocol)
 
 
-class _Span(Sequence[Sample]):
+class _Span(_Samples):
     """The samples of some chunks (start, stop) of a sweep, in order, made when asked for."""
 
     def __init__(self, chunks: Sequence[tuple[int, int]], samples: _LazySamples) -> None:
@@ -340,15 +345,7 @@ class _Span(Sequence[Sample]):
     def __len__(self) -> int:
         return len(self.positions)
 
-    @typing.overload
-    def __getitem__(self, k: int) -> Sample: ...
-
-    @typing.overload
-    def __getitem__(self, k: slice) -> list[Sample]: ...
-
-    def __getitem__(self, k: int | slice) -> Sample | list[Sample]:
-        if isinstance(k, slice):
-            return [self[j] for j in range(*k.indices(len(self)))]
+    def _one(self, k: int) -> Sample:
         return self._samples[self.positions[k]]
 
 
