@@ -32,15 +32,11 @@ import pytest
 from scipy.stats import binom, norm, t
 
 # (the page's numbers: this folder is on sys.path under pytest's default import mode)
+from test_bayes_coverage import DAYS, N_REPEATS, SD, TRUTH  # the same synthetic data
 from test_bayes_docs import check_coverage_against_page, coverage_on_page
 
 import morphowound as mw
 from morphowound.inference.bayes import posterior
-
-TRUTH = {"k": 0.25, "f": 0.22}
-SD = 0.01  # mm
-DAYS = np.arange(1.0, 26.0)
-N_REPEATS = 40
 
 
 def coverage_study(n: int = N_REPEATS) -> dict[str, object]:

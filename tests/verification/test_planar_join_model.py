@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from planar_shapes import Rotated
 
 import morphowound as mw
-from morphowound.planar.geometry import Ellipse, WoundShape, build_mesh
+from morphowound.planar.geometry import Ellipse, build_mesh
 from morphowound.planar.model import simulate_planar
 from morphowound.result import Status
 
@@ -54,32 +55,6 @@ def test_ellipse_equivalent_radius_agrees_between_edge_meshes() -> None:
     assert a.joined_length[-1] > 0.0 and b.joined_length[-1] > 0.0
 
 
-class _Rotated(WoundShape):
-    """A shape turned by 90 degrees (for the growth frame of a rotated mesh)."""
-
-    def __init__(self, inner: WoundShape) -> None:
-        self.inner = inner
-
-    def nearest(self, X):  # type: ignore[no-untyped-def]
-        q, n = self.inner.nearest(np.stack([X[1], -X[0]]))
-        return np.stack([-q[1], q[0]]), np.stack([-n[1], n[0]])
-
-    def quadrant_angles(self, n):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    def points(self, theta):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    area = property(lambda self: self.inner.area)
-    half_extents = property(lambda self: self.inner.half_extents[::-1])
-
-    def scaled(self, factor):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    def spec(self) -> str:
-        return "rotated " + self.inner.spec()
-
-
 def test_rotated_ellipse_swaps_its_semi_axes_after_its_sides_join() -> None:
     """The disc mesh of a coarse ellipse 4 x 2 (h = 1 mm) turned by 90 degrees, past the
     day its sides join (on the y axis then, not the x axis): the semi-axes come out
@@ -93,7 +68,7 @@ def test_rotated_ellipse_swaps_its_semi_axes_after_its_sides_join() -> None:
     full = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.0, quarter=False, stretch=ref.stretch)
     m = full.mesh
     rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
-    rotated = replace(full, mesh=rot, wound_shape=_Rotated(full.wound_shape))
+    rotated = replace(full, mesh=rot, wound_shape=Rotated(full.wound_shape))
     a = simulate_planar(p, "ellipse:4,2", mesh=full, **kw)
     b = simulate_planar(p, "ellipse:4,2", mesh=rotated, **kw)
     q = simulate_planar(p, "ellipse:4,2", **kw)

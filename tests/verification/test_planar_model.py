@@ -17,9 +17,10 @@ import math
 
 import numpy as np
 import pytest
+from planar_shapes import Rotated
 
 import morphowound as mw
-from morphowound.planar.geometry import Ellipse, WoundShape, build_mesh
+from morphowound.planar.geometry import Ellipse, build_mesh
 from morphowound.planar.model import simulate_planar
 
 
@@ -68,32 +69,6 @@ def test_weak_equations_and_edge_traction() -> None:
     assert errs[1][1] < errs[0][1] and errs[1][1] < 1e-3
 
 
-class _Rotated(WoundShape):
-    """A shape turned by 90 degrees (for the growth frame of a rotated mesh)."""
-
-    def __init__(self, inner: WoundShape) -> None:
-        self.inner = inner
-
-    def nearest(self, X):  # type: ignore[no-untyped-def]
-        q, n = self.inner.nearest(np.stack([X[1], -X[0]]))
-        return np.stack([-q[1], q[0]]), np.stack([-n[1], n[0]])
-
-    def quadrant_angles(self, n):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    def points(self, theta):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    area = property(lambda self: self.inner.area)
-    half_extents = property(lambda self: self.inner.half_extents[::-1])
-
-    def scaled(self, factor):  # type: ignore[no-untyped-def]
-        raise NotImplementedError
-
-    def spec(self) -> str:
-        return "rotated " + self.inner.spec()
-
-
 def test_rotated_ellipse_swaps_its_semi_axes_and_quadrant_equals_disc() -> None:
     """The disc mesh of an ellipse 4 x 2 turned by 90 degrees gives the semi-axes swapped,
     and the quadrant with symmetry conditions gives the disc's answer, both to the
@@ -106,7 +81,7 @@ def test_rotated_ellipse_swaps_its_semi_axes_and_quadrant_equals_disc() -> None:
     full = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, quarter=False, stretch=ref.stretch)
     m = full.mesh
     rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
-    rotated = replace(full, mesh=rot, wound_shape=_Rotated(full.wound_shape))
+    rotated = replace(full, mesh=rot, wound_shape=Rotated(full.wound_shape))
     a = simulate_planar(p, "ellipse:4,2", mesh=full, **kw)
     b = simulate_planar(p, "ellipse:4,2", mesh=rotated, **kw)
     q = simulate_planar(p, "ellipse:4,2", quarter=True, **kw)
