@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from morphowound.planar.geometry import WoundShape
@@ -32,3 +34,16 @@ class Rotated(WoundShape):
 
     def spec(self) -> str:
         return "rotated " + self.inner.spec()
+
+
+def ellipse_disc_and_rotated(ref: Any, mesh_size: float) -> tuple[Any, Any]:
+    """The whole-disc mesh of the ellipse 4 x 2 for the reference state ``ref`` and the
+    same mesh turned by 90 degrees (its nodes rotated, its shape :class:`Rotated`)."""
+    from dataclasses import replace
+
+    from morphowound.planar.geometry import Ellipse, build_mesh
+
+    full = build_mesh(Ellipse(4.0, 2.0), ref.B0, mesh_size, quarter=False, stretch=ref.stretch)
+    m = full.mesh
+    rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
+    return full, replace(full, mesh=rot, wound_shape=Rotated(full.wound_shape))

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from planar_shapes import Rotated
+from planar_shapes import ellipse_disc_and_rotated
 
 import morphowound as mw
-from morphowound.planar.geometry import Ellipse, build_mesh
 from morphowound.planar.model import simulate_planar
 from morphowound.result import Status
 
@@ -60,15 +59,10 @@ def test_rotated_ellipse_swaps_its_semi_axes_after_its_sides_join() -> None:
     day its sides join (on the y axis then, not the x axis): the semi-axes come out
     swapped, and the area and the joined length equal, to the solver's tolerance (Newton
     steps < 1e-8 mm); the disc's answer equals the quadrant's."""
-    from dataclasses import replace
-
     p = mw.parameters()
     ref = mw.solve_reference_state(p)
     kw = {"until": 10.0, "times": [5.0, 9.0, 10.0], "mesh_size": 1.0, "throw": True}
-    full = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.0, quarter=False, stretch=ref.stretch)
-    m = full.mesh
-    rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
-    rotated = replace(full, mesh=rot, wound_shape=Rotated(full.wound_shape))
+    full, rotated = ellipse_disc_and_rotated(ref, 1.0)
     a = simulate_planar(p, "ellipse:4,2", mesh=full, **kw)
     b = simulate_planar(p, "ellipse:4,2", mesh=rotated, **kw)
     q = simulate_planar(p, "ellipse:4,2", **kw)

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 import pytest
-from planar_shapes import Rotated
+from planar_shapes import ellipse_disc_and_rotated
 
 import morphowound as mw
 from morphowound.planar.geometry import Ellipse, build_mesh
@@ -73,15 +73,10 @@ def test_rotated_ellipse_swaps_its_semi_axes_and_quadrant_equals_disc() -> None:
     """The disc mesh of an ellipse 4 x 2 turned by 90 degrees gives the semi-axes swapped,
     and the quadrant with symmetry conditions gives the disc's answer, both to the
     solver's tolerance (Newton steps < 1e-8 mm)."""
-    from dataclasses import replace
-
     p = mw.parameters()
     ref = mw.solve_reference_state(p)
     kw = {"until": 2.5, "times": [0.5, 2.5], "mesh_size": 1.5, "throw": True}
-    full = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, quarter=False, stretch=ref.stretch)
-    m = full.mesh
-    rot = replace(m, doflocs=np.ascontiguousarray(np.stack([-m.doflocs[1], m.doflocs[0]])))
-    rotated = replace(full, mesh=rot, wound_shape=Rotated(full.wound_shape))
+    full, rotated = ellipse_disc_and_rotated(ref, 1.5)
     a = simulate_planar(p, "ellipse:4,2", mesh=full, **kw)
     b = simulate_planar(p, "ellipse:4,2", mesh=rotated, **kw)
     q = simulate_planar(p, "ellipse:4,2", quarter=True, **kw)
