@@ -161,11 +161,15 @@ class PlanarFE:
         # u = s d; the reduced unknowns are the free dofs and the s of those nodes
         tmat = sps.identity(self.ndof, format="lil")
         drop: list[int] = []
+        sym_nodes: list[int] = []
+        sym_dirs: list[Array] = []
         if pmesh.quarter:
             for name, d in (("sym_start", np.array([1.0, 0.0])),
                             ("sym_end", pmesh.end_direction)):
                 dd = ub.get_dofs(facets=mesh.boundaries[name])
                 for node in np.concatenate([dd.nodal["u"], dd.facet["u"]]):
+                    sym_nodes.append(int(node))
+                    sym_dirs.append(d)
                     if abs(d[1]) < 1e-15 or abs(d[0]) < 1e-15:
                         drop.append(int(2 * node + (1 if abs(d[1]) < 1e-15 else 0)))
                     else:  # the x dof carries s: u = s d
@@ -174,6 +178,11 @@ class PlanarFE:
                         drop.append(int(2 * node + 1))
         self._tmat = tmat.tocsr()
         self._drop = sorted(set(drop))
+        #: the nodes under a symmetry condition and the unit direction of their edge:
+        #: :meth:`apply_constraints` puts their displacement on that line
+        self._sym_nodes = np.array(sym_nodes, dtype=int)
+        dirs = np.array(sym_dirs, dtype=float).reshape(-1, 2).T  # (2, n)
+        self._sym_dirs = np.where(np.abs(dirs) < 1e-15, 0.0, dirs)  # the axes exactly
         #: zipped wound-edge dofs (node's y dof for the x axis, x dof for the y axis), held
         #: at the value that puts the node on the axis (:meth:`zip_contacts`)
         self.zipped: dict[int, float] = {}
@@ -247,6 +256,28 @@ class PlanarFE:
             U = U.copy()
             idx = np.fromiter(self.zipped, dtype=int)
             U[idx] = np.fromiter(self.zipped.values(), dtype=float)
+        return U
+
+    def apply_constraints(self, U: Array) -> Array:
+        """``U`` [mm] with every prescribed dof at its value: the displacement of a node
+        under a symmetry condition projected onto the direction of its edge (u = s d;
+        on the quadrant u_y = 0 on the x axis and u_x = 0 on the y axis) and the zipped
+        dofs at theirs (:meth:`apply_zipped`).
+
+        Newton's increments leave these dofs alone, so without this they would keep the
+        value of the time-step predictor, which extrapolates their own history: a
+        round-off departure from the condition then grows from step to step (on the
+        ellipse 5.657 x 2.828, u_x on the y axis grew from 1e-15 mm at day 6 to 0.07 mm at
+        day 18 and the elements along the axis failed; docs/planar.md)."""
+        U = self.apply_zipped(U)
+        n = self._sym_nodes
+        if n.size:
+            U = U.copy()
+            d = self._sym_dirs
+            s = U[2 * n] * d[0] + U[2 * n + 1] * d[1]
+            U[2 * n], U[2 * n + 1] = s * d[0], s * d[1]
+            if self.zipped:  # a zipped dof on a symmetry edge keeps its zipped value
+                U = self.apply_zipped(U)
         return U
 
     def closed_line(self, state: State) -> tuple[float, float]:
@@ -636,7 +667,7 @@ class PlanarFE:
 
         The BDF formulas: v = c0 x + vel_hist (nodal), d ln gamma/dt = c0 ln gamma + lng_hist.
         """
-        U, P, lam, lng = self.apply_zipped(guess.U.copy()), guess.P.copy(), guess.lam, \
+        U, P, lam, lng = self.apply_constraints(guess.U.copy()), guess.P.copy(), guess.lam, \
             guess.lng.copy()
         H = loads.h0 + loads.h1 * t
         Tm = self.T
