@@ -35,11 +35,13 @@ happened.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import multiprocessing
 import os
 import threading
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import Executor, ThreadPoolExecutor
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -55,7 +57,8 @@ from .validation import check_executor, check_integer, check_threads, check_time
 
 __all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
            "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
-           "for_each_batched", "make_calls", "map_batched", "outcome_of", "prepared", "run_batch",
+           "for_each_batched", "make_calls", "map_batched", "outcome_of", "prepared",
+           "process_pool", "run_batch",
            "run_chunk", "run_sample", "run_samples", "simulate_many", "stream_samples"]
 
 Array = npt.NDArray[np.float64]
@@ -671,6 +674,31 @@ def run_batch(samples: Sequence[Sample], *, executor: Executor | None = None,
         if progress is not None:
             progress(len(outcomes), len(samples))
     return outcomes
+
+
+@contextlib.contextmanager
+def process_pool(processes: int, *, name: str = "processes") -> Iterator[Executor]:
+    """``processes`` worker processes of this machine, as an executor for ``executor=``
+    (:func:`run_batch`, :func:`morphowound.inference.bayes.posterior`, the fits and
+    studies), shut down at the end of the block.
+
+    Each worker runs its tasks on one thread, so the runs of two workers never wait for
+    each other's Python (the GIL): for a posterior's small batches (8 runs a call with 16
+    walkers) this is faster than threads, and much faster than a Dask cluster, whose
+    round trip per task costs more than a run (docs/bayes.md, "Speed"). The workers are
+    started with ``spawn`` (a fresh interpreter, as Dask does: forking a process that
+    runs threads is unsafe), so a script that uses it needs the usual
+    ``if __name__ == "__main__":`` guard; each loads the kernels on its first task.
+
+    Raises
+    ------
+    ParameterError
+        ``processes`` not an integer >= 1 (``name``: what the caller calls it).
+    """
+    check_integer(processes, name, low=1)
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(int(processes), mp_context=context) as pool:
+        yield pool
 
 
 def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, until: float,

@@ -34,6 +34,10 @@ def _run(*args: str):  # type: ignore[no-untyped-def]
      "is not NAME=VALUE"),
     (["compare", HEALING, "--model", "free k", "--model", "material=rubber; free k"],
      "rubber"),
+    (["fit", HEALING, "--free", "k", "--posterior", "--workers", "0"],
+     "--workers must be an integer >= 1, got 0"),
+    (["compare", HEALING, "--model", "free k", "--model", "free k f", "--workers", "0"],
+     "--workers must be an integer >= 1, got 0"),
 ])
 def test_bad_input_exits_2_naming_it(args: list[str], says: str) -> None:
     out = _run(*args)
@@ -119,3 +123,18 @@ def test_compare_ranks_the_generating_law_first(tmp_path: Path) -> None:
     assert second["elpd_diff"] > 4.0 and first["elpd_diff"] == 0.0
     assert second["aic"] > first["aic"]
     assert "favour the first clearly" in got["verdict"]
+
+
+def test_fit_posterior_on_worker_processes_draws_the_same_chain() -> None:
+    """--workers 2 runs the model in a pool of two processes: the same runs, so the same
+    walkers, draws and diagnostics as in this process (only the timings differ)."""
+    args = ["fit", HEALING, "--free", "f", "--set", "k=0.25", "--posterior", "--draws", "80",
+            "--tune", "5", "--walkers", "8", "--starts", "1", "--no-profile", "--json"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        here, there = _run(*args), _run(*args, "--workers", "2")
+    assert here.exit_code == there.exit_code == 0, there.output
+    a, b = json.loads(here.stdout), json.loads(there.stdout)
+    for key in ("posterior", "rhat", "ess", "acceptance", "estimates", "loo"):
+        assert a[key] == b[key], key
+    assert a["sampler"]["evaluations"] == b["sampler"]["evaluations"]

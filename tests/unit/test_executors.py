@@ -111,3 +111,31 @@ def test_inference_and_studies_do_not_import_the_figures_or_the_cli():
         bad = [m for m in _imports(SRC / "analyses" / name)
                if m.lstrip(".").startswith(("figures", "cli", "inference"))]
         assert bad == [], f"analyses/{name} imports {bad}"
+
+
+def test_a_process_pool_gives_the_numbers_of_this_process():
+    """batch.process_pool: spawned worker processes run the batch's chunks with the
+    numbers of the same batch on threads here, bit for bit (a run does not depend on
+    where it runs), and the outcomes come back in the order of the samples."""
+    from morphowound.batch import Sample, process_pool, run_batch
+
+    samples = [Sample(mw.parameters(k=k)) for k in (0.1, 0.25, 0.4)]
+    samples.append(Sample(None, invalid="refused before any run"))
+    here = run_batch(samples, until=10.0, times=[5.0, 10.0], outputs=("wound_radius",))
+    with process_pool(2) as pool:
+        there = run_batch(samples, until=10.0, times=[5.0, 10.0], outputs=("wound_radius",),
+                          executor=pool, chunk_size=1)
+    assert [o.status for o in there] == [o.status for o in here] == ["success"] * 3 + ["invalid"]
+    for a, b in zip(here[:3], there[:3], strict=True):
+        assert np.array_equal(a.series["wound_radius"], b.series["wound_radius"])
+    # the three healing radii differ: the order of the samples was kept
+    assert len({float(o.series["wound_radius"][-1]) for o in there[:3]}) == 3
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True])
+def test_a_process_pool_of_no_processes_is_refused_by_name(bad):
+    from morphowound.batch import process_pool
+
+    with pytest.raises(ParameterError, match="processes must be an integer >= 1"):
+        with process_pool(bad):
+            pass

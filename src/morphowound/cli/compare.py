@@ -16,6 +16,8 @@ from .options import (
     params_of,
     params_option,
     plausible,
+    process_pool_of,
+    processes_option,
     protocol_of,
     set_option,
     solver_options,
@@ -58,6 +60,7 @@ from .options import (
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"models": [{"label", "cost", "aic", "bic", "elpd_loo", "se", '
                    '"elpd_diff", "diff_se", "rank", ...}], "choice", "verdict"} as JSON.')
+@processes_option
 @strict_option
 @solver_options
 @guard
@@ -65,8 +68,8 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
                     sets: Sequence[str], observable: str | None, sd: float | None,
                     noise: str, protocol_file: str | None, until: float | None, draws: int,
                     tune: int, walkers: int | None, starts: int, seed: int, as_json: bool,
-                    strict: bool, rtol: float | None, nodes: int | None, resolution: str | None,
-                    time_limit: float) -> None:
+                    workers: int | None, strict: bool, rtol: float | None,
+                    nodes: int | None, resolution: str | None, time_limit: float) -> None:
     """Compare models on DATA.csv (day, radius [mm] or area [mm2], optional sd;
     docs/bayes.md): per model the least-squares cost, AIC and BIC, and the PSIS-LOO elpd
     of its posterior, ranked, with the evidence in words. The choice is the simplest model
@@ -82,13 +85,13 @@ def compare_command(data: str, models: Sequence[str], params_file: str | None,
     plausible(base, strict)
     specs = [ModelSpec.parse(text, base) for text in models]
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, process_pool_of(workers) as executor:
         warnings.simplefilter("always")
         result = compare(data, specs, observable=observable, sd=sd, noise=noise,
                          protocol=protocol,
                          until=until, draws=draws, tune=tune, walkers=walkers, seed=seed,
-                         starts=starts, options=solver_options_of(rtol, nodes, resolution,
-                                                                  time_limit))
+                         starts=starts, executor=executor,
+                         options=solver_options_of(rtol, nodes, resolution, time_limit))
     if as_json:
         click.echo(json.dumps(result.to_json(), allow_nan=False))
     else:

@@ -7,6 +7,7 @@ import json
 import sys
 import warnings
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from pathlib import Path
 
 import click
@@ -25,6 +26,8 @@ from .options import (
     params_of,
     params_option,
     plausible,
+    process_pool_of,
+    processes_option,
     protocol_of,
     save_figure,
     set_option,
@@ -97,6 +100,7 @@ from .options import (
 @click.option("--cut", "cut_text", default=None, metavar="RADIUS@DAY",
               help="With --posterior: how much the radii after a rewounding cut of RADIUS "
                    "[mm] at DAY would narrow the posterior, and the band of those radii.")
+@processes_option
 @strict_option
 @solver_options
 @guard
@@ -106,8 +110,8 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
         no_profile: bool, plot: str | None, as_json: bool, with_posterior: bool, noise: str,
         draws: int, tune: int, walkers: int | None, prior_texts: Sequence[str],
         chain_file: str | None,
-        cut_text: str | None, strict: bool, rtol: float | None, nodes: int | None,
-        resolution: str | None, time_limit: float) -> None:
+        cut_text: str | None, workers: int | None, strict: bool, rtol: float | None,
+        nodes: int | None, resolution: str | None, time_limit: float) -> None:
     """Fit parameters to measured wound radii or areas (DATA.csv: day, radius [mm] or
     area [mm2], optional sd and wound columns), by weighted least squares from several
     starts, with profile-likelihood intervals (docs/calibration.md).
@@ -128,11 +132,13 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     plausible(base, strict)  # (the start of the fit: its estimates are the data's)
     protocol = protocol_of(protocol_file, (), (), None, False) if protocol_file else None
     if with_posterior:
-        _fit_posterior(data, names, base, observable, sd,
-                       parse_bounds(bounds) or None, protocol, until, starts, seed, level,
-                       not no_profile, plot, as_json, draws, tune, walkers, prior_texts,
-                       chain_file, cut_text,
-                       solver_options_of(rtol, nodes, resolution, time_limit), noise)
+        with process_pool_of(workers) as executor:
+            _fit_posterior(data, names, base, observable, sd,
+                           parse_bounds(bounds) or None, protocol, until, starts, seed, level,
+                           not no_profile, plot, as_json, draws, tune, walkers, prior_texts,
+                           chain_file, cut_text,
+                           solver_options_of(rtol, nodes, resolution, time_limit), noise,
+                           executor)
         return
     ctx = click.get_current_context()
     given = [f"--{name.replace('_texts', '').replace('_file', '').replace('_text', '')}"
@@ -142,11 +148,13 @@ def fit(data: str, more_free: Sequence[str], free: Sequence[str], params_file: s
     if given:
         raise ParameterError(f"{', '.join(given)} need --posterior", name=given[0],
                              value=None, valid="with --posterior")
-    result = fit_parameters(data, names, base=base, observable=observable, sd=sd,
-                            bounds=parse_bounds(bounds) or None,
-                            protocol=protocol, until=until, starts=starts, seed=seed,
-                            level=level, profile=not no_profile,
-                            options=solver_options_of(rtol, nodes, resolution, time_limit))
+    with process_pool_of(workers) as executor:
+        result = fit_parameters(data, names, base=base, observable=observable, sd=sd,
+                                bounds=parse_bounds(bounds) or None,
+                                protocol=protocol, until=until, starts=starts, seed=seed,
+                                level=level, profile=not no_profile, executor=executor,
+                                options=solver_options_of(rtol, nodes, resolution,
+                                                          time_limit))
     written: list[str] = []
     if plot:
         from ..figures.calibration import plot_fit, plot_profiles
@@ -205,7 +213,8 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                    level: float, profile: bool, plot: str | None, as_json: bool, draws: int,
                    tune: int, walkers: int | None, prior_texts: Sequence[str],
                    chain_file: str | None, cut_text: str | None,
-                   options: SolverOptions, noise: str = "auto") -> None:
+                   options: SolverOptions, noise: str = "auto",
+                   executor: Executor | None = None) -> None:
     """``fit --posterior``: the fit, the posterior, its files and report."""
     from ..inference.bayes import parse_priors, plot_posterior, posterior
 
@@ -218,7 +227,7 @@ def _fit_posterior(data: str, names: list[str], base: Parameters, observable: st
                            walkers=walkers, seed=seed, base=base, observable=observable,
                            sd=sd, bounds=bounds, protocol=protocol, until=until,
                            starts=starts, profile=profile, level=level, noise=noise,
-                           options=options)
+                           executor=executor, options=options)
         narrowing = result.cut_narrowing(cut) if cut is not None else None
         jobs: list[tuple[str, Callable[[], object]]] = []
         if chain_file:

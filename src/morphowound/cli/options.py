@@ -5,10 +5,12 @@ the CLI passes its option names to them so that the message names the option."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import sys
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -36,6 +38,8 @@ __all__ = [
     "params_option",
     "parse_times",
     "plausible",
+    "process_pool_of",
+    "processes_option",
     "protocol_of",
     "protocol_path",
     "renamed",
@@ -176,6 +180,24 @@ def cluster_options(fn: Callable[..., Any]) -> Callable[..., Any]:
     return click.option("--workers", type=int, default=None, metavar="N",
                         help="Start a local Dask cluster of N worker processes (default: "
                              "this process, on every core).")(fn)
+
+
+#: ``--workers N`` of the commands whose runs come in small batches (``fit``, ``compare``):
+#: a pool of N worker processes on this machine (:func:`morphowound.batch.process_pool`);
+#: a Dask cluster's round trip per task costs more than such a run.
+processes_option = click.option(
+    "--workers", type=int, default=None, metavar="N",
+    help="Run the model on N worker processes of this machine (default: this process, on "
+         "every core); faster than threads for a posterior (docs/bayes.md).")
+
+
+def process_pool_of(workers: int | None) -> contextlib.AbstractContextManager[Executor | None]:
+    """The executor of ``--workers N`` (N worker processes), or None (this process)."""
+    if workers is None:
+        return contextlib.nullcontext(None)
+    from ..batch import process_pool
+
+    return process_pool(workers, name="--workers")
 
 
 # -- option text -> library objects ---------------------------------------------------------
