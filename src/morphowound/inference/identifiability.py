@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ..batch import simulate_many
+from ..batch import Sample, run_batch, simulate_many
 from ..errors import MorphowoundError, ParameterError
 from ..parameters import (
     Parameters,
@@ -377,7 +377,7 @@ def joint_profile(data: WoundData, names: Sequence[str], x: Sequence[float] | Ar
     ``data`` (an sd per row) of wounds with ``protocol``.
 
     Without ``free`` (other parameters), every other parameter keeps its value in
-    ``base``: one :func:`~morphowound.batch.simulate_many` batch of len(x) * len(y) runs.
+    ``base``: one :func:`~morphowound.batch.run_batch` batch of len(x) * len(y) runs.
     With it, those are re-optimised at every grid point by
     :func:`~morphowound.inference.calibration.fit` (one fit per point: slow).
     ``chi2_min`` (default: the grid's minimum; a lower grid point lowers it).
@@ -405,13 +405,18 @@ def joint_profile(data: WoundData, names: Sequence[str], x: Sequence[float] | Ar
     chi = np.full(len(grid), math.nan)
     if not others:
         days = np.unique(data.day)
-        samples = [base.with_values(**{pair[0]: xv, pair[1]: yv}) for xv, yv in grid]
-        outs = simulate_many(samples, protocol, until=float(days.max()), times=days,
-                             workers=workers, **options)
+        samples = [Sample(base.with_values(**{pair[0]: xv, pair[1]: yv}), protocol)
+                   for xv, yv in grid]
+        # the grid's runs reduced to their radii (the batch's series path: no Result each)
+        outs = run_batch(samples, until=float(days.max()), times=days, outputs=(_SERIES,),
+                         workers=workers, **options)
         idx = np.searchsorted(days, data.day)
         obs = np.array(data.observable)
         for g, o in enumerate(outs):
-            a = _radii_or_nan(o, days)[idx]
+            a = np.array(o.series[_SERIES], dtype=float)
+            if o.status == "closed":  # closed: a = 0 from the closure on
+                a = np.where(np.isnan(a), 0.0, a)
+            a = a[idx]
             model = np.empty(len(data))
             for name in data.observables:
                 mask = obs == name
