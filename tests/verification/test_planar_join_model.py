@@ -14,10 +14,12 @@ from morphowound.result import Status
 
 def test_ellipse_sides_join_where_the_stop_rule_ends() -> None:
     """A coarse ellipse 4 x 2 (h = 1 mm, equally spaced edge): with the rule 'stop' the run
-    ends (closed) at the step where an edge node first comes within 1e-3 mm of the x axis
-    (measured day 8.73); with 'join' (the default) the same steps lead to the same time,
-    where that node joins, and the run goes on past it, the joined line growing while the
-    open wound's area and short half-extent fall."""
+    ends (closed) at the step where an edge node first comes within 1e-3 mm of the x axis,
+    the step shortened to its arrival (measured day 8.65; 8.73, the end of a step that
+    carried the node past the axis, before steps were shortened to the arrival); with
+    'join' (the default) the same steps lead to the same time, where that node joins, and
+    the run goes on past it, the joined line growing while the open wound's area and short
+    half-extent fall."""
     p = mw.parameters()
     kw = {"until": 10.0, "times": [2.0, 5.0, 8.0, 9.0, 10.0], "mesh_size": 1.0}
     a = simulate_planar(p, "ellipse:4,2", **kw)

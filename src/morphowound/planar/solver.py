@@ -91,6 +91,7 @@ class StepStats:
 
     newton: list[int] = field(default_factory=list)
     rejected: int = 0
+    located: int = 0  # steps shortened to a node's arrival at an axis (joins)
     assemblies: int = 0
     factorizations: int = 0
     joins: list[tuple[float, int]] = field(default_factory=list)  # (t [day], nodes joined)
@@ -241,6 +242,43 @@ class PlanarFE:
                     if int(q) not in zipped]
         return out
 
+    def contact_fraction(self, before: State, after: State, pairs: list[tuple[int, float]],
+                         gap: float) -> float:
+        """The fraction of the step from ``before`` to ``after`` at which the contact nodes
+        ``pairs`` (:meth:`contacts`) reach half the ``gap`` [mm] from their axis, by
+        linear interpolation of their distance from it, for those that passed it by more
+        than the gap in ``after`` (a join would move them by more than the gap); 1 when
+        none did.
+
+        A join holds a node on the axis from the end of the step on; a node that passed the
+        axis by a distance D in the step is moved back by D in the step's own duration.
+        Without this a step of 0.3 day on the slash 11.126 x 5 brought four nodes of its
+        flat side from 0.011-0.032 mm above the axis to beyond it, the join pulled them
+        back, the step's error estimate then failed at every shorter step (the nodes held
+        on the axis) down to 3e-9 day, and the elements beside them folded (det F off det G
+        by 44 %, docs/planar.md)."""
+        frac = 1.0
+        for dof, val in pairs:
+            X = -val  # the node's S0 coordinate across the axis
+            sgn = 1.0 if X > 0 else -1.0
+            d0 = sgn * (X + float(before.U[dof]))
+            d1 = sgn * (X + float(after.U[dof]))
+            if d1 < -gap and d0 > d1:
+                frac = min(frac, max(0.0, (d0 - 0.5 * gap) / (d0 - d1)))
+        return frac
+
+    def unzip(self, joins: list[list[int]]) -> list[list[int]]:
+        """Undo ``joins`` (the dofs of each :meth:`zip_contacts` call, the last ones made;
+        a step that is then shortened: the nodes had not reached the axis at the shorter
+        step's end), with their records in ``stats.joins``. Returns []."""
+        if joins:
+            for dofs in joins:
+                for q in dofs:
+                    self.zipped.pop(q, None)
+            del self.stats.joins[-len(joins):]
+            self._constrain()
+        return []
+
     def zip_contacts(self, pairs: list[tuple[int, float]]) -> None:
         """Join the wound's two sides at these nodes: each is held on its axis from now
         on (the dof prescribed, free to slide along the axis), as the symmetry condition
@@ -283,48 +321,73 @@ class PlanarFE:
     def closed_line(self, state: State) -> tuple[float, float]:
         """(length of the joined line in the whole disc [mm], the largest fraction of the
         wound-edge nodes lying on one axis, from the start or joined: 1 once the wound is
-        closed along it) in ``state`` (its ``zipped`` dofs). On each axis the line runs
-        from the joined node nearest the centre (the mouth) to the edge node on the axis
-        from the start (the end of the major axis, the root of the crease), at both ends of
-        the wound (the disc is symmetric), or through the centre once the edge node on the
-        other axis is joined too."""
+        closed along it) in ``state`` (its ``zipped`` dofs).
+
+        The line along an axis is made of the pieces of the wound edge between two
+        neighbouring edge nodes (in their order along the edge) that both lie on that axis,
+        joined or on it from the start; its length is the sum of their lengths along the
+        axis in the current state, for the whole disc (on the quadrant twice its own: the
+        mirror image across the other axis; on the disc half the sum, because both sides of
+        the joined line are edge). For a line from the end of the major axis (the root of
+        the crease) to the joined node nearest the centre (the mouth) this is the distance
+        between the two at both ends of the wound; it also counts a line through the
+        centre and, when the middle of a slash's flat sides joins first (it does, on day
+        8.4), the lines of the middle and of the ends apart, without the open parts
+        between them."""
         d = self.wound_nodes
         zipped = set(state.zipped)
         length, frac = 0.0, 0.0
+        order = np.argsort(np.arctan2(self.Xn[1, d], self.Xn[0, d]))  # along the edge
+        dd = d[order]
+        whole = self.pm.sectors == 1
         for k in (1, 0):
             along = 1 - k
-            on = np.abs(self.Xn[k, d]) <= 1e-9  # on this axis from the start
-            z = np.array([int(q) in zipped for q in 2 * d + k])
+            on = np.abs(self.Xn[k, dd]) <= 1e-9  # on this axis from the start
+            z = np.array([int(q) in zipped for q in 2 * dd + k])
             frac = max(frac, float(np.mean(on | z)))
             if not np.any(z):
                 continue
-            pos = np.abs(self.Xn[along, d] + state.U[2 * d + along])
-            # from the joined node nearest the centre (the mouth) to the wound's end on the
-            # axis (its root), or through the centre
-            lo = 0.0 if self._joined_to_centre(k, zipped) else float(np.min(pos[z]))
-            length += 2.0 * (float(np.max(pos[z | on])) - lo)
+            line = on | z
+            pos = self.Xn[along, dd] + state.U[2 * dd + along]
+            nxt = np.roll(np.arange(dd.size), -1)
+            pair = line & line[nxt]
+            if not whole:
+                pair[-1] = False  # the quadrant's edge does not close on itself
+            seg = float(np.sum(np.abs(pos[nxt] - pos)[pair]))
+            length += 0.5 * seg if whole else 2.0 * seg
         return length, frac
 
     def open_half_extents(self, state: State) -> tuple[float, float]:
         """Half-extents [mm] of the open part of the wound along x and y in ``state``:
         the farthest edge point from the centre along each axis, where the edge joined on
-        that axis ends at the joined node nearest the centre (the mouth of the joined
-        line; the line itself is not wound)."""
+        that axis counts only at its nodes next to open edge (the mouths of the joined
+        lines; a line itself is not wound): for one line from the end of the major axis,
+        the farther of its mouth and the open edge."""
         d = self.wound_nodes
-        x = self.Xn[:, d] + np.stack([state.U[2 * d], state.U[2 * d + 1]])
+        order = np.argsort(np.arctan2(self.Xn[1, d], self.Xn[0, d]))  # along the edge
+        dd = d[order]
+        x = self.Xn[:, dd] + np.stack([state.U[2 * dd], state.U[2 * dd + 1]])
         zipped = set(state.zipped)
+        whole = self.pm.sectors == 1
         out = []
         for along in (0, 1):
             k = 1 - along  # joined across axis k: the line runs along coordinate `along`
-            z = np.array([int(q) in zipped for q in 2 * d + k])
-            on = np.abs(self.Xn[k, d]) <= 1e-9
+            z = np.array([int(q) in zipped for q in 2 * dd + k])
+            on = np.abs(self.Xn[k, dd]) <= 1e-9
             pos = np.abs(x[along])
             if not np.any(z):
                 out.append(float(np.max(pos)))
                 continue
-            rest = pos[~(z | on)]
-            mouth = float(np.min(pos[z]))
-            out.append(max(mouth, float(np.max(rest))) if rest.size else mouth)
+            shut = z | on
+            if np.all(shut):
+                out.append(float(np.min(pos[z])))
+                continue
+            opened = ~shut
+            nxt, prv = np.roll(opened, -1), np.roll(opened, 1)
+            if not whole:  # the quadrant's edge does not close on itself
+                nxt[-1] = prv[0] = False
+            mouths = shut & (nxt | prv)
+            out.append(float(np.max(pos[opened | mouths])))
         return out[0], out[1]
 
     def line_elements(self, state: State, root: float = 10.0, mouth: float = 2.0,
@@ -375,13 +438,6 @@ class PlanarFE:
             near = np.hypot(mesh.p[0] - self.Xn[0, c], mesh.p[1] - self.Xn[1, c]) <= radius
             out |= np.any(near[mesh.t], axis=0)
         return out
-
-    def _joined_to_centre(self, k: int, zipped: set[int]) -> bool:
-        """Whether the wound-edge node on the other axis (the end of the quadrant's edge)
-        is joined across axis ``k``, so that the joined line reaches the centre."""
-        d = self.wound_nodes
-        centre = np.flatnonzero(np.abs(self.Xn[1 - k, d]) < 1e-9)
-        return bool(centre.size) and all(int(2 * d[c] + k) in zipped for c in centre)
 
     # ------------------------------------------------------------------ sparse pattern
     def _pattern(self) -> None:
@@ -844,6 +900,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
         oi += 1
     hist: list[State] = [start]
     dt = dt0
+    pending: list[list[int]] = []  # the joins made at the end of the step solved again
     steps = 0
     for t0, t1, loads in segments:
         restart = True
@@ -869,6 +926,9 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                 vel_hist = vel_hist + c2 * (X + y2.U)
                 lng_hist = lng_hist + c2 * y2.lng
             guess = _predict(hist, t + h, order2)
+            # the prescribed dofs (symmetry conditions, joined nodes) at their values: they
+            # are set, not integrated, so they carry no error into the estimate below
+            guess.U = fe.apply_constraints(guess.U)
             try:
                 new, _it = fe.solve_step(guess, t + h, vel_hist, lng_hist, c0, loads)
             except SolverError as exc:
@@ -877,6 +937,7 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                     raise
                 dt = 0.25 * h
                 fe.stats.rejected += 1
+                pending = fe.unzip(pending)
                 continue
             if len(hist) < 2:
                 err = 0.0  # the first step from the start: no history to estimate with
@@ -885,18 +946,35 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             else:
                 err = 0.2 * _edge_diff(fe, new, guess)
             order = 1 if restart else 2
-            if err > tol and h > 1e-8:
+            if err > tol and h > 1e-8 and not pending:
+                # (a step solved again with new joins is not judged here: it passed as
+                # solved without them, and the joins, at the end of the step, moved the
+                # joined nodes by <= the gap; shortening it while holding them on the axis
+                # would pull them there ever faster)
                 fe.stats.rejected += 1
                 dt = h * max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1)))
                 continue
-            if zip_gap is not None:
-                pairs = fe.contacts(new, zip_gap, zip_slope)
-                if pairs:
-                    # the sides meet at these nodes: join them and solve the step again
-                    fe.zip_contacts(pairs)
-                    fe.stats.joins.append((t + h, len(pairs)))
-                    dt = h
-                    continue
+            # edge nodes that reach a mirror axis in this step (the rule 'stop' looks at
+            # the same gap as :meth:`PlanarFE.closure`)
+            gap = zip_gap if zip_gap is not None else 1e-3
+            pairs = fe.contacts(new, gap, zip_slope)
+            frac = fe.contact_fraction(y1, new, pairs, gap) if pairs else 1.0
+            if frac < 1.0 and frac * h > 1e-6:
+                # a node passed the axis by more than the gap in this step: shorten the
+                # step to about when it arrives, so that the join moves it by <= the gap
+                # (the joins made for the longer step undone)
+                fe.stats.located += 1
+                dt = frac * h
+                pending = fe.unzip(pending)
+                continue
+            if zip_gap is not None and pairs:
+                # the sides meet at these nodes: join them and solve the step again
+                fe.zip_contacts(pairs)
+                fe.stats.joins.append((t + h, len(pairs)))
+                pending = [*pending, [q for q, _v in pairs]]
+                dt = h
+                continue
+            pending = []
             steps += 1
             t = t + h
             new.t = t
@@ -934,7 +1012,8 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
                     on_output(new)
                 oi += 1
             xs.append((t, h))
-    info = {"steps": steps, "rejected": fe.stats.rejected, "volume_error": worst,
+    info = {"steps": steps, "rejected": fe.stats.rejected, "located": fe.stats.located,
+            "volume_error": worst,
             "volume_error_at_line": worst_line,
             "newton_iterations": int(np.sum(fe.stats.newton)),
             "assemblies": fe.stats.assemblies, "factorizations": fe.stats.factorizations,
