@@ -19,6 +19,11 @@ in this run, interleaved, medians of ``--rounds`` with the load average:
   goal: >= 1.8x one core. The CPU time of each is printed beside it, and the cores it kept
   busy on average (CPU / wall): on a machine shared with other jobs even the one-core run
   may get half a core, and then no engine can show its speed-up in wall time;
+* **the machine's ceiling**: a compiled loop that holds no GIL and touches no memory
+  beyond its cache, on two threads against one: the most that any batch on this machine's
+  cores can gain (a virtual machine's two vCPUs need not be two whole cores);
+* **a process pool** (``mw.sweep(executor=...)`` on :func:`morphowound.batch.process_pool`
+  with 2 workers, started and warmed beforehand): the same sweep without the GIL;
 * **the ``morphowound sweep`` process** to a Zarr store, start-up included; goal <= 2 s,
   about 1.3 paper-method runs;
 * **Dask** (``--dask-samples``, default 10,000): the same design, larger, on a
@@ -66,6 +71,29 @@ def _timed(fn: Any, cpu: list[float] | None = None) -> float:
     return wall
 
 
+def _spin(n: int) -> float:  # (compiled in _ceiling)
+    s, x = 0.0, 1.0
+    for i in range(n):
+        x = x * 0.999999 + 1e-7 * (i & 63)
+        s += x
+    return s
+
+
+def _ceiling(n: int = 20_000_000) -> float:
+    """Wall-time speed-up of a GIL-free compiled loop on 2 threads against 1 (the same work
+    in all: two calls one after the other, then the two at once)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from numba import njit
+
+    spin = njit(nogil=True)(_spin)
+    spin(10)
+    one = _timed(lambda: (spin(n), spin(n)))
+    with ThreadPoolExecutor(2) as ex:
+        two = _timed(lambda: list(ex.map(spin, [n, n])))
+    return one / two
+
+
 def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -96,11 +124,15 @@ def main() -> None:
         "prange": dict(workers=2, engine="prange"),
         "threads": dict(workers=2, engine="threads")}
     times: dict[str, list[float]] = {k: [] for k in (*configs, "paper method",
-                                                     "sweep process")}
+                                                     "sweep process", "process pool")}
+    ceiling: list[float] = []
     cpu: dict[str, list[float]] = {k: [] for k in times}
     loads = [os.getloadavg()[0]]
     paper_err = float("nan")
-    with tempfile.TemporaryDirectory() as tmp:
+    from morphowound.batch import process_pool
+
+    with tempfile.TemporaryDirectory() as tmp, process_pool(2) as pool:
+        mw.sweep(_design(40), times=TIMES, executor=pool, chunk_size=1)  # workers warmed
         csv = design.to_csv(Path(tmp) / "d.csv")
         exe = Path(sys.executable).with_name("morphowound")
         for r in range(args.rounds):
@@ -111,6 +143,9 @@ def main() -> None:
             for name, kw in configs.items():
                 times[name].append(_timed(lambda kw=kw: mw.sweep(design, times=TIMES, **kw),
                                           cpu[name]))
+            times["process pool"].append(_timed(lambda: mw.sweep(
+                design, times=TIMES, executor=pool, chunk_size=16)))
+            ceiling.append(_ceiling())
             out = Path(tmp) / f"c{r}.zarr"
             times["sweep process"].append(_timed(lambda out=out: subprocess.run(
                 [str(exe), "sweep", str(csv), "--store", str(out), "--times",
@@ -125,7 +160,9 @@ def main() -> None:
         "median_s": med, "load_average": [min(loads), max(loads)],
         "median_cpu_s": {k: statistics.median(v) for k, v in cpu.items() if v},
         "paper_method_error_a25_mm": paper_err,
-        "speedup_vs_one_core": {k: med["one core"] / med[k] for k in configs},
+        "speedup_vs_one_core": {k: med["one core"] / med[k] for k in (*configs,
+                                                                         "process pool")},
+        "machine_ceiling_2_threads": statistics.median(ceiling),
         "sweep_process_in_paper_runs": med["sweep process"] / med["paper method"]}
     if not args.no_dask:
         report["dask"] = _dask(args.dask_samples)
@@ -143,6 +180,10 @@ def main() -> None:
               f"{med['one core'] / med[name]:4.2f}x one core  "
               f"{med[name] / med['paper method']:4.2f} paper-method runs  "
               f"(CPU {cpu_med[name]:.2f} s, {cpu_med[name] / med[name]:.2f} cores busy)")
+    print(f"  process pool, 2 workers {med['process pool']:6.2f} s  "
+          f"{med['one core'] / med['process pool']:4.2f}x one core")
+    print(f"  the machine's ceiling (a GIL-free compiled loop, 2 threads against 1): "
+          f"{report['machine_ceiling_2_threads']:.2f}x")
     print(f"  `morphowound sweep` process to Zarr: {med['sweep process']:.2f} s = "
           f"{report['sweep_process_in_paper_runs']:.2f} paper-method runs (goal 2 s)")
     if "dask" in report:
