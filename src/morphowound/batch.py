@@ -56,10 +56,10 @@ from .result import Result
 from .validation import check_executor, check_integer, check_threads, check_times, default_threads
 
 __all__ = ["ENGINE", "ENGINES", "SERIES", "STATS", "BatchAborted", "BatchStats", "Outcome",
-           "Sample", "check_protocol", "check_run_options", "check_workers", "default_workers",
-           "for_each_batched", "make_calls", "map_batched", "outcome_of", "prepared",
-           "process_pool", "run_batch",
-           "run_chunk", "run_sample", "run_samples", "simulate_many", "stream_samples"]
+           "ProcessPool", "Sample", "check_protocol", "check_run_options", "check_workers",
+           "default_workers", "for_each_batched", "make_calls", "map_batched", "outcome_of",
+           "prepared", "process_pool", "run_batch", "run_chunk", "run_sample", "run_samples",
+           "simulate_many", "stream_samples"]
 
 Array = npt.NDArray[np.float64]
 
@@ -645,9 +645,15 @@ def run_chunk(chunk: Sequence[Sample], options: dict[str, Any]) -> list[Outcome]
     return run_samples(chunk, workers=1, **options)
 
 
-def _chunks(items: Sequence[Any], chunk_size: int | None) -> list[Sequence[Any]]:
+def _chunks(items: Sequence[Any], chunk_size: int | None, executor: Executor | None = None
+            ) -> list[Sequence[Any]]:
+    """The tasks of a batch on an executor: ``chunk_size`` samples each, by default at most 8
+    and about 16 tasks, or on a :class:`ProcessPool` (whose processes are known) as few
+    as one task per process, since each task costs its caller 0.2-0.4 ms (a posterior's
+    batch of 8 on 2 processes: 2 tasks of 4, 0.8 ms of the caller against 2-4 ms as 8)."""
     if chunk_size is None:
-        chunk_size = max(1, min(8, math.ceil(len(items) / 16)))
+        per = 16 if not isinstance(executor, ProcessPool) else executor.processes
+        chunk_size = max(1, min(8, math.ceil(len(items) / per)))
     check_integer(chunk_size, "chunk_size", low=1)
     return [items[i:i + chunk_size] for i in range(0, len(items), chunk_size)]
 
@@ -658,16 +664,17 @@ def run_batch(samples: Sequence[Sample], *, executor: Executor | None = None,
     """:func:`run_samples` here, or on ``executor`` in chunks of ``chunk_size`` samples.
 
     ``executor`` is any :class:`concurrent.futures.Executor` (a process pool, Dask's
-    ``Client.get_executor()``); each chunk is one task (:func:`run_chunk`). Without one,
-    ``workers`` threads of this process run the samples. ``options`` are those of
-    :func:`run_samples` (until, times, outputs and keywords of simulate). The outcomes
-    come back in the order of ``samples``.
+    ``Client.get_executor()``, a :class:`ProcessPool`); each chunk is one task
+    (:func:`run_chunk`); by default at most 8 samples and about 16 tasks, or about one
+    task per process of a :class:`ProcessPool`. Without one, ``workers`` threads of this
+    process run the samples. ``options`` are those of :func:`run_samples` (until, times,
+    outputs and keywords of simulate). The outcomes come back in the order of ``samples``.
     """
     check_executor(executor)
     if executor is None:
         return run_samples(samples, workers=workers, progress=progress, **options)
     samples = list(samples)
-    chunks = _chunks(samples, chunk_size)
+    chunks = _chunks(samples, chunk_size, executor)
     outcomes: list[Outcome] = []
     for part in executor.map(run_chunk, chunks, [options] * len(chunks)):
         outcomes += part
@@ -688,7 +695,9 @@ def process_pool(processes: int, *, name: str = "processes") -> Iterator[Executo
     round trip per task costs more than a run (docs/bayes.md, "Speed"). The workers are
     started with ``spawn`` (a fresh interpreter, as Dask does: forking a process that
     runs threads is unsafe), so a script that uses it needs the usual
-    ``if __name__ == "__main__":`` guard; each loads the kernels on its first task.
+    ``if __name__ == "__main__":`` guard; each loads the kernels on its first task. The
+    executor is a :class:`ProcessPool`, which knows its size, so a batch on it goes out as
+    about one task per process (:func:`run_batch`'s default ``chunk_size``).
 
     Raises
     ------
@@ -696,9 +705,17 @@ def process_pool(processes: int, *, name: str = "processes") -> Iterator[Executo
         ``processes`` not an integer >= 1 (``name``: what the caller calls it).
     """
     check_integer(processes, name, low=1)
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(int(processes), mp_context=context) as pool:
+    with ProcessPool(int(processes)) as pool:
         yield pool
+
+
+class ProcessPool(ProcessPoolExecutor):
+    """A pool of ``processes`` spawned worker processes (:func:`process_pool`), which knows
+    its size: a batch on it is cut into about one task per process."""
+
+    def __init__(self, processes: int) -> None:
+        super().__init__(processes, mp_context=multiprocessing.get_context("spawn"))
+        self.processes = processes
 
 
 def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, until: float,
@@ -758,7 +775,7 @@ def simulate_many(samples: Sequence[Parameters], protocol: Protocol | None = Non
     check_protocol(protocol, samples, until, "sample")
     if executor is not None:
         futures = [executor.submit(_simulate_chunk, chunk, protocol, until, t_out, options)
-                   for chunk in _chunks(samples, chunk_size)]
+                   for chunk in _chunks(samples, chunk_size, executor)]
         return [r for fut in futures for r in fut.result()]
 
     def one(p: Parameters) -> Result | MorphowoundError:

@@ -139,3 +139,20 @@ def test_a_process_pool_of_no_processes_is_refused_by_name(bad):
     with pytest.raises(ParameterError, match="processes must be an integer >= 1"):
         with process_pool(bad):
             pass
+
+
+def test_a_batch_on_a_process_pool_is_cut_into_a_task_per_process():
+    """Each task costs the caller 0.2-0.4 ms, so a batch on a ProcessPool of known size is
+    cut into about one task per process (at most 8 samples a task); other executors
+    get about 16 tasks."""
+    from morphowound.batch import ProcessPool, _chunks
+
+    pool = ProcessPool(2)
+    try:
+        assert [len(c) for c in _chunks(list(range(8)), None, pool)] == [4, 4]
+        assert [len(c) for c in _chunks(list(range(5)), None, pool)] == [3, 2]
+        assert {len(c) for c in _chunks(list(range(100)), None, pool)} == {8, 4}
+        assert [len(c) for c in _chunks(list(range(8)), 3, pool)] == [3, 3, 2]
+    finally:
+        pool.shutdown()
+    assert [len(c) for c in _chunks(list(range(8)), None, None)] == [1] * 8
