@@ -191,3 +191,79 @@ def test_a_cusp_next_to_the_line_joins(fe) -> None:
     ynow = 0.15 * (xt - xc)
     assert fe.contacts(st, 0.5 * ynow) == []  # without the slope rule, only the gap counts
     assert len(fe.contacts(st, 2.0 * ynow)) == 1
+
+
+def test_constraints_put_the_symmetry_nodes_on_their_axes(fe) -> None:
+    """apply_constraints sets every node under a symmetry condition of the quadrant on its
+    axis (u_y = 0 on the x axis, u_x = 0 on the y axis, exactly) and the zipped dofs at
+    their values, and leaves every other dof as it was (docs/planar.md: the band near the
+    y axis, which a departure from the condition grew into)."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    rng = np.random.default_rng(3)
+    U = st.U + 1e-3 * rng.standard_normal(st.U.size)
+    m = fe.pm.mesh
+    on_x = fe.ub.get_dofs(facets=m.boundaries["sym_start"])
+    on_y = fe.ub.get_dofs(facets=m.boundaries["sym_end"])
+    nx = np.concatenate([on_x.nodal["u"], on_x.facet["u"]])
+    ny = np.concatenate([on_y.nodal["u"], on_y.facet["u"]])
+    assert np.abs(fe.Xn[1, nx]).max() < 1e-12 and np.abs(fe.Xn[0, ny]).max() < 1e-12
+    d = fe.wound_nodes
+    k = int(d[np.argmax(fe.Xn[1, d])])  # the wound-edge node on the y axis
+    fe.zip_contacts([(2 * k + 1, float(-fe.Xn[1, k]))])
+    try:
+        V = fe.apply_constraints(U)
+        assert np.all(V[2 * nx + 1] == 0.0) and np.all(V[2 * ny] == 0.0)
+        assert V[2 * k + 1] == -fe.Xn[1, k]
+        rest = np.setdiff1d(np.arange(U.size), np.concatenate([2 * nx + 1, 2 * ny, [2 * k + 1]]))
+        np.testing.assert_array_equal(V[rest], U[rest])
+        np.testing.assert_array_equal(fe.apply_constraints(V), V)
+    finally:
+        fe.zipped.clear()
+        fe.zip_contacts([])
+
+
+def test_a_node_past_the_axis_shortens_the_step(fe) -> None:
+    """contact_fraction: a node that went from 0.03 mm above the x axis to 0.01 mm below it
+    in a step reaches half the gap (5e-4 mm) at (0.03 - 5e-4) / 0.04 of the step, by
+    linear interpolation; one that stays within the gap of the axis (or above it, joined by
+    the slope rule) needs no shorter step (1)."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    d = fe.wound_nodes
+    c = int(d[np.argsort(np.where(fe.Xn[1, d] > 1e-9, fe.Xn[1, d], np.inf))[0]])
+    q = 2 * c + 1
+    y0 = fe.Xn[1, c]
+
+    def at(y: float):  # type: ignore[no-untyped-def]
+        s = type(st)(st.t, st.U.copy(), st.P, st.lam, st.lng)
+        s.U[q] = y - y0
+        return s
+
+    pair = [(q, float(-y0))]
+    assert fe.contact_fraction(at(0.03), at(-0.01), pair, 1e-3) == pytest.approx(
+        (0.03 - 5e-4) / 0.04, rel=1e-12)
+    assert fe.contact_fraction(at(0.03), at(-0.9e-3), pair, 1e-3) == 1.0
+    assert fe.contact_fraction(at(0.03), at(0.02), pair, 1e-3) == 1.0
+
+
+def test_a_departure_from_the_symmetry_condition_does_not_survive_a_step() -> None:
+    """A start state whose nodes on the y axis are 1e-6 mm off it (the seed that, kept by
+    the time-step predictor and extrapolated from step to step, grew to 0.07 mm by day 18
+    on the ellipse 5.657 x 2.828 and broke the elements along the axis) is put back on the
+    axis by the first step, and every output has u_x = 0 there and u_y = 0 on the x axis."""
+    from morphowound.planar.model import _segments
+    from morphowound.planar.solver import march
+
+    p = mw.parameters()
+    ref = mw.solve_reference_state(p)
+    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
+    f = PlanarFE(pm, Constitutive(material_from_parameters(p)),
+                 growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
+                 eta=p.eta, lambda_1=ref.lambda_1)
+    st = f.intact_state(ref.stretch)
+    on_y = np.flatnonzero(np.abs(f.Xn[0]) < 1e-12)
+    on_x = np.flatnonzero(np.abs(f.Xn[1]) < 1e-12)
+    st.U[2 * on_y] = 1e-6
+    states, _info = march(f, st, _segments(p, None, 0.2), np.array([0.1, 0.2]), tol=1e-4)
+    assert len(states) == 2
+    for s in states:
+        assert np.all(s.U[2 * on_y] == 0.0) and np.all(s.U[2 * on_x + 1] == 0.0)
