@@ -156,3 +156,23 @@ def test_a_batch_on_a_process_pool_is_cut_into_a_task_per_process():
     finally:
         pool.shutdown()
     assert [len(c) for c in _chunks(list(range(8)), None, None)] == [1] * 8
+
+
+def test_a_posterior_drawn_on_a_process_pool_predicts_after_the_pool_is_closed():
+    """The posterior on a pool draws the chain it draws here; its predictive band, asked
+    for after the pool was shut down, runs here instead, with the same curves."""
+    import warnings
+
+    from morphowound.batch import process_pool
+    from morphowound.inference.bayes import posterior
+
+    data = str(SRC.parents[1] / "examples/data/identifiability/daily_radii_healing.csv")
+    kw = dict(draws=96, tune=4, walkers=8, profile=False, starts=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # 12 steps cannot converge: the checks say so
+        here = posterior(data, ["k", "f"], **kw)
+        with process_pool(2) as pool:
+            there = posterior(data, ["k", "f"], executor=pool, **kw)
+    assert np.array_equal(here.draws(), there.draws())
+    a, b = here.predictive(draws=6), there.predictive(draws=6)
+    assert np.array_equal(a.curves, b.curves) and np.all(np.isfinite(b.curves))

@@ -812,11 +812,16 @@ class PosteriorResult:
                 samples.append(Sample(p, protocol))
             except ParameterError as exc:
                 samples.append(Sample(None, invalid=str(exc)))
+        kw = dict(until=float(t[-1]), times=t, outputs=(_SERIES,),
+                  workers=check_threads(workers), **self.fit.options)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            outs = run_batch(samples, executor=self.executor, until=float(t[-1]), times=t,
-                             outputs=(_SERIES,), workers=check_threads(workers),
-                             **self.fit.options)
+            try:
+                outs = run_batch(samples, executor=self.executor, **kw)
+            except RuntimeError as exc:  # the sampler's pool was shut down since: the
+                if "after shutdown" not in str(exc):  # same runs here (a run does not
+                    raise  # depend on where it runs)
+                outs = run_batch(samples, **kw)
         _summarise(caught, len(samples))
         out = np.full((len(samples), t.size), np.nan)
         failed = 0
