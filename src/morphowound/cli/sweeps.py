@@ -17,6 +17,7 @@ from .options import (
     CLUSTER_NAMES,
     IMAGE_FORMATS,
     check_output,
+    cluster_options,
     guard,
     params_of,
     params_option,
@@ -50,11 +51,7 @@ from .options import (
 @click.option("--outputs", default=None, metavar="NAME,...",
               help="Series to record (default: wound_radius, outer_radius, axial_stretch, "
                    "thickness, tissue_volume, net_volume_change).")
-@click.option("--workers", type=int, default=None, metavar="N",
-              help="Start a local Dask cluster of N worker processes (default: this process, "
-                   "on every core).")
-@click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786 (docs/sweeps.md).")
+@cluster_options
 @click.option("--chunk-size", type=int, default=None, help="Samples per task.")
 @click.option("--export", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
               help="Also write the finished sweep to a NetCDF file.")
@@ -148,11 +145,7 @@ def sweep_command(samples: str, store: str | None, deprecated_out: str | None,
                    "resumes an interrupted analysis.")
 @params_option
 @set_option
-@click.option("--workers", type=int, default=None, metavar="N",
-              help="Start a local Dask cluster of N worker processes (default: this process, "
-                   "on every core).")
-@click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Join a running Dask scheduler, e.g. tcp://10.0.0.1:8786.")
+@cluster_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @strict_option
 @solver_options
