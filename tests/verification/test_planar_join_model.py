@@ -74,3 +74,35 @@ def test_rotated_ellipse_swaps_its_semi_axes_after_its_sides_join() -> None:
     np.testing.assert_allclose(b.joined_length, a.joined_length, atol=1e-7)
     np.testing.assert_allclose(q.semi_axes, a.semi_axes, atol=1e-7)
     np.testing.assert_allclose(q.joined_length, a.joined_length, atol=1e-7)
+
+
+#: a_eq [mm] at days 8, 12, 18 and 25 of the study's shapes on the finer mesh h = 0.35 mm
+#: (docs/planar.md, the study); the default mesh (h = 0.5) differs from them by at most
+#: 6e-4 (ellipses) and 1.2e-3 mm (slash, day 25), so 3e-3 mm bounds its mesh error
+FINE_A_EQ = {
+    "ellipse:5.657,2.828": (1.40723, 0.68794, 0.41446, 0.31477),
+    "ellipse:8,2": (0.84816, 0.42452, 0.28575, 0.24408),
+    "slash:11.126,5": (1.45513, 0.79775, 0.50491, 0.37691),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("wound", sorted(FINE_A_EQ))
+def test_study_shapes_heal_to_day_25(wound) -> None:
+    """The ellipses of aspect 2 and 4 and the slash of the study (equal area) heal to day
+    25 on the default quadrant (they stopped at days 18.2, 19.84 and 8.32 before the
+    symmetry condition was held at every step and joins were made at the end of their
+    steps, docs/planar.md), their a_eq within 3e-3 mm of the finer mesh's, with u_x = 0 on
+    the y axis and u_y = 0 on the x axis at every output."""
+    times = [8.0, 12.0, 18.0, 25.0]
+    res = simulate_planar(mw.parameters(), wound, times=times, throw=True)
+    assert res.status is Status.SUCCESS
+    np.testing.assert_allclose(res.equivalent_radius, FINE_A_EQ[wound], atol=3e-3)
+    fe = res.fe
+    assert fe is not None
+    on_y = np.flatnonzero(np.abs(fe.Xn[0]) < 1e-12)
+    on_x = np.flatnonzero(np.abs(fe.Xn[1]) < 1e-12)
+    for s in res.states:
+        assert np.all(s.U[2 * on_y] == 0.0) and np.all(s.U[2 * on_x + 1] == 0.0)
+    assert res.stats["volume_error"] < 0.02
+    assert np.all(np.diff(res.joined_length) >= -0.01)  # the line grows (to a node's slide)

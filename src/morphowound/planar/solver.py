@@ -399,9 +399,11 @@ class PlanarFE:
         spacing there), but at most ``reach`` [mm], of the wound-edge vertex at an end of
         the major axis (where a crease
         forms and the joined line starts: the strain is singular at its root) or within
-        the larger of that distance and ``mouth`` local edge spacings of the mouth of the
-        joined line (its joined vertex nearest the centre, where the open edge meets the
-        line at a corner), and the elements
+        the larger of that distance and ``mouth`` local edge spacings of a mouth of a
+        joined line (a joined vertex next to open edge, where the open edge meets the
+        line at a corner: for a line from the end, its joined vertex nearest the centre;
+        the slash's sides also join first in the middle, and that line has a mouth at
+        each end), and the elements
         having a joined wound-edge node (docs/planar.md). None on a circle or a wedge."""
         from .geometry import Circle
 
@@ -428,12 +430,16 @@ class PlanarFE:
         tips = list(verts[np.abs(Xv[k]) <= 1e-9])
         r_tip = min(root * spacing(tips[0]), reach)
         centres = [(v, r_tip) for v in tips]
-        zj = [q // 2 for q in state.zipped if q % 2 == k and q // 2 < nv]
-        if zj:  # the mouth: the joined vertex nearest the centre along the axis (each side)
-            za = np.array(zj)
-            pos = np.abs(self.Xn[1 - k, za] + state.U[2 * za + 1 - k])
+        zset = {q // 2 for q in state.zipped if q % 2 == k and q // 2 < nv}
+        if zset:  # the mouths: the joined vertices next to open edge, along the edge
+            vo = verts[np.argsort(np.arctan2(Xv[1], Xv[0]))]
+            joined = np.isin(vo, np.fromiter(zset, dtype=int))
+            opened = ~(joined | (np.abs(self.Xn[k, vo]) <= 1e-9))
+            nxt, prv = np.roll(opened, -1), np.roll(opened, 1)
+            if self.pm.sectors != 1:  # the quadrant's edge does not close on itself
+                nxt[-1] = prv[0] = False
             centres += [(int(v), max(r_tip, mouth * spacing(int(v))))
-                        for v in za[pos <= np.min(pos) + 1e-12]]
+                        for v in vo[joined & (nxt | prv)]]
         for c, radius in centres:
             near = np.hypot(mesh.p[0] - self.Xn[0, c], mesh.p[1] - self.Xn[1, c]) <= radius
             out |= np.any(near[mesh.t], axis=0)
