@@ -138,3 +138,41 @@ def test_fit_posterior_on_worker_processes_draws_the_same_chain() -> None:
     for key in ("posterior", "rhat", "ess", "acceptance", "estimates", "loo"):
         assert a[key] == b[key], key
     assert a["sampler"]["evaluations"] == b["sampler"]["evaluations"]
+
+
+@pytest.mark.parametrize("command", [
+    ["fit", HEALING, "--free", "f", "--set", "k=0.25", "--posterior", "--draws", "40",
+     "--tune", "2", "--walkers", "8", "--starts", "1", "--no-profile", "--json"],
+    ["fit", HEALING, "--free", "f", "--set", "k=0.25", "--starts", "1", "--no-profile",
+     "--json"],
+    ["compare", HEALING, "--model", "free f", "--model", "free f m", "--set", "k=0.25",
+     "--draws", "40", "--tune", "2", "--walkers", "8", "--starts", "1", "--json"],
+])
+def test_workers_sends_the_runs_to_a_pool_of_that_many_processes(monkeypatch, command):
+    """--workers N opens batch.process_pool(N) and every batch of runs goes to it (a
+    thread pool that counts its tasks stands in for the processes here)."""
+    import contextlib
+    from concurrent.futures import ThreadPoolExecutor
+
+    import morphowound.batch
+
+    opened: list[int] = []
+    tasks: list[int] = []
+
+    class Counting(ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[no-untyped-def, override]
+            tasks.append(1)
+            return super().submit(fn, *args, **kwargs)
+
+    @contextlib.contextmanager
+    def fake(processes, *, name="processes"):  # type: ignore[no-untyped-def]
+        opened.append(processes)
+        with Counting(2) as pool:
+            yield pool
+
+    monkeypatch.setattr(morphowound.batch, "process_pool", fake)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        out = _run(*command, "--workers", "3")
+    assert out.exit_code == 0, out.output
+    assert opened == [3] and len(tasks) > 0
