@@ -2,4 +2,5 @@
 
 from .cli.app import run
 
-run()
+if __name__ == "__main__":  # (not again in a worker process that imports this module)
+    run()
