@@ -704,18 +704,18 @@ def process_pool(processes: int, *, name: str = "processes") -> Iterator[Executo
     ParameterError
         ``processes`` not an integer >= 1 (``name``: what the caller calls it).
     """
-    check_integer(processes, name, low=1)
-    with ProcessPool(int(processes)) as pool:
+    with ProcessPool(processes, name=name) as pool:
         yield pool
 
 
 class ProcessPool(ProcessPoolExecutor):
     """A pool of ``processes`` spawned worker processes (:func:`process_pool`), which knows
-    its size: a batch on it is cut into about one task per process."""
+    its size: a batch on it is cut into about one task per process. A ``processes`` that
+    is not an integer >= 1 is refused by ``name`` (ParameterError)."""
 
-    def __init__(self, processes: int) -> None:
-        super().__init__(processes, mp_context=multiprocessing.get_context("spawn"))
-        self.processes = processes
+    def __init__(self, processes: int, *, name: str = "processes") -> None:
+        self.processes = check_integer(processes, name, low=1)
+        super().__init__(self.processes, mp_context=multiprocessing.get_context("spawn"))
 
 
 def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, until: float,
