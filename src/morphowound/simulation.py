@@ -438,10 +438,10 @@ def simulate_series(params: Parameters, protocol: Protocol | None = None, *,
     """:func:`simulate` reduced to the scalar series ``outputs`` at its output times, for
     batches (:func:`morphowound.batch.run_sample`): the same run (the same driver, steps and
     numbers, bit for bit; tested), its status and message (an unphysical output included),
-    but none of what a batch drops: no :class:`Result`, fields, dense output, law
-    descriptions or warnings (``warn`` is refused: nothing would be issued). ``kwargs``: the
-    keywords of :func:`simulate` but ``throw`` (never raises for how the run ended) and
-    ``warn``. A series name not in :class:`Result`'s is refused.
+    but none of what a batch drops: no :class:`Result`, fields, dense output (not even
+    recorded), law descriptions or warnings (``warn`` is refused: nothing would be
+    issued). ``kwargs``: the keywords of :func:`simulate` but ``throw`` (never raises for
+    how the run ended) and ``warn``. A series name not in :class:`Result`'s is refused.
     """
     for bad in ("throw", "warn"):
         if bad in kwargs:
@@ -452,7 +452,7 @@ def simulate_series(params: Parameters, protocol: Protocol | None = None, *,
     if unknown or isinstance(outputs, str):
         raise ParameterError(f"outputs = {outputs!r}: choose series from "
                              f"{', '.join(SERIES_NAMES)}", name="outputs", value=outputs)
-    drive = _drive(params, protocol, warn=False, **kwargs)
+    drive = _drive(params, protocol, warn=False, dense=False, **kwargs)
     blocks = [(r.grid, r.segment, r.times, r.states, r.fields) for r in drive.runs
               if r.times.size]
     if drive.initial is not None:
@@ -490,9 +490,10 @@ def _drive(params: Parameters, protocol: Protocol | None = None, *, until: float
            material: StrainEnergy | None = None, progress: ProgressCallback | None = None,
            method: str = "radau", backend: str = "auto", resolution: str = "adaptive",
            time_limit: float | None = DEFAULT_TIME_LIMIT, options: SolverOptions | None = None,
-           warn: bool = True) -> _Drive:
+           warn: bool = True, dense: bool = True) -> _Drive:
     """The run of :func:`simulate` (its arguments but ``throw``, checked here): the
-    protocol's segments, each integrated with its events, grid refinement and retries."""
+    protocol's segments, each integrated with its events, grid refinement and retries;
+    ``dense``: keep the accepted steps (the dense output; it changes no step)."""
     if options is not None:
         kw = expand({"options": options, **{
             k: v for k, v in (("rtol", rtol), ("atol", atol), ("nodes", nodes),
@@ -512,6 +513,7 @@ def _drive(params: Parameters, protocol: Protocol | None = None, *, until: float
     segments = compile_protocol(params, protocol, until)
     _check_supported(params, segments, material, growth)
     setup = _setup(params, material, growth, backend, method, rtol, atol, until, progress)
+    setup.dense = dense
     if time_limit is not None:
         setup.deadline = _time.perf_counter() + float(time_limit)
     ref = setup.reference
