@@ -267,3 +267,48 @@ def test_a_departure_from_the_symmetry_condition_does_not_survive_a_step() -> No
     assert len(states) == 2
     for s in states:
         assert np.all(s.U[2 * on_y] == 0.0) and np.all(s.U[2 * on_x + 1] == 0.0)
+
+
+def test_a_line_in_the_middle_and_one_from_the_end(fe) -> None:
+    """Two joined lines on the x axis, as on the slash from day 8.4: one from the end of
+    the major axis (the tip and its two nearest edge nodes) and one in the middle (the edge
+    node on the y axis and its two nearest). The joined length is twice the sum of the two
+    lines' lengths along the axis (not the whole axis between them); the open half-extent
+    along x is the farther of the open edge and the end line's mouth; and the volume check
+    leaves out the surroundings of the tip and of both mouths (the joined vertices next to
+    open edge), not of the vertex on the y axis, which is inside the middle line."""
+    st = fe.intact_state(mw.solve_reference_state(mw.parameters()).stretch)
+    d = fe.wound_nodes
+    dd = d[np.argsort(np.arctan2(fe.Xn[1, d], fe.Xn[0, d]))]  # along the edge, x axis first
+    m = fe.pm.mesh
+    nv = m.p.shape[1]
+    assert dd[0] < nv and dd[2] < nv and dd[-3] < nv and dd[-1] < nv  # vertices
+    pairs = [(int(2 * k + 1), float(-fe.Xn[1, k])) for k in (*dd[1:3], *dd[-3:])]
+    fe.zip_contacts(pairs)
+    try:
+        st.U = fe.apply_constraints(st.U)
+        st.zipped = tuple(fe.zipped)
+        x = fe.Xn[0, dd] + st.U[2 * dd]
+        length, frac = fe.closed_line(st)
+        assert length == pytest.approx(2.0 * ((x[0] - x[2]) + (x[-3] - x[-1])), rel=1e-12)
+        assert length < 2.0 * (x[0] - x[-1]) - 1.0
+        assert 0.0 < frac < 1.0
+        hx, _hy = fe.open_half_extents(st)
+        assert hx == pytest.approx(max(float(np.max(x[3:-3])), float(x[2])))
+        verts = d[d < nv]
+
+        def spacing(v: int) -> float:
+            dist = np.hypot(*(fe.Xn[:, verts] - fe.Xn[:, [v]]))
+            return float(np.min(dist[dist > 0]))
+
+        def around(v: int, r: float) -> np.ndarray:
+            return np.any((np.hypot(*(m.p - fe.Xn[:, [v]])) <= r)[m.t], axis=0)
+
+        r_tip = min(10.0 * spacing(int(dd[0])), 1.0)
+        expect = around(int(dd[0]), r_tip) | np.any(np.isin(fe.ed, [*dd[1:3], *dd[-3:]]), axis=0)
+        for v in (int(dd[2]), int(dd[-3])):
+            expect |= around(v, max(r_tip, 2.0 * spacing(v)))
+        np.testing.assert_array_equal(fe.line_elements(st), expect)
+    finally:
+        fe.zipped.clear()
+        fe.zip_contacts([])
