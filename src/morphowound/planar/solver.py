@@ -892,7 +892,13 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
     solved again with those nodes held on the axis (:meth:`PlanarFE.zip_contacts`), and
     the run ends (status closed) when every wound-edge node lies on one axis, or the
     area falls below 1e-4 of its S0 value. Without it the run ends when a node first
-    comes within 1e-3 mm of an axis (:meth:`PlanarFE.closure`).
+    comes within 1e-3 mm of an axis (:meth:`PlanarFE.closure`). Either way a step at
+    whose end a node has passed an axis by more than the gap is first shortened to the
+    node's arrival (:meth:`PlanarFE.contact_fraction`), and a step solved again with new
+    joins is accepted once Newton converges (it passed the error estimate without them);
+    if it must be shortened, its joins are undone first (:meth:`PlanarFE.unzip`).
+    Every step starts from the predictor with the prescribed dofs at their values
+    (:meth:`PlanarFE.apply_constraints`).
     """
     t_start = time.perf_counter()
     worst = 0.0
