@@ -108,3 +108,21 @@ def test_planar_closure_and_tip_size_reach_the_model(runner, monkeypatch) -> Non
     assert seen == {"closure": "stop", "tip_size": 0.25}
     out = runner.invoke(main, ["planar", "--wound", "ellipse:4,2", "--until", "0.5", "--json"])
     assert seen == {"closure": "join", "tip_size": None}
+
+
+@pytest.mark.parametrize("wound,wedge,hint", [("circle:4", [], True),
+                                              ("circle:4", ["--wedge", "8"], False),
+                                              ("ellipse:4,2", [], False)])
+def test_a_circle_cut_short_points_to_the_wedge(runner, monkeypatch, wound, wedge, hint):
+    # a run that stops early (here: a volume limit no step can meet) exits 1; for a circle
+    # off a wedge the message adds where its round, axisymmetric answer is
+    from morphowound.planar import model
+
+    real = model.simulate_planar
+    monkeypatch.setattr(model, "simulate_planar",
+                        lambda *a, **k: real(*a, **k, volume_limit=1e-9))
+    out = runner.invoke(main, ["planar", "--wound", wound, "--until", "0.5", "--mesh-size",
+                               "1", *wedge])
+    assert out.exit_code == 1
+    assert "run ended early" in out.stderr
+    assert ("--wedge 64 gives its axisymmetric a(t)" in out.stderr) is hint

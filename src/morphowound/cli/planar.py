@@ -136,4 +136,11 @@ def planar(wound: str, params_file: str | None, sets: Sequence[str], mesh_size: 
             click.echo(f"wrote {path}")
     if res.status is not Status.SUCCESS:
         click.echo(f"run ended early: {res.message}", err=True)
+        from ..planar.geometry import Circle
+
+        if isinstance(res.wound, Circle) and wedge is None:
+            # the model's own wrinkles outgrow the mesh near day 19 (docs/planar.md); the
+            # circular answer, the axisymmetric model's, is the wedge's
+            click.echo("a circle stays round on a wedge of the disc, where no edge wrinkle "
+                       "can form: --wedge 64 gives its axisymmetric a(t) to day 25", err=True)
         sys.exit(1)
