@@ -230,3 +230,12 @@ def test_closure_when_the_sides_meet_on_the_axis() -> None:
     st.U[2 * k + 1] -= 1.5e-3  # 5e-4 mm: the sides touch
     msg = fe.closure(st)
     assert "x axis" in msg and "x = " in msg
+
+
+def test_a_step_that_cannot_meet_the_tolerance_ends_the_run_as_an_underflow():
+    # no step meets tol = 1e-30 mm: the step shrinks to planar.solver.MIN_STEP and the run
+    # fails there, saying so, instead of accepting 1e-8-day steps unjudged (for ever)
+    res = mw.simulate_planar(mw.parameters(), "circle:4", until=0.5, mesh_size=1.0,
+                             wedge=64, tol=1e-30)
+    assert res.status.value == "failed"
+    assert "step size underflow" in res.message and "tolerance is 1e-30 mm" in res.message

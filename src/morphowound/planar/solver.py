@@ -52,6 +52,9 @@ from .mechanics import Constitutive
 __all__ = ["PlanarFE", "State", "bordered_factor"]
 
 Array = npt.NDArray[np.float64]
+#: The shortest time step [day] (under 1 ms): a step this short that still misses the
+#: tolerance ends the run (step size underflow) instead of being accepted unjudged.
+MIN_STEP = 1e-8
 
 
 @dataclass
@@ -958,11 +961,18 @@ def march(fe: PlanarFE, start: State, segments: list[tuple[float, float, Loads]]
             else:
                 err = 0.2 * _edge_diff(fe, new, guess)
             order = 1 if restart else 2
-            if err > tol and h > 1e-8 and not pending:
+            if err > tol and not pending:
                 # (a step solved again with new joins is not judged here: it passed as
                 # solved without them, and the joins, at the end of the step, moved the
                 # joined nodes by <= the gap; shortening it while holding them on the axis
                 # would pull them there ever faster)
+                if h <= MIN_STEP:
+                    stop = SolverError(
+                        f"step size underflow at t = {t:.6g} day: a step of {h:.3g} day still "
+                        f"moves the wound edge {err:.3g} mm off its prediction (the tolerance "
+                        f"is {tol:g} mm)")
+                    stop.states = out_states  # type: ignore[attr-defined]
+                    raise stop
                 fe.stats.rejected += 1
                 dt = h * max(0.2, 0.9 * (tol / err) ** (1.0 / (order + 1)))
                 continue
