@@ -136,9 +136,9 @@ def test_a_process_pool_gives_the_numbers_of_this_process():
 def test_a_process_pool_of_no_processes_is_refused_by_name(bad):
     from morphowound.batch import process_pool
 
-    with pytest.raises(ParameterError, match="processes must be an integer >= 1"):
-        with process_pool(bad):
-            pass
+    with pytest.raises(ParameterError, match="processes must be an integer >= 1"), \
+            process_pool(bad):
+        pass
 
 
 def test_a_batch_on_a_process_pool_is_cut_into_a_task_per_process():

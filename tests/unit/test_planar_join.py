@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from planar_setup import planar_fe
 
 import morphowound as mw
 from morphowound.errors import ParameterError
-from morphowound.growth import growth_from_parameters
-from morphowound.materials import material_from_parameters
 from morphowound.planar.geometry import TIP_FRACTION, Circle, Ellipse, Slash, build_mesh
-from morphowound.planar.mechanics import Constitutive
 from morphowound.planar.solver import PlanarFE
 
 
@@ -56,12 +54,7 @@ def test_tip_size_is_refused_where_it_has_no_meaning() -> None:
 
 @pytest.fixture(scope="module")
 def fe() -> PlanarFE:
-    p = mw.parameters()
-    ref = mw.solve_reference_state(p)
-    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
-    return PlanarFE(pm, Constitutive(material_from_parameters(p)),
-                    growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
-                    eta=p.eta, lambda_1=ref.lambda_1)
+    return planar_fe(Ellipse(4.0, 2.0), 1.5)[0]
 
 
 def test_contacts_join_and_the_joined_line(fe) -> None:
@@ -162,12 +155,7 @@ def test_line_elements_are_the_ends_of_the_joined_line(fe) -> None:
 
 
 def test_no_line_elements_on_a_circle() -> None:
-    p = mw.parameters()
-    ref = mw.solve_reference_state(p)
-    pm = build_mesh(Circle(4.0), ref.B0, 2.0, stretch=ref.stretch)
-    fc = PlanarFE(pm, Constitutive(material_from_parameters(p)),
-                  growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
-                  eta=p.eta, lambda_1=ref.lambda_1)
+    fc, ref = planar_fe(Circle(4.0), 2.0)
     assert not fc.line_elements(fc.intact_state(ref.stretch)).any()
 
 
@@ -254,11 +242,7 @@ def test_a_departure_from_the_symmetry_condition_does_not_survive_a_step() -> No
     from morphowound.planar.solver import march
 
     p = mw.parameters()
-    ref = mw.solve_reference_state(p)
-    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
-    f = PlanarFE(pm, Constitutive(material_from_parameters(p)),
-                 growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
-                 eta=p.eta, lambda_1=ref.lambda_1)
+    f, ref = planar_fe(Ellipse(4.0, 2.0), 1.5)
     st = f.intact_state(ref.stretch)
     on_y = np.flatnonzero(np.abs(f.Xn[0]) < 1e-12)
     on_x = np.flatnonzero(np.abs(f.Xn[1]) < 1e-12)

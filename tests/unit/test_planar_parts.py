@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from planar_setup import planar_fe
 
 import morphowound as mw
 from morphowound.errors import ParameterError
@@ -170,16 +171,8 @@ def test_complex_step_tangent_matches_differences(rng) -> None:
 
 def test_intact_state_is_the_residual_tension() -> None:
     """The start state S1 carries T = T_res in the plane and T_zz = 0 everywhere (Eq 16)."""
-    from morphowound.growth import growth_from_parameters
-    from morphowound.materials import material_from_parameters
-    from morphowound.planar.solver import PlanarFE
-
     p = mw.parameters()
-    ref = mw.solve_reference_state(p)
-    pm = build_mesh(Circle(p.A), ref.B0, 2.0, stretch=ref.stretch)
-    fe = PlanarFE(pm, Constitutive(material_from_parameters(p)),
-                  growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
-                  eta=p.eta, lambda_1=ref.lambda_1)
+    fe, ref = planar_fe(Circle(p.A), 2.0)
     st = fe.intact_state(ref.stretch)
     T = fe.cauchy(st)
     np.testing.assert_allclose(T["T11"], ref.T_res, rtol=1e-12)
@@ -209,17 +202,7 @@ def test_closure_when_the_sides_meet_on_the_axis() -> None:
     """The wound counts as closed when an edge node that starts off the x axis reaches it
     (within 1e-3 mm: the two mirror-image sides touch), not before; the message says
     where. On the intact state of an ellipse it is open."""
-    from morphowound.growth import growth_from_parameters
-    from morphowound.materials import material_from_parameters
-    from morphowound.planar.geometry import Ellipse
-    from morphowound.planar.solver import PlanarFE
-
-    p = mw.parameters()
-    ref = mw.solve_reference_state(p)
-    pm = build_mesh(Ellipse(4.0, 2.0), ref.B0, 1.5, stretch=ref.stretch)
-    fe = PlanarFE(pm, Constitutive(material_from_parameters(p)),
-                  growth_from_parameters(p, ref.T_res), q=p.q, f=p.f, T_res=ref.T_res,
-                  eta=p.eta, lambda_1=ref.lambda_1)
+    fe, ref = planar_fe(Ellipse(4.0, 2.0), 1.5)
     st = fe.intact_state(ref.stretch)
     assert fe.closure(st) == ""
     d = fe.wound_nodes
