@@ -715,7 +715,16 @@ class ProcessPool(ProcessPoolExecutor):
 
     def __init__(self, processes: int, *, name: str = "processes") -> None:
         self.processes = check_integer(processes, name, low=1)
-        super().__init__(self.processes, mp_context=multiprocessing.get_context("spawn"))
+        super().__init__(self.processes, mp_context=multiprocessing.get_context("spawn"),
+                         initializer=_leave_interrupts_to_the_caller)
+
+
+def _leave_interrupts_to_the_caller() -> None:
+    """A worker ignores Ctrl-C (SIGINT goes to the whole process group): the caller stops
+    the batch and shuts the pool down, and no worker prints a traceback of its own."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _simulate_chunk(chunk: Sequence[Parameters], protocol: Protocol | None, until: float,

@@ -181,3 +181,28 @@ def test_short_chains_warn_of_non_convergence() -> None:
         r = posterior(DATA, ["f"], base=mw.parameters(k=0.25), walkers=8, draws=16, tune=0,
                       starts=1, profile=False)
     assert not r.converged and r.problems
+
+
+def test_ctrl_c_in_a_batch_stops_the_posterior_without_emcees_traceback(
+        monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    """emcee prints the traceback of anything the log density raises; a KeyboardInterrupt
+    in the third batch of runs is kept and raised by the sampling loop itself, so the
+    caller (the CLI: one line and exit status 130) sees it and nothing is printed."""
+    from morphowound.inference.calibration import ForwardModel
+
+    real = ForwardModel.predict_many
+    calls = [0]
+
+    def interrupted(self, X, workers):  # type: ignore[no-untyped-def]
+        calls[0] += 1
+        if calls[0] == 3:
+            raise KeyboardInterrupt
+        return real(self, X, workers)
+
+    monkeypatch.setattr(ForwardModel, "predict_many", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        posterior(DATA, ["f"], base=mw.parameters(k=0.25), draws=80, tune=5, walkers=8,
+                  starts=1, profile=False)
+    assert calls[0] == 3
+    captured = capsys.readouterr()
+    assert "emcee" not in captured.out and "Traceback" not in captured.err

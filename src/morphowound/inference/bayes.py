@@ -956,6 +956,7 @@ class _Target:
         self.seen: dict[bytes, tuple[Array, float]] = {}
         self.evaluations = 0
         self.failed = 0
+        self.interrupted = False
 
     def pointwise(self, predicted: Array, sigma: Array | None = None) -> Array:
         """ln p(y_i | theta) per row [-]: with the known sd per row, or with ``sigma``
@@ -971,6 +972,15 @@ class _Target:
             return self.sigma_prior.logpdf(np.exp(u)) + u
 
     def __call__(self, X: Array) -> Array:
+        # emcee prints the traceback of anything the log density raises before it passes
+        # it on; a Ctrl-C is kept instead and raised by the sampling loop after this step
+        try:
+            return self._log_density(X)
+        except KeyboardInterrupt:
+            self.interrupted = True
+            return np.full(np.atleast_2d(X).shape[0], -np.inf)
+
+    def _log_density(self, X: Array) -> Array:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         theta = np.ascontiguousarray(X[:, :self.p])
         lp = np.zeros(X.shape[0])
@@ -1207,7 +1217,15 @@ def posterior(
                                         moves=emcee.moves.DEMove())
         sampler.random_state = np.random.RandomState(seed).get_state()
         t0 = _time.perf_counter()
-        sampler.run_mcmc(x0, int(tune) + steps, progress=False)
+        try:
+            for _ in sampler.sample(x0, iterations=int(tune) + steps, progress=False):
+                if target.interrupted:
+                    break
+        except Exception:  # (emcee refuses a start of -inf log density: an interrupt's)
+            if not target.interrupted:
+                raise
+        if target.interrupted:  # Ctrl-C in a batch, raised here, outside emcee
+            raise KeyboardInterrupt
     seconds = _time.perf_counter() - t0
     chain = np.asarray(sampler.get_chain(discard=int(tune)), dtype=float)  # (step, walker, p)
     chain = np.transpose(chain, (1, 0, 2))  # (walker, step, dim)
